@@ -1,18 +1,31 @@
-# Everything runs from a virtual environment this Makefile makes itself (.venv).
+# Everything runs from a virtual environment this Makefile makes itself (.venv), installed
+# from the lock files in requirements/ (exact versions with hashes), so that a fresh machine
+# runs the same libraries that produced the shipped results. `make lock` refreshes them.
 PYTHON ?= python3
 VENV   := .venv
 BIN    := $(VENV)/bin
-STAMP  := $(VENV)/.installed-stamp
+MAIN_STAMP := $(VENV)/.main-stamp
+TEST_STAMP := $(VENV)/.test-stamp
 
-.PHONY: setup paper paper-quick test lint bench models clean
+.PHONY: setup setup-test paper paper-quick test lint bench models lock clean
 
-$(STAMP): pyproject.toml
+$(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
-	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet -e ".[test]"
-	touch $(STAMP)
 
-setup: $(STAMP)
+# The main job's libraries only; the tests' tools come with setup-test.
+$(MAIN_STAMP): pyproject.toml requirements/main.lock | $(BIN)/python
+	$(BIN)/python -m pip install --quiet --require-hashes -r requirements/main.lock
+	$(BIN)/python -m pip install --quiet --no-deps -e .
+	touch $@
+
+$(TEST_STAMP): pyproject.toml requirements/test.lock | $(BIN)/python
+	$(BIN)/python -m pip install --quiet --require-hashes -r requirements/test.lock
+	$(BIN)/python -m pip install --quiet --no-deps -e .
+	touch $@
+
+setup: $(MAIN_STAMP)
+
+setup-test: $(TEST_STAMP)
 
 ## The main job: every paper scenario for every controller -> renders/paper/report.md
 paper: setup
@@ -22,14 +35,15 @@ paper-quick: setup
 	$(BIN)/auvsim paper --quick --no-video
 
 ## Lint and the whole test suite (what CI runs)
-test: setup
+test: setup-test
 	$(BIN)/ruff check .
 	$(BIN)/python -m pytest -q
 
-lint: setup
+lint: setup-test
 	$(BIN)/ruff check .
 
 bench: setup
+	$(BIN)/python benchmarks/bench_startup.py
 	$(BIN)/python benchmarks/bench_physics.py
 	$(BIN)/python benchmarks/bench_controllers.py
 	$(BIN)/python benchmarks/bench_render.py
@@ -37,7 +51,18 @@ bench: setup
 
 ## Regenerate the vehicles' MJCF from their data files
 models: setup
-	$(BIN)/python -m auvsim.build_models
+	$(BIN)/python -m auvsim.vehicles.build_models
+
+## Re-resolve the lock files from pyproject.toml (newest versions that fit; needs the network
+## to PyPI). Commit the result with the results it changes.
+lock:
+	$(PYTHON) -m venv $(VENV)-lock
+	$(VENV)-lock/bin/python -m pip install --quiet uv
+	$(VENV)-lock/bin/uv pip compile pyproject.toml --python-version 3.11 --generate-hashes \
+		-o requirements/main.lock
+	$(VENV)-lock/bin/uv pip compile pyproject.toml --extra test --python-version 3.11 \
+		--generate-hashes -o requirements/test.lock
+	rm -rf $(VENV)-lock
 
 clean:
 	rm -rf $(VENV) build *.egg-info .pytest_cache .ruff_cache

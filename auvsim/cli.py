@@ -9,9 +9,9 @@ from pathlib import Path
 import numpy as np
 
 from auvsim import jsonio
-from auvsim.currents import CurrentChange, CurrentSpec, GaussMarkov
 from auvsim.errors import AuvsimError, InputError
-from auvsim.vehicle import DEFAULT_VEHICLE, available_vehicles, load_vehicle
+from auvsim.physics.currents import CurrentChange, CurrentSpec, GaussMarkov
+from auvsim.vehicles.vehicle import DEFAULT_VEHICLE, available_vehicles, load_vehicle
 
 
 def add_vehicle_argument(p: argparse.ArgumentParser) -> None:
@@ -108,7 +108,7 @@ def _progress(total_s: float, label: str) -> tuple[Callable[[float], None], Call
 
 
 def cmd_simulate(a: argparse.Namespace) -> int:
-    from auvsim.simulation import Simulation
+    from auvsim.sim.simulation import Simulation
 
     vehicle = load_vehicle(a.vehicle)
     limit = math.degrees(vehicle.spec.rudder.limit_rad)
@@ -217,7 +217,7 @@ def cmd_vehicle(a: argparse.Namespace) -> int:
 
 
 def cmd_paper(a: argparse.Namespace) -> int:
-    from auvsim.paper import run_paper
+    from auvsim.experiments.paper import run_paper
 
     vehicle = load_vehicle(a.vehicle)
     require_workers(a.workers)
@@ -237,7 +237,7 @@ def add_video_arguments(p: argparse.ArgumentParser, file: str) -> None:
 def check_video_arguments(a: argparse.Namespace, duration_s: float) -> None:
     """Before the run: a bad video option must not cost a simulation, nor leave its files."""
     if a.video:
-        from auvsim import render
+        from auvsim.video import render
 
         try:
             render.check_video_settings(
@@ -249,7 +249,7 @@ def check_video_arguments(a: argparse.Namespace, duration_s: float) -> None:
 
 
 def render_video(a: argparse.Namespace, vehicle, trajectory, path: Path, desired_path=None) -> Path:
-    from auvsim.render import render_trajectory_video
+    from auvsim.video.render import render_trajectory_video
 
     return render_trajectory_video(
         vehicle, trajectory, path, camera=a.video_camera, speed=a.video_speed,
@@ -258,8 +258,8 @@ def render_video(a: argparse.Namespace, vehicle, trajectory, path: Path, desired
 
 
 def cmd_run(a: argparse.Namespace) -> int:
-    from auvsim.experiment import run_scenario
-    from auvsim.scenarios import load_scenario
+    from auvsim.experiments.runner import run_scenario
+    from auvsim.experiments.scenarios import load_scenario
 
     scenario = load_scenario(a.scenario)
     vehicle = load_vehicle(a.vehicle or scenario.vehicle or DEFAULT_VEHICLE)
@@ -292,8 +292,8 @@ def require_workers(workers: int) -> None:
 
 def cmd_tune(a: argparse.Namespace) -> int:
     import controllers
-    from auvsim.tuned import load_tuned, tuned_file
-    from auvsim.tuning import TuningSetup, tune_all, write_tuned
+    from auvsim.experiments.tuned import load_tuned, tuned_file
+    from auvsim.experiments.tuning import TuningSetup, tune_all, write_tuned
 
     names = a.controller or list(controllers.REGISTRY)
     for n in names:
@@ -318,7 +318,7 @@ def cmd_tune(a: argparse.Namespace) -> int:
 
 def primed_form(coefficients) -> str:
     """The coefficients in the paper's Eq. 1-6 layout: per axis, 1/2 rho L^k [sum of terms]."""
-    from auvsim.coefficients import FORCE_AXES, parse_name
+    from auvsim.physics.coefficients import FORCE_AXES, parse_name
 
     primed = coefficients.primed()
     lines = [
@@ -373,7 +373,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("run", help="one scenario (shipped name or TOML file) with one controller")
     import controllers
-    from auvsim.scenarios import shipped_scenarios
+    from auvsim.experiments.scenarios import shipped_scenarios
 
     p.add_argument(
         "scenario", help=f"a TOML file, or one of: {', '.join(shipped_scenarios())}"
@@ -423,7 +423,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=cmd_vehicle)
 
-    from auvsim.render import add_render_parser
+    from auvsim.video.render import add_render_parser
 
     add_render_parser(sub)
     return parser

@@ -12,7 +12,7 @@ import sys
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # the repository, for tests/
-from auvsim.vehicle import load_vehicle
+from auvsim.vehicles.vehicle import load_vehicle
 from tests.test_reference_integration import mujoco_and_reference
 
 

@@ -21,11 +21,11 @@ import time
 
 import mujoco
 
-from auvsim.currents import CurrentSpec
-from auvsim.layer_kernel import apply_layer
-from auvsim.plugin import DISPATCHER
-from auvsim.simulation import Simulation
-from auvsim.vehicle import load_vehicle
+from auvsim.physics.currents import CurrentSpec
+from auvsim.physics.layer_kernel import apply_layer
+from auvsim.physics.plugin import DISPATCHER
+from auvsim.sim.simulation import Simulation
+from auvsim.vehicles.vehicle import load_vehicle
 
 DT_S = 0.01
 INTEGRATORS = ("rk4", "implicitfast")

@@ -5,7 +5,7 @@ Run: .venv/bin/python benchmarks/bench_render.py [--duration-s 60] [--camera cha
 Not a test: the numbers depend on the machine and on what else runs on it. The runs are
 simulated with a proportional heading controller stepping its desired heading every 20 s,
 in a 0.3 m/s current; "comparison" puts four such runs (four gains) in one scene. Quality
-settings: auvsim.scene (no shadows, no multisampling). The target is 30 fps or more, i.e. a
+settings: auvsim.video.scene (no shadows, no multisampling). The target is 30 fps or more, i.e. a
 60 s clip at 30 fps rendered in at most 60 s.
 """
 
@@ -17,14 +17,14 @@ import time
 from pathlib import Path
 
 import auvsim  # noqa: F401  (sets MUJOCO_GL before MuJoCo is imported)
-from auvsim.currents import CurrentSpec
-from auvsim.frames import wrap_pi
-from auvsim.render import CONTROLLER_COLORS, RenderStats, prepare_job, render_job
-from auvsim.render_backend import loaded_backend
-from auvsim.scene import OFFSAMPLES, SHADOWSIZE
-from auvsim.simulation import Simulation
-from auvsim.trajectory import Trajectory
-from auvsim.vehicle import DEFAULT_VEHICLE, load_vehicle
+from auvsim.physics.currents import CurrentSpec
+from auvsim.physics.frames import wrap_pi
+from auvsim.sim.simulation import Simulation
+from auvsim.sim.trajectory import Trajectory
+from auvsim.vehicles.vehicle import DEFAULT_VEHICLE, load_vehicle
+from auvsim.video.backend import loaded_backend
+from auvsim.video.render import CONTROLLER_COLORS, RenderStats, prepare_job, render_job
+from auvsim.video.scene import OFFSAMPLES, SHADOWSIZE
 
 WIDTH, HEIGHT, FPS = 640, 480, 30
 

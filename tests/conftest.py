@@ -1,6 +1,6 @@
 import pytest
 
-from auvsim.vehicle import load_vehicle
+from auvsim.vehicles.vehicle import load_vehicle
 
 
 @pytest.fixture(scope="session")

@@ -6,8 +6,8 @@ from pathlib import Path
 
 import numpy as np
 
-from auvsim.build_models import generate
-from auvsim.vehicle import Vehicle, models_root
+from auvsim.vehicles.build_models import generate
+from auvsim.vehicles.vehicle import Vehicle, models_root
 
 
 def _toml_value(v) -> str:
@@ -59,7 +59,7 @@ def vehicle_variant(
 
 def diagonal_added_mass_only(vehicle: Vehicle) -> dict[str, float]:
     """The vehicle's diagonal added-mass coefficients, every other required one zero."""
-    from auvsim.coefficients import REQUIRED
+    from auvsim.physics.coefficients import REQUIRED
 
     c = vehicle.coefficients
     table = {k: 0.0 for k in REQUIRED}

@@ -6,17 +6,17 @@ Fossen's vector form about the body origin (the CB), body FRD, earth NED, unit q
                          + g(eta) + tau_prop
 
 with M_RB, C_RB from the mass, CG offset and inertia (Fossen 2011, Eqs. 3.44 and 3.63),
-tau_water the coefficient sum (auvsim.hydrodynamics, checked term by term elsewhere), the
+tau_water the coefficient sum (auvsim.physics.hydrodynamics, checked term by term elsewhere), the
 current's nudot_c = -omega x nu_c + R^T a_c, and restoring forces from W at the CG and B at
 the CB. Integrated with scipy's solve_ivp (DOP853) at tight tolerance. Nothing of MuJoCo or of
-auvsim.plugin is used here.
+auvsim.physics.plugin is used here.
 """
 
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from auvsim.currents import CurrentField
-from auvsim.hydrodynamics import PackedTerms, hydrodynamic_wrench
+from auvsim.physics.currents import CurrentField
+from auvsim.physics.hydrodynamics import PackedTerms, hydrodynamic_wrench
 
 
 def skew(a: np.ndarray) -> np.ndarray:

@@ -4,8 +4,8 @@ import mujoco
 import numpy as np
 import pytest
 
-from auvsim.frames import S3, mujoco_quat_from_euler
-from auvsim.simulation import Simulation
+from auvsim.physics.frames import S3, mujoco_quat_from_euler
+from auvsim.sim.simulation import Simulation
 from tests.helpers import diagonal_added_mass_only, vehicle_variant
 
 TILT = (0.3, -0.4, 2.0)  # roll, pitch, heading (rad)

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from auvsim.cli import main
-from auvsim.vehicle import DEFAULT_VEHICLE, models_root
+from auvsim.vehicles.vehicle import DEFAULT_VEHICLE, models_root
 
 
 def run(argv, capsys) -> tuple[int, str, str]:

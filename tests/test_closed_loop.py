@@ -6,11 +6,11 @@ import numpy as np
 import pytest
 
 import controllers
-from auvsim.autopilot import HeadingAutopilot
-from auvsim.currents import CurrentSpec
-from auvsim.experiment import make_controller
-from auvsim.simulation import Simulation
-from auvsim.tuned import tuned_parameters
+from auvsim.experiments.autopilot import HeadingAutopilot
+from auvsim.experiments.runner import make_controller
+from auvsim.experiments.tuned import tuned_parameters
+from auvsim.physics.currents import CurrentSpec
+from auvsim.sim.simulation import Simulation
 
 STEP_DEG = 30.0
 

@@ -5,9 +5,15 @@ import tomllib
 
 import pytest
 
-from auvsim.coefficients import REQUIRED, from_primed, load_coefficients, parse_name, to_primed
 from auvsim.errors import InputError
-from auvsim.vehicle import models_root
+from auvsim.physics.coefficients import (
+    REQUIRED,
+    from_primed,
+    load_coefficients,
+    parse_name,
+    to_primed,
+)
+from auvsim.vehicles.vehicle import models_root
 from tests.helpers import dump_toml
 
 RHO, LENGTH = 1030.0, 1.33

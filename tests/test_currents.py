@@ -5,8 +5,8 @@ import math
 import numpy as np
 import pytest
 
-from auvsim.currents import CurrentChange, CurrentField, CurrentSpec, GaussMarkov
 from auvsim.errors import InputError
+from auvsim.physics.currents import CurrentChange, CurrentField, CurrentSpec, GaussMarkov
 
 
 def at(field: CurrentField, t: float) -> tuple[np.ndarray, np.ndarray]:

@@ -6,11 +6,11 @@ import math
 import numpy as np
 import pytest
 
-from auvsim.disturbances import WaveYawMoment
 from auvsim.errors import InputError
-from auvsim.experiment import run_scenario
-from auvsim.scenarios import load_scenario
-from auvsim.simulation import Simulation
+from auvsim.experiments.runner import run_scenario
+from auvsim.experiments.scenarios import load_scenario
+from auvsim.physics.disturbances import WaveYawMoment
+from auvsim.sim.simulation import Simulation
 
 
 def test_wave_moment_has_the_stated_standard_deviation():

@@ -8,8 +8,8 @@ import pytest
 
 from auvsim.cli import main
 from auvsim.errors import SimulationDiverged
-from auvsim.plugin import DISPATCHER
-from auvsim.simulation import MAX_RATE_RAD_S, MAX_SPEED_MPS, Simulation
+from auvsim.physics.plugin import DISPATCHER
+from auvsim.sim.simulation import MAX_RATE_RAD_S, MAX_SPEED_MPS, Simulation
 from tests.helpers import vehicle_variant
 
 STATE_KEYS = (

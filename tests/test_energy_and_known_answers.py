@@ -5,8 +5,8 @@ import math
 import numpy as np
 import pytest
 
-from auvsim.currents import CurrentChange, CurrentSpec
-from auvsim.simulation import Simulation
+from auvsim.physics.currents import CurrentChange, CurrentSpec
+from auvsim.sim.simulation import Simulation
 from tests.helpers import vehicle_variant
 
 

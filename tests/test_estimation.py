@@ -11,7 +11,7 @@ from pathlib import Path
 
 import pytest
 
-from auvsim.estimation import (
+from auvsim.vehicles.estimation import (
     ADDED_MASS,
     COEFFICIENT_KEYS,
     FIN,
@@ -22,7 +22,7 @@ from auvsim.estimation import (
     fin_lift_slope,
     lamb_k1,
 )
-from auvsim.geometry import load_geometry
+from auvsim.vehicles.geometry import load_geometry
 
 ROOT = Path(__file__).resolve().parents[1]
 PUBLISHED = tomllib.loads((ROOT / "tests/data/prestero_remus100_published.toml").read_text())

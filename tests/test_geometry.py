@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from numpy.polynomial import Polynomial
 
-from auvsim.geometry import HullGeometry, load_geometry
+from auvsim.vehicles.geometry import HullGeometry, load_geometry
 
 MODELS = Path(__file__).resolve().parents[1] / "models"
 REMUS = MODELS / "remus100" / "geometry.toml"

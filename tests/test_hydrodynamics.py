@@ -5,9 +5,9 @@ import math
 import numpy as np
 import pytest
 
-from auvsim.coefficients import BASIS, CoefficientSet, parse_name
-from auvsim.hydrodynamics import MAX_FACTORS, PackedTerms, hydrodynamic_wrench
-from auvsim.layer_kernel import wrench_kernel
+from auvsim.physics.coefficients import BASIS, CoefficientSet, parse_name
+from auvsim.physics.hydrodynamics import MAX_FACTORS, PackedTerms, hydrodynamic_wrench
+from auvsim.physics.layer_kernel import wrench_kernel
 
 AXES = "XYZKMN"
 

@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from auvsim.metrics import mae, rms, rmse, step_metrics
+from auvsim.experiments.metrics import mae, rms, rmse, step_metrics
 
 
 def test_rms_rmse_mae_by_hand():

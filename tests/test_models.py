@@ -13,8 +13,8 @@ import mujoco
 import numpy as np
 import pytest
 
-from auvsim import build_models
-from auvsim.vehicle import available_vehicles, load_vehicle, models_root
+from auvsim.vehicles import build_models
+from auvsim.vehicles.vehicle import available_vehicles, load_vehicle, models_root
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -109,7 +109,7 @@ def test_a_plain_wheel_carries_the_models_and_finds_them(tmp_path):
     unpacked = tmp_path / "site"
     zipfile.ZipFile(wheel).extractall(unpacked)
     code = (
-        "import auvsim, auvsim.vehicle as v; print(auvsim.__file__); "
+        "import auvsim, auvsim.vehicles.vehicle as v; print(auvsim.__file__); "
         "print(v.models_root()); print(v.available_vehicles()); "
         "print(v.load_vehicle('remus100').compile().nbody)"
     )

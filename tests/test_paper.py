@@ -6,8 +6,8 @@ import re
 import pytest
 
 from auvsim.cli import main
-from auvsim.paper import BEYOND_SCENARIOS, CONTROLLERS, PAPER_SCENARIOS, paper_tables
-from auvsim.robustness import plant_errors
+from auvsim.experiments.paper import BEYOND_SCENARIOS, CONTROLLERS, PAPER_SCENARIOS, paper_tables
+from auvsim.experiments.robustness import plant_errors
 
 
 @pytest.fixture(scope="module")
@@ -98,7 +98,7 @@ def test_beyond_section_holds_the_runs_numbers(quick_report):
 
 
 def test_ordering_check_compares_at_the_papers_resolution():
-    from auvsim.paper import ordering_holds, printed_decimals
+    from auvsim.experiments.paper import ordering_holds, printed_decimals
 
     paper = {"pid": 0.46, "mfac": 0.44, "adrc-mfac": 0.0}
     assert printed_decimals(list(paper.values())) == 2

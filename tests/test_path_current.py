@@ -11,8 +11,8 @@ import math
 
 import pytest
 
-from auvsim.experiment import run_scenario
-from auvsim.scenarios import parse_scenario
+from auvsim.experiments.runner import run_scenario
+from auvsim.experiments.scenarios import parse_scenario
 
 SPEED_MPS, CROSS_MPS, LOOKAHEAD_M = 1.5, 0.3, 8.0
 

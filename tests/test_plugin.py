@@ -7,12 +7,12 @@ import mujoco
 import numpy as np
 import pytest
 
-from auvsim.coefficients import CoefficientSet
-from auvsim.currents import CurrentChange, CurrentField, CurrentSpec
 from auvsim.errors import InputError
-from auvsim.frames import S3, mujoco_quat_from_euler
-from auvsim.plugin import DISPATCHER, HydrodynamicLayer
-from auvsim.simulation import Simulation
+from auvsim.physics.coefficients import CoefficientSet
+from auvsim.physics.currents import CurrentChange, CurrentField, CurrentSpec
+from auvsim.physics.frames import S3, mujoco_quat_from_euler
+from auvsim.physics.plugin import DISPATCHER, HydrodynamicLayer
+from auvsim.sim.simulation import Simulation
 from tests.helpers import vehicle_variant
 
 STEPS = 150
@@ -342,7 +342,7 @@ def test_inputs_cannot_change_under_an_installed_layer(remus):
 
 
 def test_layers_beyond_the_table_take_the_python_callback(remus):
-    from auvsim.layer_kernel import MAX_LAYERS
+    from auvsim.physics.layer_kernel import MAX_LAYERS
 
     sims = [Simulation(remus, CurrentSpec(0.5, 45.0)) for _ in range(MAX_LAYERS + 1)]
     for sim in sims:
@@ -361,7 +361,7 @@ def test_layers_beyond_the_table_take_the_python_callback(remus):
 
 
 def test_without_mujocos_library_every_layer_takes_the_python_callback(remus, monkeypatch):
-    from auvsim import native_callback
+    from auvsim.physics import native_callback
 
     monkeypatch.setattr(native_callback, "_compiled", [None])  # as if libmujoco were not found
     sim = Simulation(remus, CurrentSpec(0.5, 45.0))

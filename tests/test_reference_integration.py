@@ -5,8 +5,8 @@ import math
 import numpy as np
 import pytest
 
-from auvsim.currents import CurrentChange, CurrentSpec
-from auvsim.simulation import Simulation
+from auvsim.physics.currents import CurrentChange, CurrentSpec
+from auvsim.sim.simulation import Simulation
 from tests.helpers import heading_error_deg
 from tests.reference_6dof import Reference, quat_to_rot
 

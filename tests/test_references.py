@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from auvsim.errors import InputError
-from auvsim.references import LineOfSight, SineProfile, StepProfile
-from auvsim.scenarios import load_scenario
+from auvsim.experiments.guidance import LineOfSight, SineProfile, StepProfile
+from auvsim.experiments.scenarios import load_scenario
 
 
 def test_step_profile_switches_at_the_given_times():

@@ -1,4 +1,4 @@
-"""Replay videos (auvsim.render): frames, orientation of the top view, inputs, backends.
+"""Replay videos (auvsim.video.render): frames, orientation of the top view, inputs, backends.
 
 Clips are short and small so that the CPU renderer (Mesa llvmpipe) keeps the module quick.
 Tests that render skip, with the reason, only when no GL backend can create a context.
@@ -14,18 +14,18 @@ import mujoco
 import numpy as np
 import pytest
 
-import auvsim.render as render
+import auvsim.video.render as render
 from auvsim.errors import InputError
-from auvsim.render import (
+from auvsim.sim.trajectory import Trajectory
+from auvsim.video.backend import GLUnavailable, NoGLBackend
+from auvsim.video.overlay import GeomLayer, TextOverlay
+from auvsim.video.render import (
     add_render_parser,
     prepare_job,
     render_comparison_video,
     render_trajectory_video,
 )
-from auvsim.render_backend import GLUnavailable, NoGLBackend
-from auvsim.render_overlay import GeomLayer, TextOverlay
-from auvsim.scene import Fog, Scene
-from auvsim.trajectory import Trajectory
+from auvsim.video.scene import Fog, Scene
 
 
 def north_then_east(duration_s: float = 8.0, speed_mps: float = 3.0, east_m: float = 0.0):

@@ -1,9 +1,9 @@
-"""Plants that differ from the design vehicle (auvsim.robustness)."""
+"""Plants that differ from the design vehicle (auvsim.experiments.robustness)."""
 
 import pytest
 
-from auvsim.experiment import run_scenario
-from auvsim.robustness import PlantError, plant_errors, robustness_scenario
+from auvsim.experiments.robustness import PlantError, plant_errors, robustness_scenario
+from auvsim.experiments.runner import run_scenario
 
 
 def test_the_box_has_every_corner():

@@ -6,7 +6,12 @@ import tomllib
 import pytest
 
 from auvsim.errors import InputError
-from auvsim.scenarios import load_scenario, parse_scenario, scenario_folder, shipped_scenarios
+from auvsim.experiments.scenarios import (
+    load_scenario,
+    parse_scenario,
+    scenario_folder,
+    shipped_scenarios,
+)
 
 
 def base() -> dict:

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from auvsim.errors import InputError
-from auvsim.tuning import SearchSpace, TuningSetup, tune_controller, write_tuned
+from auvsim.experiments.tuning import SearchSpace, TuningSetup, tune_controller, write_tuned
 
 
 def test_search_space_maps_the_unit_cube_to_the_ranges():
@@ -44,7 +44,7 @@ def test_tuning_rejects_a_budget_smaller_than_its_sample():
 
 
 def test_an_extending_controller_is_tuned_over_what_it_adds():
-    from auvsim.tuned import tuned_parameters
+    from auvsim.experiments.tuned import tuned_parameters
 
     base = tuned_parameters("sailfish", "adrc-mfac")
     assert base

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 from scipy import signal
 
-from auvsim.simulation import Simulation
+from auvsim.sim.simulation import Simulation
 
 SPEED_MPS, DURATION_S = 1.5, 8.0
 

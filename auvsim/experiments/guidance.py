@@ -7,7 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from auvsim.errors import InputError
-from auvsim.frames import wrap_pi
+from auvsim.physics.frames import wrap_pi
 
 
 @dataclass(frozen=True)

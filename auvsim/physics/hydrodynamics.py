@@ -7,9 +7,9 @@ evaluation is one compiled loop.
 
 import numpy as np
 
-from auvsim.coefficients import BASIS, CoefficientSet
 from auvsim.errors import InputError
-from auvsim.layer_kernel import MAX_FACTORS, wrench_kernel
+from auvsim.physics.coefficients import BASIS, CoefficientSet
+from auvsim.physics.layer_kernel import MAX_FACTORS, wrench_kernel
 
 
 class PackedTerms:

@@ -3,7 +3,7 @@
 A scenario names the run (duration, speed, rates, initial heading), the desired heading (a step
 schedule, a sine, or line-of-sight guidance along waypoints), the current, the disturbances
 (wave yaw moment, heading-sensor noise) and what to analyse. Every field is validated and a bad
-one is reported by name. The shipped scenarios live in auvsim/scenarios/.
+one is reported by name. The shipped scenarios live in auvsim/data/scenarios/.
 """
 
 import tomllib
@@ -11,10 +11,10 @@ from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
 
-from auvsim.currents import CurrentChange, CurrentSpec, GaussMarkov
-from auvsim.disturbances import WaveYawMoment
 from auvsim.errors import InputError, require_range
-from auvsim.references import SineProfile, StepProfile
+from auvsim.experiments.guidance import SineProfile, StepProfile
+from auvsim.physics.currents import CurrentChange, CurrentSpec, GaussMarkov
+from auvsim.physics.disturbances import WaveYawMoment
 
 ANALYSES = ("step", "tracking", "path")
 
@@ -24,7 +24,7 @@ class Guidance:
     waypoints_ne_m: tuple[tuple[float, float], ...]
     lookahead_m: float
     acceptance_m: float
-    integral_gain_mps: float = 0.0  # > 0: integral LOS (auvsim.references.LineOfSight)
+    integral_gain_mps: float = 0.0  # > 0: integral LOS (auvsim.experiments.guidance.LineOfSight)
 
 
 @dataclass(frozen=True)
@@ -301,7 +301,7 @@ def load_scenario(path_or_name: str | Path) -> Scenario:
 
 
 def scenario_folder() -> Path:
-    return Path(str(resources.files("auvsim"))) / "scenarios"
+    return Path(str(resources.files("auvsim"))) / "data" / "scenarios"
 
 
 def shipped_scenarios() -> list[str]:

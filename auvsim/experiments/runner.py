@@ -6,15 +6,16 @@ from dataclasses import dataclass
 import numpy as np
 
 import controllers
-from auvsim.autopilot import HeadingAutopilot, rudder_sign
 from auvsim.errors import InputError
-from auvsim.metrics import mae, rms, rmse, step_metrics
-from auvsim.references import LineOfSight
-from auvsim.scenarios import Scenario
-from auvsim.simulation import Sample, Simulation
-from auvsim.trajectory import Trajectory
-from auvsim.tuned import tuned_parameters
-from auvsim.vehicle import DEFAULT_VEHICLE, Vehicle, load_vehicle
+from auvsim.experiments.autopilot import HeadingAutopilot, rudder_sign
+from auvsim.experiments.guidance import LineOfSight
+from auvsim.experiments.metrics import mae, rms, rmse, step_metrics
+from auvsim.experiments.scenarios import Scenario
+from auvsim.experiments.tuned import tuned_parameters
+from auvsim.sim.sample import Sample
+from auvsim.sim.simulation import Simulation
+from auvsim.sim.trajectory import Trajectory
+from auvsim.vehicles.vehicle import DEFAULT_VEHICLE, Vehicle, load_vehicle
 
 
 @dataclass

@@ -15,8 +15,8 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-from auvsim.coefficients import CoefficientSet, load_coefficients
 from auvsim.errors import InputError, require_range
+from auvsim.physics.coefficients import CoefficientSet, load_coefficients
 
 DEFAULT_VEHICLE = "sailfish"  # the paper's vehicle
 HULL_BODY = "hull"

@@ -21,13 +21,13 @@ from collections.abc import Callable
 import mujoco
 import numpy as np
 
-from auvsim import native_callback
-from auvsim.coefficients import BASIS, CoefficientSet
-from auvsim.currents import CurrentField
 from auvsim.errors import InputError
-from auvsim.frames import S6
-from auvsim.hydrodynamics import PackedTerms
-from auvsim.layer_kernel import SCRATCH_SIZE, apply_layer
+from auvsim.physics import native_callback
+from auvsim.physics.coefficients import BASIS, CoefficientSet
+from auvsim.physics.currents import CurrentField
+from auvsim.physics.frames import S6
+from auvsim.physics.hydrodynamics import PackedTerms
+from auvsim.physics.layer_kernel import SCRATCH_SIZE, apply_layer
 
 SUPPORTED_INTEGRATORS = {
     mujoco.mjtIntegrator.mjINT_EULER: "euler",

@@ -3,9 +3,9 @@
 A video replays a record: at each video frame the state of the scene is SET from the
 trajectory columns (position, attitude, rudder and stern-plane angles), interpolated to the
 frame's time; nothing is simulated again. Several records of one scenario (one per
-controller) share one scene in `render_comparison_video`. The scene is auvsim.scene, the
-drawing on top of it auvsim.render_overlay, the GL backend and its fallback
-auvsim.render_backend; docs/rendering.md describes the result.
+controller) share one scene in `render_comparison_video`. The scene is auvsim.video.scene, the
+drawing on top of it auvsim.video.overlay, the GL backend and its fallback
+auvsim.video.backend; docs/rendering.md describes the result.
 """
 
 import argparse
@@ -26,12 +26,13 @@ import numpy as np
 from tqdm import tqdm
 
 from auvsim.errors import AuvsimError, InputError, require_range
-from auvsim.frames import S3
-from auvsim.render_backend import GLUnavailable, run_with_fallback
-from auvsim.render_overlay import Connector, GeomLayer, Segments, TextOverlay
-from auvsim.scene import FOVY_DEG, SEABED_BELOW_M, Fog, Scene, Seabed
-from auvsim.trajectory import Trajectory, load_npz, publish
-from auvsim.vehicle import DEFAULT_VEHICLE, HULL_BODY, Vehicle, load_vehicle
+from auvsim.outputs import publish
+from auvsim.physics.frames import S3
+from auvsim.sim.trajectory import Trajectory, load_npz
+from auvsim.vehicles.vehicle import DEFAULT_VEHICLE, HULL_BODY, Vehicle, load_vehicle
+from auvsim.video.backend import GLUnavailable, run_with_fallback
+from auvsim.video.overlay import Connector, GeomLayer, Segments, TextOverlay
+from auvsim.video.scene import FOVY_DEG, SEABED_BELOW_M, Fog, Scene, Seabed
 
 CAMERAS = ("chase", "top")
 REQUIRED_COLUMNS = (

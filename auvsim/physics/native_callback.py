@@ -21,7 +21,7 @@ import llvmlite.binding
 import mujoco
 import numpy as np
 
-from auvsim import layer_kernel as k
+from auvsim.physics import layer_kernel as k
 
 _TABLE = np.zeros((k.MAX_LAYERS, len(k.FIELDS)), dtype=np.int64)  # never reallocated
 _lock = threading.Lock()

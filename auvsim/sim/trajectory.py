@@ -2,18 +2,18 @@
 
 import csv
 import math
-import os
-import tempfile
 from pathlib import Path
 from typing import TYPE_CHECKING
 
 import numpy as np
 
 from auvsim import jsonio
+from auvsim.outputs import atomic_write
 
 if TYPE_CHECKING:
-    from auvsim.plugin import HydrodynamicLayer
-    from auvsim.simulation import Sample, Simulation
+    from auvsim.physics.currents import CurrentField
+    from auvsim.physics.plugin import HydrodynamicLayer
+    from auvsim.sim.sample import Sample
 
 BASE_COLUMNS = (
     "t_s",
@@ -111,18 +111,11 @@ class Recorder:
     row: per-column writes cost more than a physics step), and holds it as a Trajectory whose
     base columns are views of the table."""
 
-    def __init__(self, n: int, sim: "Simulation", control_period_s: float):
-        meta = {
-            "vehicle": sim.vehicle.name,
-            "dt_s": sim.model.opt.timestep,
-            "control_period_s": control_period_s,
-            "integrator": sim.integrator,
-            "frames": "earth NED (x north, y east, z down), body FRD; heading clockwise from north",
-        }
+    def __init__(self, n: int, meta: dict, current: "CurrentField | None"):
         self._table = np.full((n, len(BASE_COLUMNS)), np.nan)
         columns = {name: self._table[:, i] for i, name in enumerate(BASE_COLUMNS)}
         self.trajectory = Trajectory(columns, meta)
-        self._current = sim.layer.current
+        self._current = current
         self._last_heading: float | None = None
 
     def store(
@@ -171,28 +164,6 @@ class Recorder:
                 if name not in c:
                     c[name] = np.full(len(self._table), np.nan)
                 c[name][k] = value
-
-
-def publish(tmp: str | Path, path: Path) -> None:
-    """Give a finished temporary file the usual permissions (mkstemp makes it 0600) and
-    rename it into place."""
-    umask = os.umask(0)
-    os.umask(umask)
-    os.chmod(tmp, 0o666 & ~umask)
-    os.replace(tmp, path)
-
-
-def atomic_write(path: Path, writer, mode: str = "w") -> Path:
-    """Write through a temporary file in the same folder, then rename: never half a file."""
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, mode, newline="" if "b" not in mode else None) as f:
-            writer(f)
-        publish(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-    return path
 
 
 def load_npz(path: Path) -> Trajectory:

@@ -13,12 +13,17 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
-from auvsim.currents import CurrentField, CurrentSpec
 from auvsim.errors import InputError, SimulationDiverged, require_range
-from auvsim.frames import euler_from_rotation, mujoco_quat_from_euler, ned_rotation_from_mujoco
-from auvsim.plugin import HydrodynamicLayer
-from auvsim.trajectory import Recorder, Trajectory
-from auvsim.vehicle import Vehicle
+from auvsim.physics.currents import CurrentField, CurrentSpec
+from auvsim.physics.frames import (
+    euler_from_rotation,
+    mujoco_quat_from_euler,
+    ned_rotation_from_mujoco,
+)
+from auvsim.physics.plugin import HydrodynamicLayer
+from auvsim.sim.sample import Sample
+from auvsim.sim.trajectory import Recorder, Trajectory
+from auvsim.vehicles.vehicle import Vehicle
 
 # RK4 is the default: against an independent solve_ivp integration of 60 s of REMUS zig-zag in
 # a current it is within 0.001 deg at dt = 0.01 s, where the first-order implicitfast and Euler
@@ -31,21 +36,6 @@ INTEGRATORS = {
 }
 MAX_SPEED_MPS = 50.0  # beyond this the state is taken as diverged
 MAX_RATE_RAD_S = 20.0
-
-
-@dataclass(frozen=True)
-class Sample:
-    """What the sensors report at one control sample (marine frames, SI)."""
-
-    time_s: float
-    position_ned_m: np.ndarray
-    roll_rad: float
-    pitch_rad: float
-    heading_rad: float  # wrapped to (-pi, pi]
-    nu: np.ndarray  # [u, v, w, p, q, r], FRD, over ground
-    nu_r: np.ndarray  # relative to the water
-    rudder_rad: float  # actual hinge angle
-    stern_plane_rad: float
 
 
 RudderCommand = float | Callable[[Sample], float] | tuple[Sequence[float], Sequence[float]]
@@ -185,7 +175,7 @@ class Simulation:
         if thrust_n is not None:
             require_range("thrust_n", thrust_n, 0.0, max_thrust, unit="N")
         n = math.floor(duration_s / h + 1e-9) + 1
-        record = Recorder(n, self, h)
+        record = Recorder(n, self.record_meta(h), self.layer.current)
         rudder_spec, stern_spec = self.vehicle.spec.rudder, self.vehicle.spec.stern_plane
         ap = self.autopilots
         speed_int = depth_int = 0.0
@@ -240,6 +230,16 @@ class Simulation:
                 if progress is not None:
                     progress(d.time)
         return record.trajectory
+
+    def record_meta(self, control_period_s: float) -> dict:
+        """What a trajectory of this simulation says about how it was made."""
+        return {
+            "vehicle": self.vehicle.name,
+            "dt_s": self.model.opt.timestep,
+            "control_period_s": control_period_s,
+            "integrator": self.integrator,
+            "frames": "earth NED (x north, y east, z down), body FRD; heading clockwise from north",
+        }
 
     def _rudder_source(self, rudder: RudderCommand) -> Callable[[Sample], float]:
         limit = self.vehicle.spec.rudder.limit_rad

@@ -29,10 +29,10 @@ from scipy.stats import qmc
 
 import controllers
 from auvsim.errors import AuvsimError, InputError
-from auvsim.experiment import run_scenario, unwrapped_desired_deg
-from auvsim.scenarios import load_scenario
-from auvsim.trajectory import atomic_write
-from auvsim.vehicle import load_vehicle
+from auvsim.experiments.runner import run_scenario, unwrapped_desired_deg
+from auvsim.experiments.scenarios import load_scenario
+from auvsim.outputs import atomic_write
+from auvsim.vehicles.vehicle import load_vehicle
 
 FAILED_COST = 1e6
 RUDDER_WEIGHT_PER_DEG_S = 0.01
@@ -168,7 +168,7 @@ def tune_all(setup: TuningSetup, names: list[str], workers: int = 2) -> list[dic
     extend another (EXTENDS) after it, on top of its result (or of its shipped tuning)."""
     from concurrent.futures import ProcessPoolExecutor
 
-    from auvsim.tuned import tuned_parameters
+    from auvsim.experiments.tuned import tuned_parameters
 
     first = [n for n in names if n not in EXTENDS]
     later = [n for n in names if n in EXTENDS]
@@ -206,7 +206,7 @@ def write_tuned(path: Path, setup: TuningSetup, results: list[dict], existing: d
     }
     lines = [
         "# Tuned heading-controller parameters, written by `auvsim tune`. Do not edit by hand:",
-        "# rerun the tuner (its procedure: auvsim/tuning.py, docs/experiments.md).",
+        "# rerun the tuner (its procedure: auvsim/experiments/tuning.py, docs/experiments.md).",
     ]
     for vehicle, profiles in meta.items():
         for name, m in profiles.items():

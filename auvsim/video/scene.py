@@ -14,8 +14,8 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-from auvsim.frames import S3, mujoco_quat_from_euler
-from auvsim.vehicle import HULL_BODY
+from auvsim.physics.frames import S3, mujoco_quat_from_euler
+from auvsim.vehicles.vehicle import HULL_BODY
 
 # Quality settings: chosen for 30 fps at 640x480 on a CPU (measured in docs/rendering.md).
 OFFSAMPLES = 0  # multisampling: 2 samples doubled the frame time on llvmpipe

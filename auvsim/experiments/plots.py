@@ -8,8 +8,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
-from auvsim.experiment import unwrapped_desired_deg
-from auvsim.trajectory import Trajectory
+from auvsim.experiments.runner import unwrapped_desired_deg
+from auvsim.sim.trajectory import Trajectory
 
 # The paper's colours: blue PID, red MFAC, green ADRC+MFAC, pink fuzzy (and grey for ADRC).
 COLORS = {

@@ -9,6 +9,7 @@ MuJoCo at its top: in that subprocess, importing MuJoCo itself fails when libOSM
 missing, and that failure must come back as a clear message, not a traceback.
 """
 
+import importlib
 import json
 import os
 import pickle
@@ -66,7 +67,7 @@ def run_with_fallback(render: Callable[[Any], Path], job: Any) -> Path:
     for backend in BACKENDS:
         if backend in failures:
             continue
-        outcome = _run_in_subprocess(job, backend)
+        outcome = _run_in_subprocess(render, job, backend)
         if "path" in outcome:
             return Path(outcome["path"])
         if "error" in outcome:
@@ -75,15 +76,18 @@ def run_with_fallback(render: Callable[[Any], Path], job: Any) -> Path:
     raise _no_backend(failures)
 
 
-def _run_in_subprocess(job: Any, backend: str) -> dict[str, str]:
+def _run_in_subprocess(render: Callable[[Any], Path], job: Any, backend: str) -> dict[str, str]:
     with tempfile.TemporaryDirectory(prefix="auvsim-render-") as folder:
         job_file, result_file = Path(folder) / "job.pickle", Path(folder) / "result.json"
         job_file.write_bytes(pickle.dumps(job))
         # PyOpenGL's platform must match; this process's MuJoCo import may have set it.
         env = {**os.environ, "MUJOCO_GL": backend, "PYOPENGL_PLATFORM": backend}
-        code = "import sys; from auvsim.render_backend import child_main; child_main(sys.argv[1:])"
+        code = "import sys; from auvsim.video.backend import child_main; child_main(sys.argv[1:])"
         proc = subprocess.run(
-            [sys.executable, "-c", code, str(job_file), str(result_file)], env=env, check=False
+            [sys.executable, "-c", code, render.__module__, render.__qualname__, str(job_file),
+             str(result_file)],
+            env=env,
+            check=False,
         )
         if not result_file.is_file():
             return {"error": f"the {backend} rendering subprocess failed (exit {proc.returncode})"}
@@ -91,15 +95,17 @@ def _run_in_subprocess(job: Any, backend: str) -> dict[str, str]:
 
 
 def child_main(argv: list[str]) -> None:
-    """The subprocess: render the pickled job, write the outcome as JSON."""
-    job_file, result_file = (Path(a) for a in argv)
+    """The subprocess: render the pickled job with the named function, write the outcome as
+    JSON. The function comes by name so that this module needs no import of its caller."""
+    module, name = argv[0], argv[1]
+    job_file, result_file = (Path(a) for a in argv[2:])
     try:
-        from auvsim.render import render_job  # imports MuJoCo, which loads the GL library
+        render = getattr(importlib.import_module(module), name)  # loads MuJoCo, hence GL
     except Exception as exc:  # any failure here is the GL library failing to load
         outcome = {"gl_error": f"{type(exc).__name__}: {exc}"}
     else:
         try:
-            outcome = {"path": str(render_job(pickle.loads(job_file.read_bytes())))}
+            outcome = {"path": str(render(pickle.loads(job_file.read_bytes())))}
         except GLUnavailable as exc:
             outcome = {"gl_error": str(exc)}
         except AuvsimError as exc:

@@ -12,8 +12,8 @@ that box. Semi-empirical estimates such as the Sailfish's are uncertain by about
 import itertools
 from dataclasses import dataclass, replace
 
-from auvsim.scenarios import Scenario, load_scenario
-from auvsim.vehicle import Vehicle
+from auvsim.experiments.scenarios import Scenario, load_scenario
+from auvsim.vehicles.vehicle import Vehicle
 
 SCENARIO = "heading_change"
 DURATION_S = 40.0  # the first step, 0 -> 30 deg, the one Table 2 analyses

@@ -20,13 +20,14 @@ from pathlib import Path
 import numpy as np
 
 import controllers
-from auvsim import jsonio, plots, robustness
-from auvsim.autopilot import rudder_sign
-from auvsim.experiment import RunResult, run_scenario
-from auvsim.references import los_steady_offset_m
-from auvsim.scenarios import Scenario, load_scenario
-from auvsim.tuned import load_tuned
-from auvsim.vehicle import load_vehicle
+from auvsim import jsonio
+from auvsim.experiments import plots, robustness
+from auvsim.experiments.autopilot import rudder_sign
+from auvsim.experiments.guidance import los_steady_offset_m
+from auvsim.experiments.runner import RunResult, run_scenario
+from auvsim.experiments.scenarios import Scenario, load_scenario
+from auvsim.experiments.tuned import load_tuned
+from auvsim.vehicles.vehicle import load_vehicle
 
 PAPER_SCENARIOS = (
     "heading_change",
@@ -438,7 +439,7 @@ def robustness_section(by_key: dict, robust: list[RunResult], labels: dict) -> s
         f"N_uudr) x{' or x'.join(f'{f:g}' for f in robustness.RUDDER_FACTORS)}, yaw damping N_ur "
         f"x{' or x'.join(f'{f:g}' for f in robustness.YAW_DAMPING_FACTORS)}, sway-yaw moment N_uv "
         f"x{' or x'.join(f'{f:g}' for f in robustness.MUNK_FACTORS)} (every corner; "
-        "auvsim/robustness.py). "
+        "auvsim/experiments/robustness.py). "
         "Worst = over those plants; not settled = no entry into the +-2 % band that lasts to "
         f"{robustness.DURATION_S:g} s.",
         "",
@@ -595,7 +596,7 @@ def run_paper(out: Path, vehicle_name: str, quick: bool, workers: int, video: bo
 
 
 def _comparison_video(out: Path, vehicle, results: list[RunResult]) -> None:
-    from auvsim.render import render_comparison_video
+    from auvsim.video.render import render_comparison_video
 
     runs = {
         r.controller: r.trajectory

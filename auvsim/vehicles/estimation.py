@@ -18,8 +18,8 @@ from dataclasses import dataclass
 
 from scipy.integrate import quad
 
-from auvsim.coefficients import ANGULAR, parse_name
-from auvsim.geometry import QUAD_EPSABS, QUAD_EPSREL, FinGeometry, HullGeometry
+from auvsim.physics.coefficients import ANGULAR, parse_name
+from auvsim.vehicles.geometry import QUAD_EPSABS, QUAD_EPSREL, FinGeometry, HullGeometry
 
 ADDED_MASS, BODY, FIN = "added_mass", "body", "fin"
 
@@ -65,7 +65,7 @@ UNITS: dict[str, str] = {key: _unit(key) for key in COEFFICIENT_KEYS}
 def _integrate(
     f: Callable[[float], float], lo: float, hi: float, kinks: tuple[float, ...]
 ) -> float:
-    """quad over [lo, hi], split at the kinks inside (accuracy: see auvsim.geometry)."""
+    """quad over [lo, hi], split at the kinks inside (accuracy: see auvsim.vehicles.geometry)."""
     points = [k for k in kinks if lo < k < hi]
     value, _ = quad(f, lo, hi, points=points or None, limit=200,
                     epsabs=QUAD_EPSABS, epsrel=QUAD_EPSREL)  # fmt: skip

@@ -3,8 +3,8 @@
 import math
 from collections.abc import Callable
 
-from auvsim.simulation import Sample
-from auvsim.vehicle import Vehicle
+from auvsim.sim.sample import Sample
+from auvsim.vehicles.vehicle import Vehicle
 from controllers import HeadingController
 
 
