@@ -3,31 +3,41 @@
 import argparse
 import math
 import sys
-from collections.abc import Callable
+import warnings
+import zipfile
 from pathlib import Path
 
 import numpy as np
 
-from auvsim import jsonio
+from auvsim import __version__, jsonio
 from auvsim.errors import AuvsimError, InputError
+from auvsim.outputs import check_destination, check_writable, result_set, safe_stem
 from auvsim.physics.currents import CurrentChange, CurrentSpec, GaussMarkov
+from auvsim.progress import Progress
 from auvsim.vehicles.vehicle import DEFAULT_VEHICLE, available_vehicles, load_vehicle
+
+MAX_SEED = 2**32 - 1
+DEFAULT_RUN_FOLDER = Path("renders/run")
+DEFAULT_TUNED_OUT = Path("renders/tune/tuned_parameters.toml")
 
 
 def add_vehicle_argument(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--vehicle",
         default=DEFAULT_VEHICLE,
-        help=f"vehicle name ({', '.join(available_vehicles())}) or folder; "
-        f"default {DEFAULT_VEHICLE}",
+        help=f"vehicle name ({', '.join(available_vehicles())}) or folder",
     )
 
 
 def add_current_arguments(p: argparse.ArgumentParser) -> None:
     g = p.add_argument_group("current (direction: where the water flows toward, like heading)")
-    g.add_argument("--current-speed-mps", type=float, default=0.0)
-    g.add_argument("--current-dir-deg", type=float, default=0.0)
-    g.add_argument("--current-vertical-up-mps", type=float, default=0.0)
+    g.add_argument("--current-speed-mps", type=float, default=0.0, help="current speed")
+    g.add_argument(
+        "--current-dir-deg", type=float, default=0.0, help="direction the water flows toward"
+    )
+    g.add_argument(
+        "--current-vertical-up-mps", type=float, default=0.0, help="vertical current, up"
+    )
     g.add_argument(
         "--current-window-s",
         type=float,
@@ -51,12 +61,26 @@ def add_current_arguments(p: argparse.ArgumentParser) -> None:
         default=0.0,
         help="Gauss-Markov speed variation (std)",
     )
-    g.add_argument("--current-gm-dir-sigma-deg", type=float, default=0.0)
-    g.add_argument("--current-gm-tau-s", type=float, default=60.0)
-    g.add_argument("--seed", type=int, default=0, help="seed of the random current variation")
+    g.add_argument(
+        "--current-gm-dir-sigma-deg",
+        type=float,
+        default=0.0,
+        help="Gauss-Markov direction variation (std)",
+    )
+    g.add_argument(
+        "--current-gm-tau-s", type=float, default=60.0, help="Gauss-Markov correlation time"
+    )
+    g.add_argument(
+        "--seed",
+        type=int,
+        default=0,
+        help=f"seed of the random current variation, in [0, {MAX_SEED}]",
+    )
 
 
 def current_from_args(a: argparse.Namespace) -> CurrentSpec:
+    if not 0 <= a.seed <= MAX_SEED:
+        raise InputError(f"--seed must be in [0, {MAX_SEED}], got {a.seed}")
     gm = None
     if a.current_gm_speed_sigma_mps or a.current_gm_dir_sigma_deg:
         gm = GaussMarkov(
@@ -80,63 +104,51 @@ def current_from_args(a: argparse.Namespace) -> CurrentSpec:
 
 def _read_profile(path: Path) -> tuple[np.ndarray, np.ndarray]:
     try:
-        data = np.genfromtxt(path, delimiter=",", names=True)
-    except OSError as exc:
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")  # numpy only warns of an empty file
+            data = np.genfromtxt(path, delimiter=",", names=True)
+    except (OSError, UserWarning, ValueError) as exc:
         raise InputError(f"--rudder-profile: cannot read {path}: {exc}") from None
     names = data.dtype.names or ()
     if "t_s" not in names or "rudder_deg" not in names:
         raise InputError(f"--rudder-profile {path}: needs columns t_s and rudder_deg")
+    if data.size == 0:
+        raise InputError(f"--rudder-profile {path}: has no rows")
     return np.atleast_1d(data["t_s"]), np.radians(np.atleast_1d(data["rudder_deg"]))
-
-
-def _progress(total_s: float, label: str) -> tuple[Callable[[float], None], Callable[[], None]]:
-    from tqdm import tqdm
-
-    bar = tqdm(
-        total=round(total_s, 3),
-        unit="sim s",
-        desc=label,
-        leave=False,
-        disable=not sys.stderr.isatty(),
-    )
-
-    def update(t: float) -> None:
-        bar.n = round(t, 3)
-        bar.refresh() if bar.n % 5 < 0.1 else None
-
-    return update, bar.close
 
 
 def cmd_simulate(a: argparse.Namespace) -> int:
     from auvsim.sim.simulation import Simulation
 
+    check_destination(a.out, a.force)
     vehicle = load_vehicle(a.vehicle)
     limit = math.degrees(vehicle.spec.rudder.limit_rad)
     if a.rudder_profile is not None:
         rudder = _read_profile(a.rudder_profile)
     else:
-        if not (math.isfinite(a.rudder_deg) and abs(a.rudder_deg) <= limit):
+        # the limit in degrees, as the user wrote it (radians and back lose the last bit)
+        if not (math.isfinite(a.rudder_deg) and abs(a.rudder_deg) <= round(limit, 9)):
             raise InputError(f"--rudder-deg must be in [-{limit:g}, {limit:g}], got {a.rudder_deg}")
-        rudder = math.radians(a.rudder_deg)
+        rudder = math.copysign(min(math.radians(abs(a.rudder_deg)), math.radians(limit)),
+                               a.rudder_deg)  # fmt: skip
     current = current_from_args(a)
     check_video_arguments(a, a.duration_s)
     sim = Simulation(vehicle, current, dt_s=a.dt_s, integrator=a.integrator)
-    update, close = _progress(a.duration_s, "simulate")
-    try:
-        traj = sim.run(
-            a.duration_s,
-            rudder,
-            control_period_s=a.control_period_s,
-            speed_mps=a.speed_mps,
-            depth_m=a.depth_m,
-            heading_rad=math.radians(a.heading_deg),
-            progress=update,
-        )
-    finally:
-        close()
-    paths = traj.save(a.out)
-    if a.video:
-        paths.append(render_video(a, vehicle, traj, a.out / "trajectory.mp4"))
+    with result_set(a.out, "simulate", a.force) as staging:
+        with Progress(round(a.duration_s, 3), "simulate", "sim s") as bar:
+            traj = sim.run(
+                a.duration_s,
+                rudder,
+                control_period_s=a.control_period_s,
+                speed_mps=a.speed_mps,
+                depth_m=a.depth_m,
+                heading_rad=math.radians(a.heading_deg),
+                progress=bar.update,
+            )
+        names = [p.name for p in traj.write_files(staging, "trajectory")]
+        if a.video:
+            names.append(render_video(a, vehicle, traj, staging / "trajectory.mp4").name)
+    paths = [a.out / n for n in names]
     summary = traj.summary()
     print(
         jsonio.dumps(
@@ -197,8 +209,6 @@ def cmd_vehicle(a: argparse.Namespace) -> int:
     if a.json:
         print(jsonio.dumps(report, indent=2))
         return 0
-    if a.primed:
-        print(primed_form(vehicle.coefficients))
     print(f"{vehicle.name}: {vehicle.spec.description}")
     buoyancy = vehicle.spec.buoyancy_n
     print(f"  mass {mass:.3f} kg, weight {mass * 9.81:.1f} N, buoyancy {buoyancy:.1f} N")
@@ -213,25 +223,26 @@ def cmd_vehicle(a: argparse.Namespace) -> int:
             f"K1 {y['K1']:.4g}, K0 {y['K0']:.4g}; poles {y['poles_1_per_s']} 1/s; "
             f"steady turn {y['steady_turn_rate_dps_per_deg']:.4g} deg/s per deg; {stable}"
         )
+    if a.primed:
+        print(primed_form(vehicle.coefficients))
     return 0
 
 
 def cmd_paper(a: argparse.Namespace) -> int:
     from auvsim.experiments.paper import run_paper
 
+    check_destination(a.out, a.force)
     vehicle = load_vehicle(a.vehicle)
     require_workers(a.workers)
-    out = run_paper(a.out, vehicle.name, a.quick, a.workers, video=not a.no_video)
+    out = run_paper(a.out, vehicle.name, a.quick, a.workers, not a.no_video, a.force)
     print(f"wrote {out / 'report.md'}")
     return 0
 
 
 def add_video_arguments(p: argparse.ArgumentParser, file: str) -> None:
     p.add_argument("--video", action="store_true", help=f"also render {file} (offscreen)")
-    p.add_argument("--video-camera", default="chase", help="chase or top (north up); default chase")
-    p.add_argument(
-        "--video-speed", type=float, default=1.0, help="playback speed; default 1 (real time)"
-    )
+    p.add_argument("--video-camera", default="chase", help="chase or top (north up)")
+    p.add_argument("--video-speed", type=float, default=1.0, help="playback speed (1: real time)")
 
 
 def check_video_arguments(a: argparse.Namespace, duration_s: float) -> None:
@@ -258,18 +269,27 @@ def render_video(a: argparse.Namespace, vehicle, trajectory, path: Path, desired
 
 
 def cmd_run(a: argparse.Namespace) -> int:
+    import controllers
     from auvsim.experiments.runner import run_scenario
     from auvsim.experiments.scenarios import load_scenario
 
+    if a.controller not in controllers.REGISTRY:
+        raise InputError(f"--controller must be one of {', '.join(controllers.REGISTRY)}")
     scenario = load_scenario(a.scenario)
+    stem = safe_stem(f"{scenario.name}__{a.controller}", "scenario name")
+    out = a.out if a.out is not None else DEFAULT_RUN_FOLDER / stem
+    check_destination(out, a.force)
     vehicle = load_vehicle(a.vehicle or scenario.vehicle or DEFAULT_VEHICLE)
     check_video_arguments(a, scenario.duration_s)
-    result = run_scenario(scenario, a.controller, vehicle)
-    stem = f"{scenario.name}__{a.controller}"
-    paths = result.trajectory.save(a.out, stem=stem)
-    if a.video:
-        path = scenario.guidance.waypoints_ne_m if scenario.guidance is not None else None
-        paths.append(render_video(a, vehicle, result.trajectory, a.out / f"{stem}.mp4", path))
+    with result_set(out, "run", a.force) as staging:
+        with Progress(round(scenario.duration_s, 3), f"run {stem}", "sim s") as bar:
+            result = run_scenario(scenario, a.controller, vehicle, progress=bar.update)
+        names = [p.name for p in result.trajectory.write_files(staging, stem)]
+        if a.video:
+            path = scenario.guidance.waypoints_ne_m if scenario.guidance is not None else None
+            video = render_video(a, vehicle, result.trajectory, staging / f"{stem}.mp4", path)
+            names.append(video.name)
+    paths = [out / n for n in names]
     print(
         jsonio.dumps(
             {
@@ -290,9 +310,33 @@ def require_workers(workers: int) -> None:
         raise InputError(f"--workers must be in [1, 64], got {workers}")
 
 
+def load_tuned_output(path: Path) -> dict:
+    """What a tuned-parameters file to be updated already holds; refuse one auvsim did not
+    write (it would be replaced)."""
+    from auvsim.experiments.tuned import load_tuned
+    from auvsim.experiments.tuning import TUNED_HEADER
+
+    check_writable(path)
+    if path.exists():
+        if not path.is_file():
+            raise InputError(f"--out {path} is a folder; give a .toml file")
+        try:
+            first = path.read_text().splitlines()[:1]
+        except (OSError, UnicodeDecodeError) as exc:
+            raise InputError(f"--out {path} is unreadable: {exc}") from None
+        if first != [TUNED_HEADER]:
+            raise InputError(
+                f"--out {path} was not written by `auvsim tune`; give a new file name"
+            )
+    try:
+        return load_tuned(path) if path.is_file() else {}
+    except ValueError as exc:
+        raise InputError(f"--out {path}: {exc}") from None
+
+
 def cmd_tune(a: argparse.Namespace) -> int:
     import controllers
-    from auvsim.experiments.tuned import load_tuned, tuned_file
+    from auvsim.experiments.tuned import tuned_file
     from auvsim.experiments.tuning import TuningSetup, tune_all, write_tuned
 
     names = a.controller or list(controllers.REGISTRY)
@@ -307,9 +351,11 @@ def cmd_tune(a: argparse.Namespace) -> int:
         f"{a.workers} worker(s)",
         file=sys.stderr,
     )
+    out = tuned_file() if a.install else a.out
+    existing = load_tuned_output(out)
     results = tune_all(setup, names, a.workers)
-    out = a.out or tuned_file()
-    write_tuned(out, setup, results, load_tuned(out) if out.is_file() else {})
+    out.parent.mkdir(parents=True, exist_ok=True)
+    write_tuned(out, setup, results, existing)
     for r in results:
         print(jsonio.dumps({k: r[k] for k in ("controller", "cost", "evaluations", "seconds")}))
     print(f"wrote {out}")
@@ -336,61 +382,146 @@ def primed_form(coefficients) -> str:
     return "\n".join(lines)
 
 
+def cmd_list(a: argparse.Namespace) -> int:
+    import controllers
+    from auvsim.experiments.scenarios import shipped_scenarios
+
+    listing = {
+        "vehicles": available_vehicles(),
+        "controllers": list(controllers.REGISTRY),
+        "scenarios": shipped_scenarios(),
+    }
+    if a.json:
+        print(jsonio.dumps(listing, indent=2))
+    else:
+        for kind, names in listing.items():
+            print(f"{kind}: {', '.join(names)}")
+    return 0
+
+
+def cmd_plot(a: argparse.Namespace) -> int:
+    from auvsim.experiments.plots import PLOT_FORMATS, run_figure
+    from auvsim.sim.trajectory import load_npz
+
+    run = a.run
+    if run.is_dir():
+        found = sorted(run.glob("*.npz"))
+        if len(found) != 1:
+            raise InputError(f"{run} holds {len(found)} .npz runs; name one of them")
+        run = found[0]
+    if run.suffix != ".npz" or not run.is_file():
+        raise InputError(f"RUN must be a run's .npz file or its folder, got {a.run}")
+    out = a.out if a.out is not None else run.with_suffix(".png")
+    if out.suffix.lower() not in PLOT_FORMATS:
+        raise InputError(f"--out must end in one of {', '.join(PLOT_FORMATS)}, got {out}")
+    check_writable(out)
+    if out.exists() and not a.force:
+        raise InputError(f"--out {out} exists; pass --force to replace it")
+    try:
+        trajectory = load_npz(run)
+    except (OSError, ValueError, EOFError, zipfile.BadZipFile) as exc:
+        raise InputError(f"{run} is unreadable: {exc}") from None
+    out.parent.mkdir(parents=True, exist_ok=True)
+    print(f"wrote {run_figure(trajectory, out, run.stem)}")
+    return 0
+
+
+class _Formatter(argparse.ArgumentDefaultsHelpFormatter):
+    """Help that shows every flag's default."""
+
+
+def _command(sub: argparse._SubParsersAction, name: str, help: str) -> argparse.ArgumentParser:
+    return sub.add_parser(name, help=help, description=help, formatter_class=_Formatter)
+
+
+def add_force_argument(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--force",
+        action="store_true",
+        help="replace an earlier auvsim result in --out (a folder holding other files is "
+        "never replaced)",
+    )
+
+
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="auvsim", description="Torpedo AUV simulator (MuJoCo)")
+    import controllers
+    from auvsim.experiments.scenarios import shipped_scenarios
+
+    parser = argparse.ArgumentParser(
+        prog="auvsim", description="Torpedo AUV simulator (MuJoCo)", formatter_class=_Formatter
+    )
+    parser.add_argument("--version", action="version", version=f"auvsim {__version__}")
     sub = parser.add_subparsers(dest="command", required=True)
 
-    p = sub.add_parser("simulate", help="run a vehicle with a rudder command; writes CSV/NPZ/JSON")
+    p = _command(sub, "simulate", "run a vehicle with a rudder command; writes CSV/NPZ/JSON")
     add_vehicle_argument(p)
     r = p.add_mutually_exclusive_group()
-    r.add_argument("--rudder-deg", type=float, default=0.0, help="constant rudder angle")
+    r.add_argument(
+        "--rudder-deg",
+        type=float,
+        default=0.0,
+        help="constant rudder angle (positive: trailing edge to port, turns the bow to port)",
+    )
     r.add_argument(
         "--rudder-profile",
         type=Path,
         help="CSV with columns t_s, rudder_deg (linear interpolation)",
     )
-    p.add_argument("--duration-s", type=float, default=60.0)
+    p.add_argument("--duration-s", type=float, default=60.0, help="simulated time")
     p.add_argument("--dt-s", type=float, default=0.01, help="physics step")
     p.add_argument("--control-period-s", type=float, default=0.1, help="control period h")
     p.add_argument(
-        "--integrator", default="rk4", choices=["rk4", "implicitfast", "euler", "implicit"]
+        "--integrator",
+        default="rk4",
+        choices=["rk4", "implicitfast", "euler", "implicit"],
+        help="MuJoCo integrator",
     )
-    p.add_argument("--speed-mps", type=float, default=None, help="speed held through the water")
+    p.add_argument(
+        "--speed-mps",
+        type=float,
+        default=None,
+        help="speed held through the water (None: the vehicle's nominal speed)",
+    )
     p.add_argument("--depth-m", type=float, default=10.0, help="depth held by the stern planes")
     p.add_argument("--heading-deg", type=float, default=0.0, help="initial heading")
     add_current_arguments(p)
-    p.add_argument("--out", type=Path, default=Path("renders/simulate"))
+    p.add_argument("--out", type=Path, default=Path("renders/simulate"), help="result folder")
+    add_force_argument(p)
     add_video_arguments(p, "trajectory.mp4")
     p.set_defaults(func=cmd_simulate)
 
-    p = sub.add_parser("paper", help="every paper scenario for every controller: report + figures")
+    p = _command(sub, "paper", "every paper scenario for every controller: report + figures")
     add_vehicle_argument(p)
-    p.add_argument("--out", type=Path, default=Path("renders/paper"))
+    p.add_argument("--out", type=Path, default=Path("renders/paper"), help="result folder")
+    add_force_argument(p)
     p.add_argument("--quick", action="store_true", help="scenarios cut to 60 s (for CI)")
-    p.add_argument("--workers", type=int, default=2, help="parallel processes")
+    p.add_argument("--workers", type=int, default=2, help="parallel processes, 1-64")
     p.add_argument("--no-video", action="store_true", help="skip the comparison video")
     p.set_defaults(func=cmd_paper)
 
-    p = sub.add_parser("run", help="one scenario (shipped name or TOML file) with one controller")
-    import controllers
-    from auvsim.experiments.scenarios import shipped_scenarios
-
-    p.add_argument(
-        "scenario", help=f"a TOML file, or one of: {', '.join(shipped_scenarios())}"
-    )
+    p = _command(sub, "run", "one scenario (shipped name or TOML file) with one controller")
+    p.add_argument("scenario", help=f"a TOML file, or one of: {', '.join(shipped_scenarios())}")
     p.add_argument(
         "--controller",
         default="fuzzy-adrc-mfac",
-        help=f"one of {', '.join(controllers.REGISTRY)}; default fuzzy-adrc-mfac",
+        help=f"one of {', '.join(controllers.REGISTRY)}",
     )
-    p.add_argument("--vehicle", default=None, help="default: the scenario's, else the default")
-    p.add_argument("--out", type=Path, default=Path("renders/run"), help="default renders/run")
+    p.add_argument(
+        "--vehicle", default=None, help="vehicle (None: the scenario's, else the default)"
+    )
+    p.add_argument(
+        "--out",
+        type=Path,
+        default=None,
+        help=f"result folder (None: {DEFAULT_RUN_FOLDER}/<scenario>__<controller>)",
+    )
+    add_force_argument(p)
     add_video_arguments(p, "<scenario>__<controller>.mp4")
     p.set_defaults(func=cmd_run)
 
-    p = sub.add_parser("tune", help="tune every controller by the same procedure (fair tuning)")
+    p = _command(sub, "tune", "tune every controller by the same procedure (fair tuning)")
     add_vehicle_argument(p)
-    p.add_argument("--controller", action="append", help="only these (repeatable)")
+    p.add_argument("--controller", action="append", help="only these (repeatable; None: all)")
     p.add_argument(
         "--profile",
         default="simulation",
@@ -400,28 +531,49 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--scenario",
         default=None,
-        help="tuning scenario name or TOML file (default: the profile's)",
+        help="tuning scenario name or TOML file (None: the profile's)",
     )
     p.add_argument("--budget", type=int, default=160, help="evaluations per controller")
     p.add_argument("--initial", type=int, default=64, help="of which Sobol samples")
-    p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--workers", type=int, default=2)
-    p.add_argument(
+    p.add_argument("--seed", type=int, default=0, help="seed of the search")
+    p.add_argument("--workers", type=int, default=2, help="parallel processes, 1-64")
+    where = p.add_mutually_exclusive_group()
+    where.add_argument(
         "--out",
         type=Path,
-        default=None,
-        help="tuned-parameters file (default: the package's, used by default)",
+        default=DEFAULT_TUNED_OUT,
+        help="tuned-parameters file to write or update (a file auvsim tune wrote, or new)",
+    )
+    where.add_argument(
+        "--install",
+        action="store_true",
+        help="update the package's own tuned parameters instead (what every run uses)",
     )
     p.set_defaults(func=cmd_tune)
 
-    p = sub.add_parser("vehicle", help="mass properties and the linear yaw model of a vehicle")
-    p.add_argument("name", nargs="?", default=DEFAULT_VEHICLE)
+    p = _command(sub, "vehicle", "mass properties and the linear yaw model of a vehicle")
+    p.add_argument("name", nargs="?", default=DEFAULT_VEHICLE, help="vehicle name or folder")
     p.add_argument(
-        "--speed-mps", type=float, action="append", help="speed(s) for the yaw model (1.5, 0.5)"
+        "--speed-mps",
+        type=float,
+        action="append",
+        help="speed(s) for the yaw model (repeatable; None: 1.5 and 0.5)",
     )
     p.add_argument("--primed", action="store_true", help="print the primed coefficients")
-    p.add_argument("--json", action="store_true")
+    p.add_argument("--json", action="store_true", help="as JSON")
     p.set_defaults(func=cmd_vehicle)
+
+    p = _command(sub, "list", "the vehicles, controllers and shipped scenarios")
+    p.add_argument("--json", action="store_true", help="as JSON")
+    p.set_defaults(func=cmd_list)
+
+    p = _command(sub, "plot", "one run at a glance: heading, rudder, track, depth (PNG/SVG/PDF)")
+    p.add_argument("run", type=Path, help="a run's .npz file, or the folder holding it")
+    p.add_argument(
+        "--out", type=Path, default=None, help="figure file (None: the run's name with .png)"
+    )
+    p.add_argument("--force", action="store_true", help="replace an existing figure file")
+    p.set_defaults(func=cmd_plot)
 
     from auvsim.video.render import add_render_parser
 
@@ -436,6 +588,9 @@ def main(argv: list[str] | None = None) -> int:
     except AuvsimError as exc:
         print(f"auvsim: error: {exc}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:
+        print("auvsim: interrupted; no partial results were left", file=sys.stderr)
+        return 130
 
 
 if __name__ == "__main__":

@@ -1,5 +1,8 @@
 """Errors that the command line turns into a clear message and a non-zero exit."""
 
+import math
+import numbers
+
 
 class AuvsimError(Exception):
     """Base class of every error auvsim reports to a user."""
@@ -20,12 +23,12 @@ class SimulationDiverged(AuvsimError, RuntimeError):
 
 
 def require_finite(name: str, value: float) -> float:
-    """Return value as float, or raise naming the field if it is not a finite number."""
-    try:
-        x = float(value)
-    except (TypeError, ValueError):
-        raise InputError(f"{name} must be a finite number, got {value!r}") from None
-    if x != x or x in (float("inf"), float("-inf")):
+    """Return value as float, or raise naming the field if it is not a finite number (a
+    string or a bool is not one: "0.5" is refused, not parsed)."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise InputError(f"{name} must be a finite number, got {value!r}")
+    x = float(value)
+    if not math.isfinite(x):
         raise InputError(f"{name} must be a finite number, got {value!r}")
     return x
 

@@ -152,6 +152,7 @@ def test_good_run_writes_csv_npz_json(tmp_path, capsys):
     )
     assert rc == 0, err
     assert sorted(p.name for p in out.iterdir()) == [
+        ".auvsim-result.json",  # the manifest: what auvsim wrote here
         "trajectory.csv",
         "trajectory.json",
         "trajectory.npz",

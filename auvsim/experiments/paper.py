@@ -8,11 +8,8 @@ place at the end, so a failed run leaves no half-written report.
 
 import math
 import re
-import shutil
-import sys
 import time
 import tomllib
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import replace
 from importlib import resources
 from pathlib import Path
@@ -27,7 +24,10 @@ from auvsim.experiments.guidance import los_steady_offset_m
 from auvsim.experiments.runner import RunResult, run_scenario
 from auvsim.experiments.scenarios import Scenario, load_scenario
 from auvsim.experiments.tuned import load_tuned
+from auvsim.outputs import result_set
+from auvsim.progress import Progress
 from auvsim.vehicles.vehicle import load_vehicle
+from auvsim.workers import process_pool
 
 PAPER_SCENARIOS = (
     "heading_change",
@@ -81,11 +81,9 @@ def _job(args: tuple[str, str, str, bool, robustness.PlantError | None]) -> RunR
     return run_scenario(scenario, controller, vehicle)
 
 
-def run_all(vehicle_name: str, quick: bool, workers: int, progress: bool = True) -> list[RunResult]:
+def run_all(vehicle_name: str, quick: bool, workers: int) -> list[RunResult]:
     """Every scenario for every controller on the nominal vehicle, then the robustness runs
     (RunResult.plant says which)."""
-    from tqdm import tqdm
-
     scenarios = PAPER_SCENARIOS + BEYOND_SCENARIOS
     duration = {s: load_scenario(s).duration_s for s in scenarios}
     jobs = [(s, c, vehicle_name, quick, None) for s in scenarios for c in CONTROLLERS]
@@ -96,13 +94,11 @@ def run_all(vehicle_name: str, quick: bool, workers: int, progress: bool = True)
     ]
     # the long runs first, so the two workers finish together
     jobs.sort(key=lambda j: -(duration[j[0]] if j[4] is None else robustness.DURATION_S))
-    bar = tqdm(total=len(jobs), desc="auvsim paper", unit="run", disable=not progress)
     results = []
-    with ProcessPoolExecutor(max_workers=max(1, workers)) as pool:
+    with Progress(len(jobs), "auvsim paper", "runs") as bar, process_pool(workers) as pool:
         for result in pool.map(_job, jobs):
             results.append(result)
-            bar.update()
-    bar.close()
+            bar.advance()
     return results
 
 
@@ -549,21 +545,22 @@ def make_figures(out: Path, vehicle_name: str, results: list[RunResult]) -> None
         )
 
 
-def run_paper(out: Path, vehicle_name: str, quick: bool, workers: int, video: bool) -> Path:
+def run_paper(
+    out: Path, vehicle_name: str, quick: bool, workers: int, video: bool, force: bool = False
+) -> Path:
+    """Every run, the figures, the report and metrics.json, written into `out` as one result
+    set (auvsim.outputs): all of it or, on any failure or Ctrl-C, nothing."""
     start = time.perf_counter()
     vehicle = load_vehicle(vehicle_name)
-    every_run = run_all(vehicle.name, quick, workers, progress=sys.stderr.isatty())
-    results = [r for r in every_run if r.plant == "nominal"]
-    robust = [r for r in every_run if r.plant != "nominal"]
-    out = Path(out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    staging = out.parent / f".{out.name}.partial"
-    shutil.rmtree(staging, ignore_errors=True)
-    staging.mkdir()
-    try:
+    command = "paper --quick" if quick else "paper"
+    with result_set(out, command, force) as staging:
+        every_run = run_all(vehicle.name, quick, workers)
+        results = [r for r in every_run if r.plant == "nominal"]
+        robust = [r for r in every_run if r.plant != "nominal"]
         runs = staging / "runs"
+        runs.mkdir()
         for r in every_run:
-            r.trajectory.save(runs, stem=run_stem(r))
+            r.trajectory.write_files(runs, run_stem(r))
         make_figures(staging, vehicle.name, results)
         if video:
             _comparison_video(staging, vehicle, results)
@@ -586,13 +583,7 @@ def run_paper(out: Path, vehicle_name: str, quick: bool, workers: int, video: bo
             ],
         }
         (staging / "metrics.json").write_text(jsonio.dumps(metrics, indent=2))
-    except BaseException:
-        shutil.rmtree(staging, ignore_errors=True)
-        raise
-    if out.exists():
-        shutil.rmtree(out)
-    staging.rename(out)
-    return out
+    return Path(out)
 
 
 def _comparison_video(out: Path, vehicle, results: list[RunResult]) -> None:

@@ -1,5 +1,7 @@
-"""Figures equivalent to the paper's (matplotlib, Agg backend, PNG)."""
+"""Figures equivalent to the paper's, and of one run (matplotlib, Agg backend)."""
 
+import os
+import tempfile
 from pathlib import Path
 
 import matplotlib
@@ -9,6 +11,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from auvsim.experiments.runner import unwrapped_desired_deg
+from auvsim.outputs import publish
 from auvsim.sim.trajectory import Trajectory
 
 # The paper's colours: blue PID, red MFAC, green ADRC+MFAC, pink fuzzy (and grey for ADRC).
@@ -142,3 +145,46 @@ def cross_track_figure(
     ax.legend(fontsize=8)
     ax.grid(alpha=0.3)
     return _save(fig, path)
+
+
+PLOT_FORMATS = (".png", ".svg", ".pdf")
+
+
+def run_figure(traj: Trajectory, path: Path, title: str = "") -> Path:
+    """One run at a glance: heading (and the desired heading if recorded), rudder, the track
+    north-up, depth and pitch. The format follows the file's suffix (PNG, SVG or PDF); the file
+    appears whole or not at all."""
+    fig, ((ah, at), (ar, ad)) = plt.subplots(2, 2, figsize=(11, 7))
+    t = traj["t_s"]
+    ah.plot(t, traj["heading_unwrapped_deg"], lw=1.2, label="heading")
+    if "desired_heading_deg" in traj.columns:
+        ah.plot(t, unwrapped_desired_deg(traj), "k--", lw=1.0, label="desired")
+    ah.set(ylabel="heading, unwrapped (deg)", xlabel="time (s)")
+    ar.plot(t, traj["rudder_deg"], lw=1.0, label="rudder")
+    ar.plot(t, traj["rudder_cmd_deg"], lw=0.8, ls=":", label="command")
+    ar.set(ylabel="rudder (deg; + turns to port)", xlabel="time (s)")
+    at.plot(traj["y_m"], traj["x_m"], lw=1.2)
+    at.plot(traj["y_m"][:1], traj["x_m"][:1], "go", label="start")
+    at.set(xlabel="east (m)", ylabel="north (m)", aspect="equal")
+    ad.plot(t, traj["z_m"], lw=1.2, color="tab:brown", label="depth")
+    ad.invert_yaxis()
+    ad.set(ylabel="depth (m)", xlabel="time (s)")
+    ap = ad.twinx()
+    ap.plot(t, traj["pitch_deg"], lw=0.8, color="tab:purple", label="pitch")
+    ap.set_ylabel("pitch (deg)")
+    for ax in (ah, at, ar, ad):
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8, loc="best")
+    fig.suptitle(title)
+    fig.tight_layout()
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=path.suffix)
+    os.close(fd)
+    try:
+        fig.savefig(tmp, dpi=110)
+        publish(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+    finally:
+        plt.close(fig)
+    return path

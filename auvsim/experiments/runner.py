@@ -1,6 +1,7 @@
 """Run one scenario with one controller on one vehicle and compute its metrics."""
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -52,21 +53,54 @@ def make_controller(
         raise InputError(f"controller {name}: {exc}") from None
 
 
+# A heading law as a plain function: (desired, heading, yaw_rate, applied_rudder) -> rudder,
+# in rad and rad/s, marine convention; see docs/controllers.md for the rudder's sign.
+HeadingLaw = Callable[[float, float, float, float], float]
+
+
+class FunctionController:
+    """A plain function with the controller protocol (no inner signals, nothing to reset)."""
+
+    def __init__(self, law: HeadingLaw, sample_time_s: float, name: str | None = None):
+        self.law = law
+        self.sample_time_s = sample_time_s
+        self.name = name or getattr(law, "__name__", "function")
+
+    def reset(self) -> None:
+        pass
+
+    def step(self, desired: float, heading: float, yaw_rate: float, applied: float) -> float:
+        return float(self.law(desired, heading, yaw_rate, applied))
+
+    @property
+    def signals(self) -> dict[str, float]:
+        return {}
+
+
 def run_scenario(
     scenario: Scenario,
-    controller_name: str,
+    controller: "str | controllers.HeadingController | HeadingLaw",
     vehicle: Vehicle | None = None,
     params: dict[str, float] | None = None,
     plant: Vehicle | None = None,
     plant_label: str = "nominal",
+    progress: Callable[[float], None] | None = None,
 ) -> RunResult:
-    """The controller is made (and its tuned parameters looked up) for `vehicle`; the
-    simulation runs `plant`, by default the same vehicle."""
+    """Run a scenario with a controller and compute its metrics.
+
+    controller: a registered name (made with its tuned parameters for `vehicle`, or `params`),
+    any object with the controller protocol (controllers.HeadingController: reset, step,
+    signals, name; it is reset first and should use the scenario's control_period_s), or a
+    plain HeadingLaw function. Commands beyond the rudder's range are saturated by the servo
+    (the recorded rudder_cmd_deg keeps what was asked). The simulation runs `plant`, by default
+    the design vehicle.
+    """
+    if not isinstance(scenario, Scenario):
+        raise TypeError(f"scenario must be a Scenario (load_scenario), got {scenario!r}")
     vehicle = vehicle or load_vehicle(scenario.vehicle or DEFAULT_VEHICLE)
     plant = plant or vehicle
-    ctrl = make_controller(
-        controller_name, vehicle, scenario.control_period_s, params, scenario.tuning_profile
-    )
+    ctrl = _controller(controller, vehicle, scenario, params)
+    controller_name = getattr(ctrl, "name", type(ctrl).__name__)
     guidance, desired = _desired_heading(scenario)
     measure = _heading_sensor(scenario)
     autopilot = HeadingAutopilot(ctrl, desired, measure)
@@ -90,6 +124,7 @@ def run_scenario(
         depth_m=scenario.depth_m,
         heading_rad=math.radians(scenario.initial_heading_deg),
         extra_signals=signals,
+        progress=progress,
     )
     metrics = compute_metrics(scenario, traj, math.degrees(plant.spec.rudder.limit_rad))
     # in the run's JSON summary too, so the files hold what the terminal showed
@@ -99,6 +134,29 @@ def run_scenario(
     used = {k: v for k, v in vars(ctrl.params).items()} if hasattr(ctrl, "params") else {}
     return RunResult(
         scenario.name, controller_name, vehicle.name, used, traj, metrics, plant_label
+    )
+
+
+def _controller(
+    controller: "str | controllers.HeadingController | HeadingLaw",
+    vehicle: Vehicle,
+    scenario: Scenario,
+    params: dict[str, float] | None,
+) -> controllers.HeadingController:
+    if isinstance(controller, str):
+        return make_controller(
+            controller, vehicle, scenario.control_period_s, params, scenario.tuning_profile
+        )
+    if params is not None:
+        raise InputError("params apply to a named controller only")
+    if all(hasattr(controller, a) for a in ("step", "reset", "signals")):
+        controller.reset()
+        return controller
+    if callable(controller):
+        return FunctionController(controller, scenario.control_period_s)
+    raise TypeError(
+        "controller must be a registered name, an object with the controller protocol "
+        f"(reset, step, signals) or a function, got {controller!r}"
     )
 
 

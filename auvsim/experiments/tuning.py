@@ -33,6 +33,7 @@ from auvsim.experiments.runner import run_scenario, unwrapped_desired_deg
 from auvsim.experiments.scenarios import load_scenario
 from auvsim.outputs import atomic_write
 from auvsim.vehicles.vehicle import load_vehicle
+from auvsim.workers import process_pool
 
 FAILED_COST = 1e6
 RUDDER_WEIGHT_PER_DEG_S = 0.01
@@ -166,13 +167,11 @@ def _tune_one(args: tuple[TuningSetup, str, dict | None]) -> dict:
 def tune_all(setup: TuningSetup, names: list[str], workers: int = 2) -> list[dict]:
     """Tune the named controllers in parallel processes (one controller per task); those that
     extend another (EXTENDS) after it, on top of its result (or of its shipped tuning)."""
-    from concurrent.futures import ProcessPoolExecutor
-
     from auvsim.experiments.tuned import tuned_parameters
 
     first = [n for n in names if n not in EXTENDS]
     later = [n for n in names if n in EXTENDS]
-    with ProcessPoolExecutor(max_workers=max(1, workers)) as pool:
+    with process_pool(workers) as pool:
         results = list(pool.map(_tune_one, [(setup, n, None) for n in first]))
         done = {r["controller"]: r["parameters"] for r in results}
         bases = []
@@ -186,6 +185,11 @@ def tune_all(setup: TuningSetup, names: list[str], workers: int = 2) -> list[dic
         jobs = [(setup, n, b) for n, b in zip(later, bases, strict=True)]
         results += list(pool.map(_tune_one, jobs))
     return results
+
+
+TUNED_HEADER = (
+    "# Tuned heading-controller parameters, written by `auvsim tune`. Do not edit by hand:"
+)
 
 
 def write_tuned(path: Path, setup: TuningSetup, results: list[dict], existing: dict) -> Path:
@@ -205,7 +209,7 @@ def write_tuned(path: Path, setup: TuningSetup, results: list[dict], existing: d
         "cost": {**old.get("cost", {}), **{r["controller"]: r["cost"] for r in results}},
     }
     lines = [
-        "# Tuned heading-controller parameters, written by `auvsim tune`. Do not edit by hand:",
+        TUNED_HEADER,
         "# rerun the tuner (its procedure: auvsim/experiments/tuning.py, docs/experiments.md).",
     ]
     for vehicle, profiles in meta.items():

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
-from auvsim.errors import InputError, SimulationDiverged, require_range
+from auvsim.errors import InputError, SimulationDiverged, require_finite, require_range
 from auvsim.physics.currents import CurrentField, CurrentSpec
 from auvsim.physics.frames import (
     euler_from_rotation,
@@ -34,6 +34,11 @@ INTEGRATORS = {
     "euler": mujoco.mjtIntegrator.mjINT_EULER,
     "implicit": mujoco.mjtIntegrator.mjINT_IMPLICIT,
 }
+# The record is preallocated: 5e6 samples of ~30 columns is 1.2 GB.
+MAX_SAMPLES = 5_000_000
+# No free surface is modelled, so the hull must stay well below it (1 m is three Sailfish
+# diameters); the lower end is the deepest ocean.
+MIN_DEPTH_M, MAX_DEPTH_M = 1.0, 11_000.0
 MAX_SPEED_MPS = 50.0  # beyond this the state is taken as diverged
 MAX_RATE_RAD_S = 20.0
 
@@ -67,6 +72,10 @@ class Simulation:
         autopilots: Autopilots | None = None,
         disturbance: Callable[[float, np.ndarray], None] | None = None,
     ):
+        if not isinstance(vehicle, Vehicle):
+            raise TypeError(f"vehicle must be a Vehicle (load_vehicle(name)), got {vehicle!r}")
+        if not isinstance(current, CurrentSpec | None):
+            raise TypeError(f"current must be a CurrentSpec or None, got {current!r}")
         require_range("dt_s", dt_s, 0.0, 0.1, low_open=True, unit="s")
         if integrator not in INTEGRATORS:
             raise InputError(
@@ -174,7 +183,14 @@ class Simulation:
         max_thrust = self.vehicle.spec.max_thrust_n
         if thrust_n is not None:
             require_range("thrust_n", thrust_n, 0.0, max_thrust, unit="N")
+        require_range("depth_m", depth_m, MIN_DEPTH_M, MAX_DEPTH_M, unit="m")
+        require_finite("heading_rad", heading_rad)
         n = math.floor(duration_s / h + 1e-9) + 1
+        if n > MAX_SAMPLES:
+            raise InputError(
+                f"duration_s / control_period_s = {n - 1} samples; at most {MAX_SAMPLES} are "
+                "recorded (about 1.2 GB): shorten duration_s or lengthen control_period_s"
+            )
         record = Recorder(n, self.record_meta(h), self.layer.current)
         rudder_spec, stern_spec = self.vehicle.spec.rudder, self.vehicle.spec.stern_plane
         ap = self.autopilots
@@ -191,12 +207,11 @@ class Simulation:
             for k in range(n):
                 s = self.sample()
                 self._check(s)
-                command = rudder_fn(s)
-                if not abs(command) <= rudder_spec.limit_rad + 1e-12:
-                    raise InputError(
-                        f"rudder command {math.degrees(command):.3f} deg at t = {s.time_s:.2f} s "
-                        f"is outside the rudder range +-{math.degrees(rudder_spec.limit_rad):g} deg"
-                    )
+                asked = rudder_fn(s)
+                if not math.isfinite(asked):
+                    raise InputError(f"rudder command at t = {s.time_s:.2f} s is {asked!r}")
+                # the servo saturates; the record keeps what was asked
+                command = min(max(asked, -rudder_spec.limit_rad), rudder_spec.limit_rad)
                 if thrust_n is None:  # speed hold
                     err_u = speed - s.nu_r[0]
                     thrust = ff + ap.speed_kp_n_per_mps * err_u + ap.speed_ki_n_per_m * speed_int
@@ -214,7 +229,7 @@ class Simulation:
                 stern_cmd = ap.pitch_kp * (s.pitch_rad - pitch_sp) + ap.pitch_kd_s * s.nu[4]
                 stern_cmd = min(max(stern_cmd, -stern_spec.limit_rad), stern_spec.limit_rad)
                 extras = extra_signals() if extra_signals is not None else None
-                record.store(k, k * h, s, command, float(ctrl[ith]), self.layer, extras)
+                record.store(k, k * h, s, asked, float(ctrl[ith]), self.layer, extras)
                 if k == n - 1:
                     break
                 left = substeps

@@ -8,9 +8,11 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from auvsim import jsonio
-from auvsim.outputs import atomic_write
+from auvsim.outputs import atomic_write, result_set, safe_stem
 
 if TYPE_CHECKING:
+    import pandas
+
     from auvsim.physics.currents import CurrentField
     from auvsim.physics.plugin import HydrodynamicLayer
     from auvsim.sim.sample import Sample
@@ -77,13 +79,28 @@ class Trajectory:
             "final_yaw_rate_dps": float(c["r_dps"][-1]),
         }
 
-    def save(self, out_dir: Path, stem: str = "trajectory") -> list[Path]:
-        """Write <stem>.csv, <stem>.npz and <stem>.json into out_dir, each atomically."""
-        out_dir = Path(out_dir)
-        out_dir.mkdir(parents=True, exist_ok=True)
+    def to_pandas(self) -> "pandas.DataFrame":
+        """The columns as a DataFrame (units in the column names), the metadata in .attrs."""
+        import pandas
+
+        frame = pandas.DataFrame({k: np.asarray(v) for k, v in self.columns.items()})
+        frame.attrs.update(self.meta)
+        return frame
+
+    def save(self, out_dir: Path, stem: str = "trajectory", force: bool = False) -> list[Path]:
+        """Write <stem>.csv, <stem>.npz and <stem>.json as one result set in out_dir (see
+        auvsim.outputs: a folder auvsim did not write is refused; its own earlier result is
+        replaced only with force=True)."""
+        safe_stem(stem, "stem")
+        with result_set(Path(out_dir), "Trajectory.save", force, flag="out_dir") as staging:
+            names = [p.name for p in self.write_files(staging, stem)]
+        return [Path(out_dir).absolute() / n for n in names]
+
+    def write_files(self, folder: Path, stem: str) -> list[Path]:
+        """Write <stem>.csv, .npz and .json into an existing folder, each file atomically."""
+        safe_stem(stem, "stem")
         names = list(self.columns)
         data = np.column_stack([self.columns[n] for n in names])
-        paths = []
 
         def write_csv(f):
             w = csv.writer(f)
@@ -97,13 +114,14 @@ class Trajectory:
         def write_json(f):
             f.write(jsonio.dumps(self.summary(), indent=2))
 
-        for ext, writer, mode in (
-            ("csv", write_csv, "w"),
-            ("npz", write_npz, "wb"),
-            ("json", write_json, "w"),
-        ):
-            paths.append(atomic_write(out_dir / f"{stem}.{ext}", writer, mode))
-        return paths
+        return [
+            atomic_write(Path(folder) / f"{stem}.{ext}", writer, mode)
+            for ext, writer, mode in (
+                ("csv", write_csv, "w"),
+                ("npz", write_npz, "wb"),
+                ("json", write_json, "w"),
+            )
+        ]
 
 
 class Recorder:

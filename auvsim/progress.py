@@ -1,0 +1,70 @@
+"""Progress of long work on stderr: a bar on a terminal, a line every few seconds elsewhere
+(a log file or CI shows that the work moves, too)."""
+
+import sys
+import time
+from collections.abc import Callable
+from typing import TextIO
+
+LINE_EVERY_S = 10.0
+
+
+class Progress:
+    """Counts `done` out of `total` units of work; call update() or advance(), then close()."""
+
+    def __init__(
+        self,
+        total: float,
+        label: str,
+        unit: str,
+        stream: TextIO | None = None,
+        every_s: float = LINE_EVERY_S,
+        clock: Callable[[], float] = time.monotonic,
+    ):
+        self.total, self.label, self.unit = total, label, unit
+        self.stream = stream or sys.stderr
+        self.done = 0.0
+        self._every_s, self._clock = every_s, clock
+        self._start = self._last = clock()
+        self._bar = None
+        if self.stream.isatty():
+            from tqdm import tqdm
+
+            self._bar = tqdm(total=total, desc=label, unit=unit, leave=False, file=self.stream)
+
+    def update(self, done: float) -> None:
+        self.done = done
+        if self._bar is not None:
+            self._bar.n = round(done, 3)
+            self._bar.refresh()
+        elif self._clock() - self._last >= self._every_s:
+            self._line()
+
+    def advance(self, n: float = 1) -> None:
+        self.update(self.done + n)
+
+    def close(self) -> None:
+        if self._bar is not None:
+            self._bar.close()
+        else:
+            self._line()
+
+    def _line(self) -> None:
+        now = self._clock()
+        self._last = now
+        share = 100.0 * self.done / self.total if self.total else 100.0
+        print(
+            f"{self.label}: {self.done:g}/{self.total:g} {self.unit} ({share:.0f} %), "
+            f"{now - self._start:.0f} s",
+            file=self.stream,
+            flush=True,
+        )
+
+    def __enter__(self) -> "Progress":
+        return self
+
+    def __exit__(self, exc_type, *_) -> None:
+        if exc_type is None:
+            self.close()
+        elif self._bar is not None:  # a failed run says so itself; no closing line
+            self._bar.close()
