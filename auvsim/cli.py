@@ -346,13 +346,13 @@ def cmd_tune(a: argparse.Namespace) -> int:
     vehicle = load_vehicle(a.vehicle)
     require_workers(a.workers)
     setup = TuningSetup(vehicle.name, a.profile, a.budget, a.initial, a.seed, a.scenario)
+    out = tuned_file() if a.install else a.out
+    existing = load_tuned_output(out)
     print(
         f"tuning {', '.join(names)} on {vehicle.name}: {a.budget} evaluations each, "
         f"{a.workers} worker(s)",
         file=sys.stderr,
     )
-    out = tuned_file() if a.install else a.out
-    existing = load_tuned_output(out)
     results = tune_all(setup, names, a.workers)
     out.parent.mkdir(parents=True, exist_ok=True)
     write_tuned(out, setup, results, existing)

@@ -1,12 +1,22 @@
 """Progress of long work on stderr: a bar on a terminal, a line every few seconds elsewhere
 (a log file or CI shows that the work moves, too)."""
 
+import os
 import sys
 import time
 from collections.abc import Callable
 from typing import TextIO
 
-LINE_EVERY_S = 10.0
+
+def _line_every_s() -> float:
+    """Seconds between progress lines off a terminal: AUVSIM_PROGRESS_EVERY_S, else 10."""
+    try:
+        return max(0.0, float(os.environ.get("AUVSIM_PROGRESS_EVERY_S", "10")))
+    except ValueError:
+        return 10.0
+
+
+LINE_EVERY_S = _line_every_s()
 
 
 class Progress:
