@@ -1,7 +1,7 @@
 """The house's plan holds: imports run one way, floor by floor, with no circle.
 
 Floors, lowest first (auvsim/*/__init__.py says the same in words):
-  base         auvsim (its __init__), auvsim.errors, auvsim.jsonio, auvsim.outputs; controllers
+  base         auvsim (its __init__), errors, jsonio, outputs, progress, workers; controllers
   physics      auvsim.physics
   vehicles     auvsim.vehicles
   sim          auvsim.sim
@@ -22,7 +22,14 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 FLOORS = ("base", "physics", "vehicles", "sim", "video", "experiments", "cli")
-BASE_MODULES = {"auvsim", "auvsim.errors", "auvsim.jsonio", "auvsim.outputs"}
+BASE_MODULES = {
+    "auvsim",
+    "auvsim.errors",
+    "auvsim.jsonio",
+    "auvsim.outputs",
+    "auvsim.progress",
+    "auvsim.workers",
+}
 SIMULATOR_PACKAGES = {"mujoco", "dm_control", "auvsim"}
 MAY_IMPORT_CONTROLLERS = {"experiments", "cli"}
 
