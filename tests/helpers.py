@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
-from auvsim.vehicles.build_models import generate
+from auvsim.vehicles.build_models import write_generated
 from auvsim.vehicles.vehicle import Vehicle, models_root
 
 
@@ -41,7 +41,7 @@ def vehicle_variant(
     coefficients: dict[str, float] | None = None,
 ) -> Vehicle:
     """A copy of a shipped vehicle with some vehicle.toml fields and/or the whole coefficient
-    table replaced; its MJCF is generated afresh."""
+    table replaced; its generated files are made afresh."""
     folder = tmp_path / base
     shutil.copytree(models_root() / base, folder)
     if vehicle_changes:
@@ -53,7 +53,7 @@ def vehicle_variant(
         data = tomllib.loads((folder / "hydrodynamics.toml").read_text())
         data["coefficients"] = {k: {"value": v} for k, v in coefficients.items()}
         (folder / "hydrodynamics.toml").write_text(dump_toml(data))
-    (folder / f"{base}.xml").write_text(generate(folder))
+    write_generated([folder])
     return Vehicle(folder)
 
 

@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 
 from auvsim.cli import main
+from auvsim.vehicles import provenance
 from auvsim.vehicles.vehicle import DEFAULT_VEHICLE, models_root
 
 
@@ -66,7 +67,10 @@ def vehicle_copy(tmp_path):
 
 
 def test_unreadable_model_file(tmp_path, capsys, vehicle_copy):
-    (vehicle_copy / "remus100.xml").write_text("<mujoco><worldbody><body name= garbage")
+    """A broken MJCF that the stamp vouches for (as a generator bug would write it)."""
+    xml = vehicle_copy / "remus100.xml"
+    garbage = "<mujoco><worldbody><body name= garbage"
+    xml.write_text(provenance.stamped(xml, provenance.inputs_digest(vehicle_copy), garbage))
     out = tmp_path / "out"
     rc, _, err = run(
         ["simulate", "--vehicle", str(vehicle_copy), "--duration-s", "1", "--out", str(out)], capsys

@@ -165,11 +165,32 @@ def _base() -> tuple[dict, dict]:
     return data["meta"], {k: e["value"] for k, e in data["coefficients"].items()}
 
 
-def test_missing_coefficient_is_named(tmp_path):
+# Names the loader used to let go as zero: nonlinear damping, added-mass cross terms, roll.
+@pytest.mark.parametrize("name", ["N_ur", "K_p|p|", "X_wq", "M_rp", "Y_r|r|", "X_u|u|"])
+def test_missing_coefficient_is_named_with_its_file(tmp_path, name):
     meta, coef = _base()
-    del coef["N_ur"]
-    with pytest.raises(InputError, match=r"missing coefficient\(s\) N_ur"):
-        load_coefficients(_write(tmp_path, meta, coef))
+    del coef[name]
+    path = _write(tmp_path, meta, coef)
+    with pytest.raises(InputError, match=r"missing coefficient\(s\) ") as err:
+        load_coefficients(path)
+    assert name in str(err.value) and str(path) in str(err.value)
+    assert "0.0 to declare it zero" in str(err.value)
+
+
+def test_a_coefficient_written_as_zero_is_declared_zero(tmp_path):
+    """A vehicle without roll damping says so: K_p|p| = 0.0 loads, and the term drops out."""
+    meta, coef = _base()
+    coef["K_p|p|"] = 0.0
+    c = load_coefficients(_write(tmp_path, meta, coef))
+    assert c.get("K_p|p|") == 0.0
+    assert "K_p|p|" not in {t.name for t, _ in c.terms()}
+    assert "N_r|r|" in {t.name for t, _ in c.terms()}
+
+
+def test_every_model_coefficient_is_required():
+    """The required list is Prestero's REMUS set: the whole torpedo model, nothing optional."""
+    assert set(REQUIRED) == set(_remus_tables()["coefficients"])
+    assert len(REQUIRED) == len(set(REQUIRED)) == 44
 
 
 @pytest.mark.parametrize("key", ["vehicle", "rho_kg_m3", "length_m", "form", "convention"])
@@ -235,12 +256,14 @@ def test_missing_and_unreadable_files(tmp_path):
         load_coefficients(garbage)
 
 
-def test_required_list_and_defaults(remus):
+def test_an_absent_coefficient_is_an_error_naming_it_and_the_file(remus):
     c = remus.coefficients
-    assert set(REQUIRED) <= set(c.values)
-    assert c.get("N_sv|vw||r|") == 0.0  # absent: zero
-    changed = c.with_values({"N_ur": 1.5})
+    with pytest.raises(InputError, match=r"coefficient N_sv\|vw\|\|r\| is not given") as err:
+        c.get("N_sv|vw||r|")
+    assert str(REMUS_FILE) in str(err.value)
+    changed = c.with_values({"N_ur": 1.5, "N_sv|vw||r|": 0.25})
     assert changed.get("N_ur") == 1.5 and c.get("N_ur") == -2.0
+    assert changed.get("N_sv|vw||r|") == 0.25 and changed.origin == c.origin
     with pytest.raises(InputError):
         c.with_values({"N_bogus": 1.0})
     assert math.isclose(c.rho, RHO) and math.isclose(c.length, LENGTH)

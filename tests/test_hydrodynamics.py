@@ -13,7 +13,7 @@ AXES = "XYZKMN"
 
 
 def single(name: str, value: float) -> CoefficientSet:
-    return CoefficientSet("test", 1030.0, 1.33, "test", {name: value}, {})
+    return CoefficientSet("test", 1030.0, 1.33, "test", {name: value}, {}, "a test term")
 
 
 def only(axis: str, value: float) -> np.ndarray:

@@ -178,7 +178,7 @@ def by_hand(nu_r, rudder):
 def test_generalized_force_matches_mj_apply_ft(remus, current):
     m = remus.compile()
     d = mujoco.MjData(m)
-    coefficients = CoefficientSet("t", 1030.0, 1.33, "t", dict(TERMS), {})
+    coefficients = CoefficientSet("t", 1030.0, 1.33, "t", dict(TERMS), {}, "test terms")
     buoyancy = 306.0
     field = None if current is None else CurrentField(current)
     layer = HydrodynamicLayer(m, d, coefficients, buoyancy, field)

@@ -119,38 +119,27 @@ def from_primed(values: dict[str, float], rho: float, length: float) -> dict[str
     return {k: v * primed_scale(parse_name(k), rho, length) for k, v in values.items()}
 
 
-# Coefficients every vehicle file must give (a symmetric torpedo's linear set and its
-# added mass); all others default to zero.
+# The torpedo model's coefficients (Prestero 2001's set: what the hydrodynamic layer applies to
+# the shipped vehicles, what the estimator produces, and what the linear yaw and pitch models,
+# the autopilots and the robustness study read by name). Every vehicle file must give each of
+# them; one the vehicle does not have is declared by writing it as 0.0, never left out, so that
+# a forgotten line is an error and not a silent zero. A file may add further terms (say the
+# paper's Y_sv|vw||r|): the layer applies whatever it lists.
 REQUIRED = (
-    "X_u|u|",
-    "X_udot",
-    "Y_vdot",
-    "Y_rdot",
-    "Z_wdot",
-    "Z_qdot",
-    "K_pdot",
-    "M_wdot",
-    "M_qdot",
-    "N_vdot",
-    "N_rdot",
-    "Y_uv",
-    "Y_ur",
-    "N_uv",
-    "N_ur",
-    "Z_uw",
-    "Z_uq",
-    "M_uw",
-    "M_uq",
-    "Y_uudr",
-    "N_uudr",
-    "Z_uuds",
-    "M_uuds",
-)
+    "X_u|u|", "X_udot", "X_wq", "X_qq", "X_vr", "X_rr",
+    "Y_v|v|", "Y_r|r|", "Y_uv", "Y_ur", "Y_vdot", "Y_rdot", "Y_wp", "Y_pq", "Y_uudr",
+    "Z_w|w|", "Z_q|q|", "Z_uw", "Z_uq", "Z_wdot", "Z_qdot", "Z_vp", "Z_rp", "Z_uuds",
+    "K_p|p|", "K_pdot",
+    "M_w|w|", "M_q|q|", "M_uw", "M_uq", "M_wdot", "M_qdot", "M_vp", "M_rp", "M_uuds",
+    "N_v|v|", "N_r|r|", "N_uv", "N_ur", "N_vdot", "N_rdot", "N_wp", "N_pq", "N_uudr",
+)  # fmt: skip
+_DECLARE_ZERO = "write it as 0.0 to declare it zero"
 
 
 @dataclass(frozen=True)
 class CoefficientSet:
-    """Dimensional SI coefficients of one vehicle, with the convention they follow."""
+    """Dimensional SI coefficients of one vehicle, with the convention they follow and the
+    file (or other origin) they came from, which errors name."""
 
     vehicle: str
     rho: float
@@ -158,9 +147,13 @@ class CoefficientSet:
     convention: str
     values: dict[str, float]
     sources: dict[str, str]
+    origin: str
 
     def get(self, name: str) -> float:
-        return self.values.get(name, 0.0)
+        """A coefficient by name; one the set does not give is an error, not a zero."""
+        if name not in self.values:
+            raise InputError(f"{self.origin}: coefficient {name} is not given ({_DECLARE_ZERO})")
+        return self.values[name]
 
     def terms(self) -> list[tuple[Term, float]]:
         """Every non-added-mass term with its dimensional value."""
@@ -186,7 +179,7 @@ class CoefficientSet:
         values = dict(self.values)
         values.update(changes)
         return CoefficientSet(
-            self.vehicle, self.rho, self.length, self.convention, values, self.sources
+            self.vehicle, self.rho, self.length, self.convention, values, self.sources, self.origin
         )
 
 
@@ -222,7 +215,12 @@ def load_coefficients(path: Path) -> CoefficientSet:
         sources[name] = entry.get("source", "") if isinstance(entry, dict) else ""
     missing = [k for k in REQUIRED if k not in values]
     if missing:
-        raise InputError(f"{path}: missing coefficient(s) {', '.join(missing)}")
+        raise InputError(
+            f"{path}: missing coefficient(s) {', '.join(missing)} (every coefficient of the "
+            f"torpedo model must be given; {_DECLARE_ZERO})"
+        )
     if form == "primed":
         values = from_primed(values, rho, length)
-    return CoefficientSet(meta["vehicle"], rho, length, meta["convention"], values, sources)
+    return CoefficientSet(
+        meta["vehicle"], rho, length, meta["convention"], values, sources, str(path)
+    )

@@ -3,6 +3,8 @@
     python -m auvsim.vehicles.build_models          # rewrite every models/<name>/<name>.xml
                                                     # (and hydrodynamics.toml where estimated)
     python -m auvsim.vehicles.build_models --check  # exit 1 if a checked-in file is stale
+    python -m auvsim.vehicles.build_models --vehicle-dir PATH [--check]   # one folder only
+                                                    # (a copied vehicle; docs/vehicles.md)
 
 The hull is a convex mesh of revolution sampled from the Myring profile, with its origin at
 the centre of buoyancy; the CG sits below it. The rudder (upper and lower blades) and the stern
@@ -21,8 +23,16 @@ import mujoco
 import numpy as np
 from dm_control import mjcf
 
+from auvsim.errors import InputError, require_range
 from auvsim.vehicles.estimation import COEFFICIENT_KEYS, UNITS, coefficient_parts
 from auvsim.vehicles.geometry import FinGeometry, HullGeometry, load_geometry
+from auvsim.vehicles.provenance import (
+    HYDRODYNAMICS_FILE,
+    generated_paths,
+    inputs_digest,
+    regenerate_command,
+    stamped,
+)
 from auvsim.vehicles.vehicle import (
     HULL_BODY,
     VehicleSpec,
@@ -211,17 +221,18 @@ def generate(folder: Path) -> str:
     return build_mjcf(spec, hull, fins).to_xml_string(precision=12)
 
 
-def estimated_hydrodynamics(folder: Path) -> str | None:
-    """hydrodynamics.toml text for a vehicle whose coefficients are estimated from its
-    geometry ([hydrodynamics] source = "estimated" in vehicle.toml), else None."""
-    data = tomllib.loads((folder / "vehicle.toml").read_text())
-    table = data.get("hydrodynamics", {})
-    if table.get("source") != "estimated":
-        return None
-    rho = float(table.get("rho_kg_m3", 1030.0))
+def estimated_hydrodynamics(folder: Path) -> str:
+    """hydrodynamics.toml text of a vehicle whose coefficients are estimated from its geometry
+    ([hydrodynamics] source = "estimated" in vehicle.toml)."""
+    path = folder / "vehicle.toml"
+    table = tomllib.loads(path.read_text())["hydrodynamics"]
+    if "rho_kg_m3" not in table:
+        raise InputError(f"{path}: [hydrodynamics] is missing 'rho_kg_m3' (kg/m^3)")
+    rho = require_range(f"{path.name} [hydrodynamics] rho_kg_m3", table["rho_kg_m3"], 0.0, None,
+                        low_open=True, unit="kg/m^3")  # fmt: skip
     hull, fins = load_geometry(folder / "geometry.toml")
     parts = coefficient_parts(hull, fins, rho)
-    name = data["vehicle"]["name"]
+    name = load_vehicle_spec(path).name
     lines = [
         f"# {name}: hydrodynamic coefficients ESTIMATED from geometry.toml by",
         "# auvsim.vehicles.estimation (Prestero 2001's methods; docs/estimation.md).",
@@ -250,31 +261,66 @@ def estimated_hydrodynamics(folder: Path) -> str | None:
 
 
 def generated_files(folder: Path) -> dict[Path, str]:
-    """Every file generated for one vehicle folder, with its content."""
+    """Every file generated for one vehicle folder, with its content, stamped with the digest
+    of its inputs (auvsim.vehicles.provenance)."""
+    inputs = inputs_digest(folder)
     files = {}
-    hydro = estimated_hydrodynamics(folder)
-    if hydro is not None:
-        files[folder / "hydrodynamics.toml"] = hydro
-    files[folder / f"{folder.name}.xml"] = generate(folder)
+    for path in generated_paths(folder):
+        estimated = path.name == HYDRODYNAMICS_FILE
+        body = estimated_hydrodynamics(folder) if estimated else generate(folder)
+        files[path] = stamped(path, inputs, body)
     return files
+
+
+def write_generated(folders: list[Path]) -> list[Path]:
+    """Generate every folder's files, and only then write them: bad data writes nothing."""
+    files = {path: text for folder in folders for path, text in generated_files(folder).items()}
+    for path, text in files.items():
+        path.write_text(text)
+    return list(files)
+
+
+def stale_files(folders: list[Path]) -> list[Path]:
+    """Generated files that differ from what the generator makes now (also after a change of
+    the generator's code, which the load-time stamp cannot see)."""
+    return [
+        path
+        for folder in folders
+        for path, text in generated_files(folder).items()
+        if not path.is_file() or path.read_text() != text
+    ]
+
+
+def _vehicle_folder(path: Path) -> Path:
+    if not (path / "vehicle.toml").is_file():
+        raise InputError(f"--vehicle-dir {path}: not a vehicle folder (it has no vehicle.toml)")
+    return path
 
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--check", action="store_true", help="fail if a file is stale")
+    parser.add_argument(
+        "--vehicle-dir", type=Path, help="only this vehicle folder (default: every shipped one)"
+    )
     args = parser.parse_args(argv)
-    stale = []
-    for name in available_vehicles():
-        for path, text in generated_files(models_root() / name).items():
-            if args.check:
-                if not path.is_file() or path.read_text() != text:
-                    stale.append(str(path))
-            else:
-                path.write_text(text)
+    try:
+        if args.vehicle_dir is not None:
+            folders = [_vehicle_folder(args.vehicle_dir)]
+            command = regenerate_command(args.vehicle_dir)
+        else:
+            folders = [models_root() / name for name in available_vehicles()]
+            command = "python -m auvsim.vehicles.build_models"
+        if not args.check:
+            for path in write_generated(folders):
                 print(f"wrote {path}")
+            return 0
+        stale = stale_files(folders)
+    except InputError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
     if stale:
-        command = "python -m auvsim.vehicles.build_models"
-        print(f"stale generated files: {', '.join(stale)} (run {command})")
+        print(f"stale generated files: {', '.join(map(str, stale))} (run {command})")
         return 1
     return 0
 

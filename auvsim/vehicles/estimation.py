@@ -18,19 +18,12 @@ from dataclasses import dataclass
 
 from scipy.integrate import quad
 
-from auvsim.physics.coefficients import ANGULAR, parse_name
+from auvsim.physics.coefficients import ANGULAR, REQUIRED, parse_name
 from auvsim.vehicles.geometry import QUAD_EPSABS, QUAD_EPSREL, FinGeometry, HullGeometry
 
 ADDED_MASS, BODY, FIN = "added_mass", "body", "fin"
 
-COEFFICIENT_KEYS = (
-    "X_u|u|", "X_udot", "X_wq", "X_qq", "X_vr", "X_rr",
-    "Y_v|v|", "Y_r|r|", "Y_uv", "Y_ur", "Y_vdot", "Y_rdot", "Y_wp", "Y_pq", "Y_uudr",
-    "Z_w|w|", "Z_q|q|", "Z_uw", "Z_uq", "Z_wdot", "Z_qdot", "Z_vp", "Z_rp", "Z_uuds",
-    "K_p|p|", "K_pdot",
-    "M_w|w|", "M_q|q|", "M_uw", "M_uq", "M_wdot", "M_qdot", "M_vp", "M_rp", "M_uuds",
-    "N_v|v|", "N_r|r|", "N_uv", "N_ur", "N_vdot", "N_rdot", "N_wp", "N_pq", "N_uudr",
-)  # fmt: skip
+COEFFICIENT_KEYS = REQUIRED  # the estimator gives every coefficient the model needs
 
 # Hoerner, Fluid-Dynamic Lift (1985): body-lift slope of a slender body, 0.003 per degree per
 # unit l/d (his figure for 6.7 <= l/d <= 10), centre of that lift at 0.65 l aft of the nose. The

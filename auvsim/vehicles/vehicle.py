@@ -17,6 +17,7 @@ import numpy as np
 
 from auvsim.errors import InputError, require_range
 from auvsim.physics.coefficients import CoefficientSet, load_coefficients
+from auvsim.vehicles.provenance import check_generated, mjcf_path
 
 DEFAULT_VEHICLE = "sailfish"  # the paper's vehicle
 HULL_BODY = "hull"
@@ -148,8 +149,9 @@ class Vehicle:
     def __init__(self, folder: Path):
         self.folder = Path(folder)
         self.spec = load_vehicle_spec(self.folder / "vehicle.toml")
+        check_generated(self.folder)  # before the coefficients: an estimated set is generated
         self.coefficients: CoefficientSet = load_coefficients(self.folder / "hydrodynamics.toml")
-        self.mjcf_path = self.folder / f"{self.folder.name}.xml"
+        self.mjcf_path = mjcf_path(self.folder)
         self._model: mujoco.MjModel | None = None
 
     @property
@@ -229,9 +231,11 @@ def _is_in_subtree(m: mujoco.MjModel, body: int, root: int) -> bool:
 def load_vehicle(name_or_folder: str | Path = DEFAULT_VEHICLE) -> Vehicle:
     """A vehicle by name (one of `available_vehicles()`) or by the path of its folder."""
     candidate = Path(name_or_folder)
+    names = available_vehicles()
     if candidate.is_dir() and (candidate / "vehicle.toml").is_file():
         return Vehicle(candidate)
-    names = available_vehicles()
+    if candidate.is_dir() and str(name_or_folder) not in names:
+        raise InputError(f"vehicle folder {candidate} has no vehicle.toml (docs/vehicles.md)")
     if str(name_or_folder) not in names:
         raise InputError(f"unknown vehicle {name_or_folder!r}; available: {', '.join(names)}")
     return Vehicle(models_root() / str(name_or_folder))
