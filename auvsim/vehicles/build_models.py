@@ -200,13 +200,19 @@ def _set_hull_inertial(root: mjcf.RootElement, hull_body, spec: VehicleSpec) -> 
         fin_inertia += mb * (offset @ offset * np.eye(3) - np.outer(offset, offset))
     hull_mass = spec.mass_kg - fin_mass
     if hull_mass <= 0:
-        raise ValueError(f"{spec.name}: moving fins weigh more than the vehicle")
+        raise InputError(
+            f"{spec.name}: [rudder] and [stern_plane] moving_mass_kg ({fin_mass:g} kg together) "
+            f"must be less than [mass] mass_kg ({spec.mass_kg:g} kg)"
+        )
     hull_com = (spec.mass_kg * cg - fin_moment) / hull_mass
     d = hull_com - cg
     target = np.diag(spec.inertia_kg_m2)  # FRD and FLU diagonals are the same
     hull_inertia = target - fin_inertia - hull_mass * (d @ d * np.eye(3) - np.outer(d, d))
     if np.any(np.linalg.eigvalsh(hull_inertia) <= 0):
-        raise ValueError(f"{spec.name}: the fins' inertia exceeds the vehicle's")
+        raise InputError(
+            f"{spec.name}: [mass] inertia_kg_m2 {list(spec.inertia_kg_m2)} is too small for the "
+            "moving fins' share of it (their moving_mass_kg at the fin post)"
+        )
     inertial = hull_body.inertial
     inertial.pos = list(hull_com)
     inertial.mass = hull_mass
