@@ -156,6 +156,18 @@ def test_build_models_writes_nothing_when_the_data_are_bad(tmp_path, capsys, old
     assert {p.name: p.read_text() for p in folder.iterdir()} == before
 
 
+@pytest.mark.parametrize(
+    ("rgba", "message"),
+    [("[0.9, 0.35, 0.1, 1.5]", r"rgba must be in \[0, 1\], got 1.5"),
+     ("[0.9, 0.35, 0.1]", "rgba must be a list of 4 numbers")],
+)  # fmt: skip
+def test_a_bad_colour_is_named(tmp_path, rgba, message):
+    folder = copy_of(tmp_path, "sailfish")
+    edit(folder / "vehicle.toml", "rgba = [0.9, 0.35, 0.1, 1.0]", f"rgba = {rgba}")
+    with pytest.raises(InputError, match=message):
+        load_vehicle(folder)
+
+
 def test_a_folder_without_vehicle_toml_is_named(tmp_path):
     with pytest.raises(InputError, match=r"has no vehicle\.toml"):
         load_vehicle(tmp_path)

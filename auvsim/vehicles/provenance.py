@@ -5,7 +5,8 @@ hydrodynamics.toml are generated from vehicle.toml and geometry.toml by
 `python -m auvsim.vehicles.build_models`. Each generated file starts with a stamp line that
 records two SHA-256 digests: of the inputs (their parsed TOML, so that editing a comment or the
 layout changes nothing) and of the rest of the file itself (so that a hand edit shows). Loading
-a vehicle compares both, which costs two TOML parses and one hash, never a rebuild. The stamp
+a vehicle compares both, which costs the inputs' parse and a hash of each generated file
+(milliseconds), never a rebuild. The stamp
 cannot see a change of the generator's code: `build_models --check` regenerates the shipped
 models and compares them whole (a test runs it).
 

@@ -21,6 +21,7 @@ from auvsim.vehicles.provenance import check_generated, mjcf_path
 
 DEFAULT_VEHICLE = "sailfish"  # the paper's vehicle
 HULL_BODY = "hull"
+DEFAULT_RGBA = (0.9, 0.7, 0.1, 1.0)  # hull colour in videos when vehicle.toml gives none
 
 
 def models_root() -> Path:
@@ -79,6 +80,13 @@ def _vector(table: dict, path: Path, section: str, key: str, n: int) -> tuple[fl
     return tuple(require_range(f"{path.name} [{section}] {key}", v) for v in value)
 
 
+def _rgba(table: dict, path: Path) -> tuple[float, ...]:
+    if "rgba" not in table:
+        return DEFAULT_RGBA
+    rgba = _vector(table, path, "vehicle", "rgba", 4)
+    return tuple(require_range(f"{path.name} [vehicle] rgba", c, 0.0, 1.0) for c in rgba)
+
+
 def _surface(data: dict, path: Path, section: str) -> SurfaceSpec:
     t = _table(data, path, section)
     return SurfaceSpec(
@@ -114,7 +122,7 @@ def load_vehicle_spec(path: Path) -> VehicleSpec:
         stern_plane=_surface(data, path, "stern_plane"),
         max_thrust_n=_number(p, path, "propeller", "max_thrust_N", 0, None, low_open=True),
         torque_per_thrust_m=_number(p, path, "propeller", "torque_per_thrust_m"),
-        rgba=tuple(v.get("rgba", (0.9, 0.7, 0.1, 1.0))),
+        rgba=_rgba(v, path),
     )
 
 
