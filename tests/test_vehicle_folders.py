@@ -134,7 +134,7 @@ def test_build_models_refuses_a_folder_that_is_no_vehicle_and_writes_nothing(tmp
     empty = tmp_path / "empty"
     empty.mkdir()
     assert build_models.main(["--vehicle-dir", str(empty)]) == 2
-    assert "not a vehicle folder (it has no vehicle.toml)" in capsys.readouterr().err
+    assert "not a vehicle folder (no vehicle.toml)" in capsys.readouterr().err
     assert list(empty.iterdir()) == []
 
 

@@ -297,10 +297,14 @@ def stale_files(folders: list[Path]) -> list[Path]:
     ]
 
 
-def _vehicle_folder(path: Path) -> Path:
-    if not (path / "vehicle.toml").is_file():
-        raise InputError(f"--vehicle-dir {path}: not a vehicle folder (it has no vehicle.toml)")
-    return path
+def _folders(vehicle_dir: Path | None) -> tuple[list[Path], str]:
+    """The folders to work on and the command that regenerates them."""
+    if vehicle_dir is None:
+        names = available_vehicles()
+        return [models_root() / n for n in names], "python -m auvsim.vehicles.build_models"
+    if not (vehicle_dir / "vehicle.toml").is_file():
+        raise InputError(f"--vehicle-dir {vehicle_dir}: not a vehicle folder (no vehicle.toml)")
+    return [vehicle_dir], regenerate_command(vehicle_dir)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -311,12 +315,7 @@ def main(argv: list[str] | None = None) -> int:
     )
     args = parser.parse_args(argv)
     try:
-        if args.vehicle_dir is not None:
-            folders = [_vehicle_folder(args.vehicle_dir)]
-            command = regenerate_command(args.vehicle_dir)
-        else:
-            folders = [models_root() / name for name in available_vehicles()]
-            command = "python -m auvsim.vehicles.build_models"
+        folders, command = _folders(args.vehicle_dir)
         if not args.check:
             for path in write_generated(folders):
                 print(f"wrote {path}")
@@ -329,7 +328,6 @@ def main(argv: list[str] | None = None) -> int:
         print(f"stale generated files: {', '.join(map(str, stale))} (run {command})")
         return 1
     return 0
-
 
 if __name__ == "__main__":
     sys.exit(main())

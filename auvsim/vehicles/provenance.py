@@ -6,9 +6,8 @@ hydrodynamics.toml are generated from vehicle.toml and geometry.toml by
 records two SHA-256 digests: of the inputs (their parsed TOML, so that editing a comment or the
 layout changes nothing) and of the rest of the file itself (so that a hand edit shows). Loading
 a vehicle compares both, which costs the inputs' parse and a hash of each generated file
-(milliseconds), never a rebuild. The stamp
-cannot see a change of the generator's code: `build_models --check` regenerates the shipped
-models and compares them whole (a test runs it).
+(milliseconds), never a rebuild. The stamp cannot see a change of the generator's code:
+`build_models --check` regenerates the shipped models and compares them whole (a test runs it).
 
 Loading refuses a stale folder rather than regenerating it: a load must not write into a folder
 (a shipped model is checked in, an installed one may be read-only, two runs may load it at
