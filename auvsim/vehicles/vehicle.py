@@ -17,9 +17,11 @@ import numpy as np
 
 from auvsim.errors import InputError, require_range
 from auvsim.physics.coefficients import CoefficientSet, load_coefficients
+from auvsim.vehicles.provenance import check_generated, mjcf_path
 
 DEFAULT_VEHICLE = "sailfish"  # the paper's vehicle
 HULL_BODY = "hull"
+DEFAULT_RGBA = (0.9, 0.7, 0.1, 1.0)  # hull colour in videos when vehicle.toml gives none
 
 
 def models_root() -> Path:
@@ -78,6 +80,13 @@ def _vector(table: dict, path: Path, section: str, key: str, n: int) -> tuple[fl
     return tuple(require_range(f"{path.name} [{section}] {key}", v) for v in value)
 
 
+def _rgba(table: dict, path: Path) -> tuple[float, ...]:
+    if "rgba" not in table:
+        return DEFAULT_RGBA
+    rgba = _vector(table, path, "vehicle", "rgba", 4)
+    return tuple(require_range(f"{path.name} [vehicle] rgba", c, 0.0, 1.0) for c in rgba)
+
+
 def _surface(data: dict, path: Path, section: str) -> SurfaceSpec:
     t = _table(data, path, section)
     return SurfaceSpec(
@@ -113,7 +122,7 @@ def load_vehicle_spec(path: Path) -> VehicleSpec:
         stern_plane=_surface(data, path, "stern_plane"),
         max_thrust_n=_number(p, path, "propeller", "max_thrust_N", 0, None, low_open=True),
         torque_per_thrust_m=_number(p, path, "propeller", "torque_per_thrust_m"),
-        rgba=tuple(v.get("rgba", (0.9, 0.7, 0.1, 1.0))),
+        rgba=_rgba(v, path),
     )
 
 
@@ -148,8 +157,9 @@ class Vehicle:
     def __init__(self, folder: Path):
         self.folder = Path(folder)
         self.spec = load_vehicle_spec(self.folder / "vehicle.toml")
+        check_generated(self.folder)  # before the coefficients: an estimated set is generated
         self.coefficients: CoefficientSet = load_coefficients(self.folder / "hydrodynamics.toml")
-        self.mjcf_path = self.folder / f"{self.folder.name}.xml"
+        self.mjcf_path = mjcf_path(self.folder)
         self._model: mujoco.MjModel | None = None
 
     @property
@@ -229,9 +239,11 @@ def _is_in_subtree(m: mujoco.MjModel, body: int, root: int) -> bool:
 def load_vehicle(name_or_folder: str | Path = DEFAULT_VEHICLE) -> Vehicle:
     """A vehicle by name (one of `available_vehicles()`) or by the path of its folder."""
     candidate = Path(name_or_folder)
+    names = available_vehicles()
     if candidate.is_dir() and (candidate / "vehicle.toml").is_file():
         return Vehicle(candidate)
-    names = available_vehicles()
+    if candidate.is_dir() and str(name_or_folder) not in names:
+        raise InputError(f"vehicle folder {candidate} has no vehicle.toml (docs/vehicles.md)")
     if str(name_or_folder) not in names:
         raise InputError(f"unknown vehicle {name_or_folder!r}; available: {', '.join(names)}")
     return Vehicle(models_root() / str(name_or_folder))
