@@ -234,7 +234,7 @@ def cmd_paper(a: argparse.Namespace) -> int:
     check_destination(a.out, a.force)
     vehicle = load_vehicle(a.vehicle)
     require_workers(a.workers)
-    out = run_paper(a.out, vehicle.name, a.quick, a.workers, not a.no_video, a.force)
+    out = run_paper(a.out, str(vehicle.folder), a.quick, a.workers, not a.no_video, a.force)
     print(f"wrote {out / 'report.md'}")
     return 0
 

@@ -554,14 +554,15 @@ def run_paper(
     vehicle = load_vehicle(vehicle_name)
     command = "paper --quick" if quick else "paper"
     with result_set(out, command, force) as staging:
-        every_run = run_all(vehicle.name, quick, workers)
+        # by folder, so a vehicle copied outside the package runs too
+        every_run = run_all(str(vehicle.folder), quick, workers)
         results = [r for r in every_run if r.plant == "nominal"]
         robust = [r for r in every_run if r.plant != "nominal"]
         runs = staging / "runs"
         runs.mkdir()
         for r in every_run:
             r.trajectory.write_files(runs, run_stem(r))
-        make_figures(staging, vehicle.name, results)
+        make_figures(staging, str(vehicle.folder), results)
         if video:
             _comparison_video(staging, vehicle, results)
         seconds = time.perf_counter() - start

@@ -9,7 +9,6 @@ import copy
 import math
 import tomllib
 from dataclasses import dataclass
-from importlib import resources
 from pathlib import Path
 
 import mujoco
@@ -17,21 +16,11 @@ import numpy as np
 
 from auvsim.errors import InputError, require_range
 from auvsim.physics.coefficients import CoefficientSet, load_coefficients
+from auvsim.vehicles.catalog import DEFAULT_VEHICLE, available_vehicles, models_root
 from auvsim.vehicles.provenance import check_generated, mjcf_path
 
-DEFAULT_VEHICLE = "sailfish"  # the paper's vehicle
 HULL_BODY = "hull"
 DEFAULT_RGBA = (0.9, 0.7, 0.1, 1.0)  # hull colour in videos when vehicle.toml gives none
-
-
-def models_root() -> Path:
-    """The installed models folder (the repository's top-level models/)."""
-    return Path(str(resources.files("auvsim.models")))
-
-
-def available_vehicles() -> list[str]:
-    root = models_root()
-    return sorted(p.name for p in root.iterdir() if (p / "vehicle.toml").is_file())
 
 
 @dataclass(frozen=True)
