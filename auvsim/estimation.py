@@ -15,6 +15,7 @@ positive stern-plane angle gives Z_uuds < 0 and M_uuds < 0.
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Protocol
 
 from scipy.integrate import quad
 
@@ -33,12 +34,12 @@ COEFFICIENT_KEYS = (
 )  # fmt: skip
 
 # Hoerner, Fluid-Dynamic Lift (1985): body-lift slope of a slender body, 0.003 per degree per
-# unit l/d (his figure for 6.7 <= l/d <= 10), centre of that lift at 0.65 l aft of the nose. The
-# constants are the ones of Prestero's estimate as used in public rebuilds of it (Ariza Ramirez
-# 2019, AddedMassCalculatorRemus.m; Sgarioto 2006 lists c_ydbeta = 1.2 for REMUS).
+# unit l/d (his figure for 6.7 <= l/d <= 10), centre of that lift at 0.65 l aft of the nose:
+# Prestero's section 4.4 (Eqs. 4.34-4.36; his Table A.1 gives REMUS c_ydbeta = 1.20 per rad).
 BODY_LIFT_PER_DEG_PER_LD = 0.003
 BODY_LIFT_CP_FROM_NOSE_PER_L = 0.65
-# Hoerner's section lift efficiency in c_L_alpha = 1 / (1/(2 a0 pi) + 1/(pi ARe)) (Prestero).
+# Hoerner's section lift efficiency in c_L_alpha = 1 / (1/(2 a0 pi) + 1/(pi ARe)) (Prestero
+# Eq. 4.38, a about 0.9).
 FIN_SECTION_EFFICIENCY = 0.9
 
 
@@ -72,12 +73,6 @@ def _integrate(
     return value
 
 
-def _hull_integral(hull: HullGeometry, weight: Callable[[float], float]) -> float:
-    """Integral over the hull of 2R(x) weight(x) dx (the cross-flow strip integrals)."""
-    return _integrate(lambda x: 2.0 * hull.radius(x) * weight(x), hull.tail_x_m, hull.nose_x_m,
-                      hull.breakpoints_x())  # fmt: skip
-
-
 def _section_added_mass(hull: HullGeometry, fins: FinGeometry, rho: float, x: float) -> float:
     """Cross-flow added mass per unit length (strip theory; Prestero after Newman 1977 and
     Blevins 1979): pi rho R^2 for a circle, pi rho (a^2 - R^2 + R^4/a^2) for a circle with two
@@ -105,8 +100,9 @@ def lamb_k1(length_over_diameter: float) -> float:
 
 
 @dataclass(frozen=True)
-class _AddedMass:
-    """The independent added-mass derivatives of a finned body of revolution."""
+class AddedMass:
+    """The independent added-mass derivatives of a finned body of revolution; every other
+    added-mass term follows from them (axisymmetry and C_A, see added_mass_parts)."""
 
     x_udot: float
     y_vdot: float  # = Z_wdot
@@ -115,7 +111,7 @@ class _AddedMass:
     k_pdot: float
 
 
-def _added_mass(hull: HullGeometry, fins: FinGeometry, rho: float) -> _AddedMass:
+def _added_mass(hull: HullGeometry, fins: FinGeometry, rho: float) -> AddedMass:
     """Prestero's added masses: strip theory across the hull (Y_vdot = -int m_a, Y_rdot =
     -int x m_a, N_rdot = -int x^2 m_a); X_udot from the equivalent spheroid,
     -(4/3) pi rho k1 (l/2)(d/2)^2; K_pdot from Blevins's cruciform, -int (2/pi) rho a^4 dx over
@@ -123,13 +119,31 @@ def _added_mass(hull: HullGeometry, fins: FinGeometry, rho: float) -> _AddedMass
     length, d = hull.length_m, hull.diameter_m
     spheroid_mass = 4.0 / 3.0 * math.pi * rho * (length / 2) * (d / 2) ** 2
     a = fins.tip_radius_m(hull)
-    return _AddedMass(
+    return AddedMass(
         x_udot=-lamb_k1(length / d) * spheroid_mass,
         y_vdot=-_strip_added_mass_moment(hull, fins, rho, 0),
         y_rdot=-_strip_added_mass_moment(hull, fins, rho, 1),
         n_rdot=-_strip_added_mass_moment(hull, fins, rho, 2),
         k_pdot=-2.0 / math.pi * rho * a**4 * fins.chord_m,
     )
+
+
+def added_mass_parts(am: AddedMass) -> dict[str, float]:
+    """The added-mass part of every coefficient that has one: the added masses, the cross terms
+    of -C_A(nu) nu (C_A of Fossen, Handbook of Marine Craft Hydrodynamics, 2011, eq. 6.43) and
+    the added-mass parts of the combined terms, Munk's N_uva = Y_vdot - X_udot among them
+    (Prestero section 4.7)."""
+    xu, yv, yr, nr, kp = am.x_udot, am.y_vdot, am.y_rdot, am.n_rdot, am.k_pdot
+    zw, zq, mq = yv, -yr, nr  # axisymmetry: heave/pitch mirror sway/yaw
+    return {
+        "X_udot": xu, "X_wq": zw, "X_qq": zq, "X_vr": -yv, "X_rr": -yr,
+        "Y_ur": xu, "Y_vdot": yv, "Y_rdot": yr, "Y_wp": -zw, "Y_pq": -zq,
+        "Z_uq": -xu, "Z_wdot": zw, "Z_qdot": zq, "Z_vp": yv, "Z_rp": yr,
+        "K_pdot": kp,
+        "M_uw": -(zw - xu), "M_uq": -zq, "M_wdot": zq, "M_qdot": mq, "M_vp": -yr,
+        "M_rp": kp - nr,
+        "N_uv": yv - xu, "N_ur": yr, "N_vdot": yr, "N_rdot": nr, "N_wp": zq, "N_pq": mq - kp,
+    }  # fmt: skip
 
 
 # --- drag and lift ----------------------------------------------------------------------------
@@ -144,41 +158,110 @@ def axial_drag(hull: HullGeometry, rho: float) -> float:
 
 
 def fin_lift_slope(fins: FinGeometry) -> float:
-    """c_L_alpha = 1 / (1/(2 a0 pi) + 1/(pi ARe)), a0 = 0.9 (Hoerner, Fluid-Dynamic Lift, 1985,
-    as used by Prestero; REMUS's ARe = 2.21 gives his 3.12 per rad)."""
+    """c_L_alpha = 1 / (1/(2 a0 pi) + 1/(pi ARe)), a0 = 0.9 (Hoerner, Fluid-Dynamic Lift, 1985;
+    Prestero Eq. 4.38; REMUS's ARe = 2.21 gives his 3.12 per rad, Table A.5)."""
     return 1.0 / (1.0 / (2.0 * FIN_SECTION_EFFICIENCY * math.pi)
                   + 1.0 / (math.pi * fins.effective_aspect_ratio))  # fmt: skip
 
 
-def fin_lift_constant(fins: FinGeometry, rho: float) -> float:
-    """Y_uudr = 1/2 rho c_L_alpha S_fin (kg/(m rad)): the lift per u^2 and per radian of one
-    rudder (or stern-plane) pair, in the form of the public rebuilds of Prestero's estimate."""
-    return 0.5 * rho * fin_lift_slope(fins) * fins.area_m2
+def fin_lift_constant(rho: float, c_l_alpha: float, area_m2: float) -> float:
+    """Y_uudr = 1/2 rho c_L_alpha S_fin (kg/(m rad)): the lift per u^2 and per radian of one fin
+    of area S_fin (Prestero Eq. 4.37; with his Table A.5 inputs 10.685). The fin terms of his
+    linearised model use it for the fin damping (Table D.1, Z_wf); see docs/estimation.md for
+    the published 9.64 and for the control derivatives of Table D.2, which use twice it."""
+    return 0.5 * rho * c_l_alpha * area_m2
 
 
-def body_lift(hull: HullGeometry, rho: float) -> tuple[float, float]:
-    """Hoerner's body lift, as Prestero: Y_uvl = Z_uwl = -1/2 rho d^2 c_ydbeta with
-    c_ydbeta = 0.003 (l/d) per degree, acting at x_cp = x_nose - 0.65 l. Returns (Y_uvl, x_cp)."""
+def fin_parts(lift: float, x_fin_m: float) -> dict[str, float]:
+    """The fin part of each lift coefficient, from the fin seeing delta - (v + x_fin r)/u
+    (rudder) and delta + (w - x_fin q)/u (stern planes) (Prestero Eqs. 4.40-4.45): one lift
+    constant, lift, at one arm, x_fin."""
+    xf = x_fin_m
+    return {
+        "Y_uv": -lift, "Y_ur": -xf * lift, "Y_uudr": lift,
+        "Z_uw": -lift, "Z_uq": xf * lift, "Z_uuds": -lift,
+        "M_uw": xf * lift, "M_uq": -xf * xf * lift, "M_uuds": xf * lift,
+        "N_uv": -xf * lift, "N_ur": -xf * xf * lift, "N_uudr": xf * lift,
+    }  # fmt: skip
+
+
+def hoerner_body_lift_inputs(hull: HullGeometry) -> tuple[float, float]:
+    """(c_ydbeta per rad, x_cp) of a hull, after Hoerner (Fluid-Dynamic Lift, 1985) as Prestero
+    (Eq. 4.35): c_ydbeta = 0.003 (l/d) per degree, the lift centred 0.65 l aft of the nose.
+    REMUS: 1.199 (his Table A.1: 1.20) and x_cp = -0.255 m (his Table A.1: -0.321 m, which
+    Hoerner's 0.65 l does not give; docs/estimation.md)."""
     l_over_d = hull.length_m / hull.diameter_m
     c_ydbeta = BODY_LIFT_PER_DEG_PER_LD * l_over_d * 180.0 / math.pi
-    x_cp = hull.nose_x_m - BODY_LIFT_CP_FROM_NOSE_PER_L * hull.length_m
-    return -0.5 * rho * hull.diameter_m**2 * c_ydbeta, x_cp
+    return c_ydbeta, hull.nose_x_m - BODY_LIFT_CP_FROM_NOSE_PER_L * hull.length_m
 
 
-def _crossflow(hull: HullGeometry, fins: FinGeometry, rho: float) -> dict[str, dict[str, float]]:
-    """Quadratic cross-flow drag by strip theory (Prestero after Hoerner 1965): a section at x
-    in a cross-flow v + x r feels -1/2 rho c_dc 2R (v + x r)|v + x r|, and the two fins of a
-    pair, at x_fin, -2 (1/2 rho S_fin c_df) times the same. Pure translation and pure rotation
-    terms follow; the moment forms (x, x|x|, |x|^3) are the exact strip integrals."""
-    q_hull, q_fin = 0.5 * rho * hull.crossflow_cd, 0.5 * rho * fins.area_m2 * fins.crossflow_cd
-    xf = fins.post_x_m
+def body_lift_coefficient(rho: float, diameter_m: float, c_ydbeta: float) -> float:
+    """Y_uvl = Z_uwl = -1/2 rho d^2 c_ydbeta (Prestero Eq. 4.34, Hoerner's body lift)."""
+    return -0.5 * rho * diameter_m**2 * c_ydbeta
+
+
+def body_lift_parts(y_uvl: float, x_cp_m: float) -> dict[str, float]:
+    """The body-lift part of each lift coefficient: Y_uvl = Z_uwl acting at x_cp, so
+    N_uvl = x_cp Y_uvl and M_uwl = -x_cp Z_uwl (Prestero Eq. 4.36; the signs are those of his
+    Tables C.4 and D.1: a lift centred aft of the CB gives N_uvl > 0, M_uwl < 0)."""
+    return {"Y_uv": y_uvl, "Z_uw": y_uvl, "M_uw": -x_cp_m * y_uvl, "N_uv": x_cp_m * y_uvl}
+
+
+class Profile(Protocol):
+    """What the cross-flow strip integrals need of a body of revolution (HullGeometry has it)."""
+
+    @property
+    def nose_x_m(self) -> float: ...
+    @property
+    def tail_x_m(self) -> float: ...
+    def radius(self, x: float) -> float: ...
+    def breakpoints_x(self) -> tuple[float, ...]: ...
+
+
+@dataclass(frozen=True)
+class StripIntegrals:
+    """The cross-flow strip integrals int 2R(x) w(x) dx over a hull, x forward from the CB."""
+
+    plan: float  # w = 1: the plan area (m^2)
+    x: float  # w = x (m^3)
+    x_abs_x: float  # w = x|x| (m^4)
+    abs_x3: float  # w = |x|^3 (m^5)
+
+
+def strip_integrals(profile: Profile) -> StripIntegrals:
+    """The four strip integrals of the cross-flow drag terms (see crossflow_parts)."""
+
+    def integral(weight: Callable[[float], float]) -> float:
+        return _integrate(lambda x: 2.0 * profile.radius(x) * weight(x), profile.tail_x_m,
+                          profile.nose_x_m, profile.breakpoints_x())  # fmt: skip
+
+    return StripIntegrals(
+        plan=integral(lambda x: 1.0),
+        x=integral(lambda x: x),
+        x_abs_x=integral(lambda x: x * abs(x)),
+        abs_x3=integral(lambda x: abs(x) ** 3),
+    )
+
+
+def crossflow_parts(
+    strips: StripIntegrals, rho: float, hull_cd: float, fin_area_m2: float, fin_cd: float,
+    x_fin_m: float,
+) -> dict[str, dict[str, float]]:  # fmt: skip
+    """Quadratic cross-flow drag by strip theory (Prestero after Hoerner 1965), split into the
+    hull part (BODY) and the fin part (FIN): a section at x in a cross-flow v + x r feels
+    -1/2 rho c_dc 2R (v + x r)|v + x r|, and the two fins of a pair, at x_fin,
+    -2 (1/2 rho S_fin c_df) times the same. The pure-translation and pure-rotation terms
+    follow (x, x|x|, |x|^3: the exact strip integrals); heave and pitch mirror sway and yaw
+    (a section at x sees w - x q)."""
+    q_hull, q_fin = 0.5 * rho * hull_cd, 0.5 * rho * fin_area_m2 * fin_cd
+    xf = x_fin_m
+    y_vv = {BODY: -q_hull * strips.plan, FIN: -2 * q_fin}
+    n_vv = {BODY: -q_hull * strips.x, FIN: -2 * q_fin * xf}
+    y_rr = {BODY: -q_hull * strips.x_abs_x, FIN: -2 * q_fin * xf * abs(xf)}
+    n_rr = {BODY: -q_hull * strips.abs_x3, FIN: -2 * q_fin * abs(xf) ** 3}
     return {
-        "Y_v|v|": {BODY: -q_hull * _hull_integral(hull, lambda x: 1.0), FIN: -2 * q_fin},
-        "N_v|v|": {BODY: -q_hull * _hull_integral(hull, lambda x: x), FIN: -2 * q_fin * xf},
-        "Y_r|r|": {BODY: -q_hull * _hull_integral(hull, lambda x: x * abs(x)),
-                   FIN: -2 * q_fin * xf * abs(xf)},
-        "N_r|r|": {BODY: -q_hull * _hull_integral(hull, lambda x: abs(x) ** 3),
-                   FIN: -2 * q_fin * abs(xf) ** 3},
+        "Y_v|v|": y_vv, "Y_r|r|": y_rr, "Z_w|w|": y_vv, "Z_q|q|": _negated(y_rr),
+        "M_w|w|": _negated(n_vv), "M_q|q|": n_rr, "N_v|v|": n_vv, "N_r|r|": n_rr,
     }  # fmt: skip
 
 
@@ -194,52 +277,36 @@ def _negated(parts: dict[str, float]) -> dict[str, float]:
     return {k: -v for k, v in parts.items()}
 
 
+def assemble_parts(
+    added_mass: dict[str, float], body: dict[str, float], fin: dict[str, float]
+) -> dict[str, dict[str, float]]:
+    """Every coefficient (COEFFICIENT_KEYS order) with its parts, in the order added mass,
+    body, fin; a coefficient no group names gets no parts."""
+    groups = ((ADDED_MASS, added_mass), (BODY, body), (FIN, fin))
+    unknown = set().union(*(g for _, g in groups)) - set(COEFFICIENT_KEYS)
+    if unknown:
+        raise ValueError(f"unknown coefficient key(s): {', '.join(sorted(unknown))}")
+    return {key: {kind: g[key] for kind, g in groups if key in g} for key in COEFFICIENT_KEYS}
+
+
 def coefficient_parts(
     hull: HullGeometry, fins: FinGeometry, rho: float = 1030.0
 ) -> dict[str, dict[str, float]]:
-    """Every coefficient split into its added-mass, body and fin parts (Prestero's breakdown).
-
-    The added-mass cross terms are those of the added-mass Coriolis matrix C_A(nu) (Fossen,
-    Handbook of Marine Craft Hydrodynamics, 2011, eq. 6.43) for this M_A; the fin parts follow
-    from the fin seeing the local incidence delta - (v + x_fin r)/u (Prestero)."""
+    """Every coefficient split into its added-mass, body and fin parts (Prestero's breakdown),
+    from the term functions above with their inputs derived from the geometry."""
     fins.check_fits(hull)
-    am = _added_mass(hull, fins, rho)
-    xu, yv, yr, nr, kp = am.x_udot, am.y_vdot, am.y_rdot, am.n_rdot, am.k_pdot
-    zw, zq, mq = yv, -yr, nr  # axisymmetry: heave/pitch mirror sway/yaw
-    lift, xf = fin_lift_constant(fins, rho), fins.post_x_m
-    yuvl, x_cp = body_lift(hull, rho)
-    cf = _crossflow(hull, fins, rho)
-    return {
-        "X_u|u|": {BODY: axial_drag(hull, rho)},
-        "X_udot": {ADDED_MASS: xu},
-        "X_wq": {ADDED_MASS: zw}, "X_qq": {ADDED_MASS: zq},
-        "X_vr": {ADDED_MASS: -yv}, "X_rr": {ADDED_MASS: -yr},
-        "Y_v|v|": cf["Y_v|v|"], "Y_r|r|": cf["Y_r|r|"],
-        "Y_uv": {BODY: yuvl, FIN: -lift},
-        "Y_ur": {ADDED_MASS: xu, FIN: -xf * lift},
-        "Y_vdot": {ADDED_MASS: yv}, "Y_rdot": {ADDED_MASS: yr},
-        "Y_wp": {ADDED_MASS: -zw}, "Y_pq": {ADDED_MASS: -zq},
-        "Y_uudr": {FIN: lift},
-        "Z_w|w|": cf["Y_v|v|"], "Z_q|q|": _negated(cf["Y_r|r|"]),
-        "Z_uw": {BODY: yuvl, FIN: -lift},
-        "Z_uq": {ADDED_MASS: -xu, FIN: xf * lift},
-        "Z_wdot": {ADDED_MASS: zw}, "Z_qdot": {ADDED_MASS: zq},
-        "Z_vp": {ADDED_MASS: yv}, "Z_rp": {ADDED_MASS: yr},
-        "Z_uuds": {FIN: -lift},
-        "K_p|p|": {FIN: roll_drag(hull, fins, rho)}, "K_pdot": {ADDED_MASS: kp},
-        "M_w|w|": _negated(cf["N_v|v|"]), "M_q|q|": cf["N_r|r|"],
-        "M_uw": {ADDED_MASS: -(zw - xu), BODY: -x_cp * yuvl, FIN: xf * lift},
-        "M_uq": {ADDED_MASS: -zq, FIN: -xf * xf * lift},
-        "M_wdot": {ADDED_MASS: zq}, "M_qdot": {ADDED_MASS: mq},
-        "M_vp": {ADDED_MASS: -yr}, "M_rp": {ADDED_MASS: kp - nr},
-        "M_uuds": {FIN: xf * lift},
-        "N_v|v|": cf["N_v|v|"], "N_r|r|": cf["N_r|r|"],
-        "N_uv": {ADDED_MASS: yv - xu, BODY: x_cp * yuvl, FIN: -xf * lift},
-        "N_ur": {ADDED_MASS: yr, FIN: -xf * xf * lift},
-        "N_vdot": {ADDED_MASS: yr}, "N_rdot": {ADDED_MASS: nr},
-        "N_wp": {ADDED_MASS: zq}, "N_pq": {ADDED_MASS: mq - kp},
-        "N_uudr": {FIN: xf * lift},
-    }  # fmt: skip
+    c_ydbeta, x_cp = hoerner_body_lift_inputs(hull)
+    y_uvl = body_lift_coefficient(rho, hull.diameter_m, c_ydbeta)
+    lift = fin_lift_constant(rho, fin_lift_slope(fins), fins.area_m2)
+    drag = crossflow_parts(strip_integrals(hull), rho, hull.crossflow_cd, fins.area_m2,
+                           fins.crossflow_cd, fins.post_x_m)  # fmt: skip
+    return assemble_parts(
+        added_mass_parts(_added_mass(hull, fins, rho)),
+        body={"X_u|u|": axial_drag(hull, rho), **body_lift_parts(y_uvl, x_cp),
+              **{key: p[BODY] for key, p in drag.items()}},
+        fin={**fin_parts(lift, fins.post_x_m), **{key: p[FIN] for key, p in drag.items()},
+             "K_p|p|": roll_drag(hull, fins, rho)},
+    )  # fmt: skip
 
 
 def estimate_coefficients(
