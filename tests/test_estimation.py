@@ -135,6 +135,21 @@ CROSS_TERMS = (
 )  # fmt: skip
 
 
+def test_cross_terms_worked_by_hand():
+    # -C_A(nu) nu for an axisymmetric M_A (Z_wdot = Y_vdot, Z_qdot = -Y_rdot, M_qdot = N_rdot),
+    # on X_udot -0.93, Y_vdot -35.5, Y_rdot 1.93, N_rdot -4.88 and K_pdot -0.0141.
+    am = his_added_mass()
+    k = am.k_pdot
+    hand = {
+        "X_wq": -35.5, "X_qq": -1.93, "X_vr": 35.5, "X_rr": -1.93,
+        "Y_wp": 35.5, "Y_pq": 1.93, "Z_vp": -35.5, "Z_rp": 1.93,
+        "M_vp": -1.93, "M_rp": k + 4.88, "N_wp": -1.93, "N_pq": -4.88 - k,
+    }  # fmt: skip
+    assert k == pytest.approx(-0.0704 / 5, rel=1e-12)
+    parts = added_mass_parts(am)
+    assert {key: parts[key] for key in hand} == pytest.approx(hand, rel=1e-12)
+
+
 @pytest.mark.parametrize("key", CROSS_TERMS)
 def test_cross_terms_on_his_added_masses(key):
     # With K_pdot unadjusted (-0.0704 / 5, Table 8.2): M_rp = -0.0141 + 4.88 = 4.866 (4.86).
