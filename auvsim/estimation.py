@@ -166,16 +166,16 @@ def fin_lift_slope(fins: FinGeometry) -> float:
 
 def fin_lift_constant(rho: float, c_l_alpha: float, area_m2: float) -> float:
     """Y_uudr = 1/2 rho c_L_alpha S_fin (kg/(m rad)): the lift per u^2 and per radian of one fin
-    of area S_fin (Prestero Eq. 4.37; with his Table A.5 inputs 10.685). The fin terms of his
-    linearised model use it for the fin damping (Table D.1, Z_wf); see docs/estimation.md for
-    the published 9.64 and for the control derivatives of Table D.2, which use twice it."""
+    of area S_fin (Prestero Eq. 4.37; with his Table A.5 inputs 10.685). His linearised model
+    (Tables D.1/D.2) uses it for the fin damping Z_wf; see docs/estimation.md for the published
+    9.64 and for that model's control terms Z_ds, M_ds, which use twice it."""
     return 0.5 * rho * c_l_alpha * area_m2
 
 
 def fin_parts(lift: float, x_fin_m: float) -> dict[str, float]:
     """The fin part of each lift coefficient, from the fin seeing delta - (v + x_fin r)/u
-    (rudder) and delta + (w - x_fin q)/u (stern planes) (Prestero Eqs. 4.40-4.45): one lift
-    constant, lift, at one arm, x_fin."""
+    (rudder) and delta + (w - x_fin q)/u (stern planes) (Prestero section 4.6, Eqs. 4.44-4.45):
+    one lift constant at one arm, x_fin."""
     xf = x_fin_m
     return {
         "Y_uv": -lift, "Y_ur": -xf * lift, "Y_uudr": lift,

@@ -125,7 +125,8 @@ def part_deviations() -> list[tuple[float, str, str]]:
 
 def linearised_rows() -> list[tuple[str, float, float, float]]:
     """(name, Table D.1/D.2 value, estimator form on his inputs, ours) at his U = 1.54 m/s.
-    D.2's control terms are shown with the estimator's one-fin constant: D.2 uses twice it."""
+    The control terms Z_ds, M_ds are shown with the estimator's one-fin constant: his use
+    twice it."""
     u, ours = LINEARISED["speed_mps"], ours_parts()
     fin, body = fin_parts(his_fin_constant(), IN["x_fin_m"]), body_lift_parts(
         his_body_lift(), IN["x_cp_m"]
@@ -165,7 +166,7 @@ def main() -> None:
     for dev, key, kind in part_deviations()[:8]:
         print(f"  {key} {kind}: {100 * dev:+.2f} %")
     print(f"\nTables D.1/D.2 at U = {LINEARISED['speed_mps']} m/s "
-          "(D.2 counts both fins of a pair: twice the one-fin form):")
+          "(Z_ds, M_ds count both fins of a pair: twice the one-fin form):")
     for name, table, his, mine in linearised_rows():
         print(f"  {name}: table {table:.4g}; estimator form on his inputs {his:.4g} "
               f"({_pct(_dev(his, table))}); ours {mine:.4g} ({_pct(_dev(mine, table))})")

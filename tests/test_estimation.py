@@ -177,16 +177,16 @@ def his_lift_terms() -> tuple[dict[str, float], dict[str, float]]:
     return fin_parts(lift, IN["x_fin_m"]), body_lift_parts(y_uvl, IN["x_cp_m"])
 
 
-def test_table_d1_on_his_inputs():
+def test_linearised_plant_terms_on_his_inputs():
     fin, body = his_lift_terms()
     assert fin["Z_uw"] * U == pytest.approx(LIN["Z_wf"], rel=0.02)  # -10.685 x 1.54 = -16.46
     assert body["Z_uw"] * U == pytest.approx(LIN["Z_wl"], rel=0.02)  # -22.545 x 1.54 = -34.72
     assert body["M_uw"] * U == pytest.approx(LIN["M_wl"], rel=0.02)  # -7.237 x 1.54 = -11.15
 
 
-def test_table_d2_counts_both_fins_at_another_arm():
-    """D.2's control terms are -rho c_L_alpha S_fin U^2: both fins of the pair, twice the
-    one-fin constant of Eq. 4.37 that D.1's Z_wf and the estimator use (docs/estimation.md)."""
+def test_linearised_control_terms_count_both_fins_at_another_arm():
+    """His linearised control terms are -rho c_L_alpha S_fin U^2: both fins of the pair, twice
+    the one-fin constant of Eq. 4.37 that his Z_wf and the estimator use (docs/estimation.md)."""
     fin, _ = his_lift_terms()
     assert 2 * fin["Z_uuds"] * U**2 == pytest.approx(LIN["Z_ds"], rel=0.02)  # -50.68
     # M_ds = -x_fin Z_ds puts his fin at -(-34.6)/(-50.6) = -0.684 m, not Table A.5's -0.638
@@ -196,7 +196,7 @@ def test_table_d2_counts_both_fins_at_another_arm():
     assert 2 * fin_parts(lift, -0.683)["M_uuds"] * U**2 == pytest.approx(LIN["M_ds"], rel=0.02)
 
 
-def test_remus_estimate_against_table_d1(remus_est):
+def test_remus_estimate_against_linearised_z_wf_and_z_wl(remus_est):
     parts = remus_est[3]
     assert parts["Z_uw"][FIN] * U == pytest.approx(LIN["Z_wf"], rel=0.02)
     assert parts["Z_uw"][BODY] * U == pytest.approx(LIN["Z_wl"], rel=0.02)
