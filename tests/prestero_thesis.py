@@ -39,7 +39,7 @@ LINEARISED = THESIS["linearised"]
 # Why each published value differs from his formula (thesis sections and tables).
 _C10 = "fin part from Table C.10's unexplained 9.64 = 0.902 x Eq. 4.37's 10.685 (sec. 4.6)"
 _C4 = "body part Table C.4's 4.47 = 0.62 x Eq. 4.36's 7.24 (sec. 4.4)"
-_ADDED = "formula output (strip theory, sec. 4.2), not adjusted (Table 8.2)"
+_ADDED = "formula output (strip theory), not adjusted (Table 8.2)"
 _CA = "C_A on his added masses (sec. 4.7)"
 WHY = {
     "X_u|u|": "no formula value: c_f not among the inputs read",
@@ -140,6 +140,11 @@ def linearised_rows() -> list[tuple[str, float, float, float]]:
     ]
 
 
+def _cell(text: str) -> str:
+    """Markdown table cell text (pipes escaped)."""
+    return text.replace("|", "\\|")
+
+
 def _fmt(value: float | None) -> str:
     return "—" if value is None else f"{value:.4g}"
 
@@ -159,9 +164,9 @@ def main() -> None:
         f = formula.get(key)
         dev_ours = None if f is None else _dev(ours[key], f)
         dev_pub = None if f is None else _dev(published[key], f)
-        name = key.replace("|", "\\|")
+        name = _cell(key)
         print(f"| `{name}` | {UNITS[key]} | {_fmt(f)} | {_fmt(published[key])} | "
-              f"{_fmt(ours[key])} | {_pct(dev_ours)} | {_pct(dev_pub)} | {WHY[key]} |")
+              f"{_fmt(ours[key])} | {_pct(dev_ours)} | {_pct(dev_pub)} | {_cell(WHY[key])} |")
     print("\nParts, ours against his formula on his inputs (worst first):")
     for dev, key, kind in part_deviations()[:8]:
         print(f"  {key} {kind}: {100 * dev:+.2f} %")
