@@ -6,7 +6,8 @@ tests every controller on the model it was designed for. Here the plant differs:
 effectiveness (Y_uudr and N_uudr together), the yaw damping N_ur and the sway-yaw moment N_uv
 (Munk moment included) are scaled, each to both ends of a stated range, giving the corners of
 that box. Semi-empirical estimates such as the Sailfish's are uncertain by about that much
-(docs/estimation.md: the REMUS rebuild misses Prestero's fin terms by 11 % and N_ur by 18 %).
+(docs/estimation.md: the REMUS rebuild from geometry differs from Prestero's published fin terms
+by 11 % and N_ur by 18 %).
 """
 
 import itertools
