@@ -6,15 +6,28 @@ import sys
 import warnings
 import zipfile
 from pathlib import Path
-
-import numpy as np
+from typing import TYPE_CHECKING
 
 from auvsim import __version__, jsonio
 from auvsim.errors import AuvsimError, InputError
 from auvsim.outputs import check_destination, check_writable, result_set, safe_stem
-from auvsim.physics.currents import CurrentChange, CurrentSpec, GaussMarkov
 from auvsim.progress import Progress
-from auvsim.vehicles.vehicle import DEFAULT_VEHICLE, available_vehicles, load_vehicle
+from auvsim.vehicles.catalog import DEFAULT_VEHICLE, available_vehicles
+
+if TYPE_CHECKING:
+    import numpy as np
+
+    from auvsim.physics.currents import CurrentSpec
+    from auvsim.vehicles.vehicle import Vehicle
+
+# Each command imports the heavy parts (numpy, MuJoCo, numba) it needs when it runs, so that
+# `auvsim --version`, `list` and `--help` start in a fraction of the time (benchmarks/).
+
+
+def load_vehicle(name_or_folder: str | Path) -> "Vehicle":
+    from auvsim.vehicles.vehicle import load_vehicle as load
+
+    return load(name_or_folder)
 
 MAX_SEED = 2**32 - 1
 DEFAULT_RUN_FOLDER = Path("renders/run")
@@ -78,7 +91,9 @@ def add_current_arguments(p: argparse.ArgumentParser) -> None:
     )
 
 
-def current_from_args(a: argparse.Namespace) -> CurrentSpec:
+def current_from_args(a: argparse.Namespace) -> "CurrentSpec":
+    from auvsim.physics.currents import CurrentChange, CurrentSpec, GaussMarkov
+
     if not 0 <= a.seed <= MAX_SEED:
         raise InputError(f"--seed must be in [0, {MAX_SEED}], got {a.seed}")
     gm = None
@@ -102,7 +117,9 @@ def current_from_args(a: argparse.Namespace) -> CurrentSpec:
     return spec
 
 
-def _read_profile(path: Path) -> tuple[np.ndarray, np.ndarray]:
+def _read_profile(path: Path) -> "tuple[np.ndarray, np.ndarray]":
+    import numpy as np
+
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("error")  # numpy only warns of an empty file
@@ -170,6 +187,8 @@ def cmd_simulate(a: argparse.Namespace) -> int:
 
 
 def cmd_vehicle(a: argparse.Namespace) -> int:
+    import numpy as np
+
     vehicle = load_vehicle(a.name)
     mass, cg, inertia = vehicle.mass_properties()
     report = {
