@@ -17,6 +17,7 @@ import pytest
 import auvsim.video.render as render
 from auvsim.errors import InputError
 from auvsim.sim.trajectory import Trajectory
+from auvsim.video import markers, replay, trails, views
 from auvsim.video.backend import GLUnavailable, NoGLBackend
 from auvsim.video.overlay import GeomLayer, TextOverlay
 from auvsim.video.render import (
@@ -104,7 +105,7 @@ def test_failed_render_leaves_no_file_and_keeps_the_old_video(remus, gl, tmp_pat
     old = tmp_path / "clip.mp4"
     old.write_bytes(b"old video")
     calls = {"n": 0}
-    text_lines = render._text_lines
+    text_lines = replay.text_lines
 
     def fail_on_fifth_frame(job, k):
         calls["n"] += 1
@@ -112,7 +113,7 @@ def test_failed_render_leaves_no_file_and_keeps_the_old_video(remus, gl, tmp_pat
             raise RuntimeError("interrupted")
         return text_lines(job, k)
 
-    monkeypatch.setattr(render, "_text_lines", fail_on_fifth_frame)
+    monkeypatch.setattr(replay, "text_lines", fail_on_fifth_frame)
     with pytest.raises(RuntimeError, match="interrupted"):
         render_trajectory_video(remus, north_then_east(1.0), old, width=64, height=48, fps=10)
     assert old.read_bytes() == b"old video"
@@ -125,7 +126,7 @@ def test_fallback_runs_another_backend_in_a_subprocess(remus, gl, tmp_path, monk
     def no_context(*args):
         raise GLUnavailable("simulated: cannot create a context")
 
-    monkeypatch.setattr(render, "_open_renderer", no_context)
+    monkeypatch.setattr(replay, "_open_renderer", no_context)
     path = tmp_path / "fallback.mp4"
     if ctypes.util.find_library("OSMesa") is None:
         with pytest.raises(NoGLBackend) as error:
@@ -231,7 +232,7 @@ def test_frame_state_is_interpolated_from_the_record(remus, tmp_path):
 def test_simplified_trail_stays_within_tolerance():
     angle = np.linspace(0.0, 3 * math.pi, 2000)
     points = np.column_stack([10 * np.cos(angle), 10 * np.sin(angle), 0.1 * angle])
-    kept = render._simplify(points, 0.02)
+    kept = trails.simplify(points, 0.02)
     assert kept[0] == 0 and kept[-1] == len(points) - 1 and len(kept) < 200
     for i, j in itertools.pairwise(kept):  # every dropped point lies near its chord
         a, b = points[i], points[j]
@@ -245,11 +246,11 @@ def test_cached_trail_geoms_equal_freshly_written_ones(remus, tmp_path):
     job = prepare_job(remus, {"a": north_then_east(4.0)}, tmp_path / "x.mp4",
                       colors={"a": (1, 0, 0, 1)}, camera="top", width=64, height=48, fps=5,
                       speed=1.0, desired_path=[(0, 0), (6, 6)], show_progress=False)  # fmt: skip
-    view = render._view(job, 0.2)
-    trails = render._trails(job, view, 2.0)
+    view = views.view_for(job, 0.2, 0.1)
+    built = trails.build_trails(job, view, 2.0)
     scene = Scene(job.mjcf_path, [(1, 0, 0, 1)], width=64, height=48,
-                  seabed=render._seabed(job), fog=Fog(1, 2), zfar_m=50)  # fmt: skip
-    done = np.searchsorted(trails.static_done_s, job.times_s, side="right")
+                  seabed=views.seabed_for(job), fog=Fog(1, 2), zfar_m=50)  # fmt: skip
+    done = np.searchsorted(built.static_done_s, job.times_s, side="right")
     option, camera = mujoco.MjvOption(), mujoco.MjvCamera()
 
     def scene_at(k: int, layer: GeomLayer | None, mjv: mujoco.MjvScene):
@@ -258,14 +259,14 @@ def test_cached_trail_geoms_equal_freshly_written_ones(remus, tmp_path):
         scene.forward()
         mujoco.mjv_updateScene(scene.model, scene.data, option, None, camera,
                                int(mujoco.mjtCatBit.mjCAT_ALL), mjv)  # fmt: skip
-        (layer or GeomLayer(mjv, trails.static)).draw(
-            int(done[k]), render._dynamic(job, view, trails, k, 2.0)
+        (layer or GeomLayer(mjv, built.static)).draw(
+            int(done[k]), markers.frame_geoms(job, view, built, k, 2.0)
         )
         return np.array([np.concatenate([[g.type], g.pos, g.size, np.ravel(g.mat), g.rgba])
                          for g in mjv.geoms[: mjv.ngeom]])  # fmt: skip
 
     kept = mujoco.MjvScene(scene.model, maxgeom=500)
-    layer = GeomLayer(kept, trails.static)
+    layer = GeomLayer(kept, built.static)
     last = len(job.times_s) - 1
     for k in range(last):
         scene_at(k, layer, kept)

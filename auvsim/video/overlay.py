@@ -1,4 +1,5 @@
-"""What the replay videos draw on top of the model: user geoms in the 3-D scene and text.
+"""How the replay videos draw on top of the model: user geoms in the 3-D scene, and text and
+a scale bar in the image. What is drawn is decided elsewhere (trails, markers, hud).
 
 Trails, the desired path, desired-heading lines, the current arrow and top-view markers are
 user geoms appended to the renderer's mjvScene after `update_scene`. Text is drawn into the
@@ -16,6 +17,7 @@ from PIL import Image, ImageDraw, ImageFont
 
 _IDENTITY = np.eye(3).reshape(-1)
 _ZERO3 = np.zeros(3)
+NOTE_RGB = (0.92, 0.92, 0.92)  # the note and the scale bar
 
 
 @dataclass(frozen=True)
@@ -81,7 +83,8 @@ def _set(geom: mujoco.MjvGeom, kind: mujoco.mjtGeom, width: float, start, end, r
 
 
 class TextOverlay:
-    """Lines of text on a darkened box in the top-left corner, and a note in the top right.
+    """Lines of text on a darkened box in the top-left corner, a note in the top right and a
+    scale bar in the bottom left.
 
     The font is monospaced, so each character is rendered once by PIL into a cell of fixed
     width and lines are put together from the cached cells: drawing whole lines with PIL every
@@ -104,14 +107,28 @@ class TextOverlay:
     def draw(self, frame: np.ndarray, lines: list[tuple[str, tuple]], note: str = "") -> None:
         """Draw (text, rgb 0-1) lines into the frame (height, width, 3 uint8), in place."""
         masks = [self._mask(text) for text, _ in lines]
-        self._darken(frame, 0, max(m.shape[1] for m in masks), len(lines))
+        self._darken(frame, 0, 0, max(m.shape[1] for m in masks), len(lines))
         for i, (mask, (_, rgb)) in enumerate(zip(masks, lines, strict=True)):
             self._blend(frame, mask, self._pad + i * self._step, self._pad, rgb)
         if note:
             mask = self._mask(note)
             left = self._width - 2 * self._pad - mask.shape[1]
-            self._darken(frame, left, mask.shape[1], 1)
-            self._blend(frame, mask, self._pad, left + self._pad, (0.92, 0.92, 0.92))
+            self._darken(frame, 0, left, mask.shape[1], 1)
+            self._blend(frame, mask, self._pad, left + self._pad, NOTE_RGB)
+
+    def draw_scale_bar(self, frame: np.ndarray, length_px: int, label: str) -> None:
+        """A bar length_px long with end ticks and its label, bottom left on a darkened box
+        box_height(1) high. The bar's first and last columns are its ends."""
+        mask = self._mask(label)
+        top = self._height - self.box_height(1)
+        self._darken(frame, top, 0, length_px + self._pad + mask.shape[1], 1)
+        middle = top + self.box_height(1) // 2
+        thick, tick = max(1, self._cell[0] // 8), max(2, self._cell[0] // 4)
+        left, color = self._pad, np.asarray(NOTE_RGB) * 255
+        frame[middle - thick // 2 : middle - thick // 2 + thick, left : left + length_px] = color
+        for x in (left, left + length_px - thick):  # the ticks, inside the bar's length
+            frame[middle - tick : middle + tick + 1, x : x + thick] = color
+        self._blend(frame, mask, top + self._pad, left + length_px + self._pad, NOTE_RGB)
 
     def _mask(self, text: str) -> np.ndarray:
         """The coverage (0-1) of a line of text: one cached cell per character."""
@@ -122,9 +139,10 @@ class TextOverlay:
                 self._glyphs[ch] = np.asarray(cell, dtype=np.float32) / 255.0
         return np.hstack([self._glyphs[ch] for ch in text])
 
-    def _darken(self, frame: np.ndarray, left: int, text_w: int, n_lines: int) -> None:
-        """Halve the brightness behind the text from the top: cheaper than alpha blending."""
-        frame[: self.box_height(n_lines), max(left, 0) : left + text_w + 2 * self._pad] >>= 1
+    def _darken(self, frame: np.ndarray, top: int, left: int, text_w: int, n_lines: int) -> None:
+        """Halve the brightness behind the text: cheaper than alpha blending."""
+        rows = slice(max(top, 0), top + self.box_height(n_lines))
+        frame[rows, max(left, 0) : left + text_w + 2 * self._pad] >>= 1
 
     def _blend(self, frame: np.ndarray, mask: np.ndarray, top: int, left: int, rgb) -> None:
         h, w = min(mask.shape[0], self._height - top), min(mask.shape[1], self._width - left)

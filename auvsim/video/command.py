@@ -1,0 +1,64 @@
+"""`auvsim render TRAJECTORY.npz --out video.mp4 ...`: the command line of the replay videos."""
+
+import argparse
+import json
+import zipfile
+from pathlib import Path
+
+from auvsim.errors import InputError
+from auvsim.sim.trajectory import load_npz
+from auvsim.vehicles.vehicle import DEFAULT_VEHICLE, load_vehicle
+from auvsim.video.job import DEFAULT_FPS, DEFAULT_HEIGHT_PX, DEFAULT_WIDTH_PX
+from auvsim.video.replay import render_trajectory_video
+
+
+def add_render_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
+    """Register `auvsim render TRAJECTORY.npz --out video.mp4 ...`."""
+    p = subparsers.add_parser("render", help="MP4 video of a recorded trajectory (off-screen)")
+    p.add_argument("trajectory", type=Path, help="trajectory.npz written by `auvsim simulate`")
+    p.add_argument(
+        "--out",
+        type=Path,
+        default=None,
+        help="video file (.mp4); default: the trajectory's name with .mp4",
+    )
+    p.add_argument(
+        "--camera",
+        default="chase",
+        help="chase (behind the vehicle) or top (north up); default chase",
+    )
+    p.add_argument("--width", type=int, default=DEFAULT_WIDTH_PX,
+                   help=f"pixels, even; default {DEFAULT_WIDTH_PX}")  # fmt: skip
+    p.add_argument("--height", type=int, default=DEFAULT_HEIGHT_PX,
+                   help=f"pixels, even; default {DEFAULT_HEIGHT_PX}")  # fmt: skip
+    p.add_argument("--fps", type=float, default=DEFAULT_FPS,
+                   help=f"frames per second; default {DEFAULT_FPS:g}")  # fmt: skip
+    p.add_argument("--speed", type=float, default=1.0, help="playback speed; default 1 (real time)")
+    p.add_argument("--vehicle", default=None,
+                   help="vehicle name or folder; default: the one named in the trajectory's "
+                        f"JSON summary beside it, else {DEFAULT_VEHICLE}")  # fmt: skip
+    p.set_defaults(func=cmd_render)
+    return p
+
+
+def cmd_render(a: argparse.Namespace) -> int:
+    if not a.trajectory.is_file():
+        raise InputError(f"trajectory file not found: {a.trajectory}")
+    try:
+        trajectory = load_npz(a.trajectory)
+    except (OSError, ValueError, EOFError, zipfile.BadZipFile) as exc:
+        raise InputError(f"trajectory file {a.trajectory} is unreadable: {exc}") from None
+    vehicle = load_vehicle(a.vehicle or _recorded_vehicle(a.trajectory))
+    out = a.out if a.out is not None else a.trajectory.with_suffix(".mp4")
+    path = render_trajectory_video(vehicle, trajectory, out, camera=a.camera, width=a.width,
+                                   height=a.height, fps=a.fps, speed=a.speed)  # fmt: skip
+    print(f"wrote {path}")
+    return 0
+
+
+def _recorded_vehicle(npz: Path) -> str:
+    """The vehicle named in the summary that Trajectory.save writes beside the NPZ."""
+    try:
+        return str(json.loads(npz.with_suffix(".json").read_text())["vehicle"])
+    except (OSError, ValueError, KeyError, TypeError):
+        return DEFAULT_VEHICLE
