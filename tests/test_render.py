@@ -17,7 +17,7 @@ import pytest
 import auvsim.video.render as render
 from auvsim.errors import InputError
 from auvsim.sim.trajectory import Trajectory
-from auvsim.video import markers, replay, trails, views
+from auvsim.video import hud, markers, replay, trails, views
 from auvsim.video.backend import GLUnavailable, NoGLBackend
 from auvsim.video.overlay import GeomLayer, TextOverlay
 from auvsim.video.render import (
@@ -285,3 +285,185 @@ def test_simulate_video_takes_the_camera_and_playback_speed(gl, tmp_path):
     video = mediapy.read_video(out / "trajectory.mp4")
     assert video.shape[0] == 16  # 2 s at 4x and 30 frames/s: 0, 4/30, ..., 2 s
     assert (out / "trajectory.csv").is_file()
+
+
+# ------------------------------------------------------------- video polish (issue 10)
+
+
+@pytest.mark.parametrize(
+    ("deg", "text"),
+    [
+        (-0.04, "0.0"),  # was "360.0"
+        (359.96, "0.0"),  # rounds up to 360, which is north
+        (359.94, "359.9"),
+        (0.0, "0.0"),
+        (-1e-20, "0.0"),  # -1e-20 % 360 is exactly 360.0 in floating point
+        (360.0, "0.0"),
+        (-90.0, "270.0"),
+        (45.06, "45.1"),
+        (725.0, "5.0"),
+    ],
+)
+def test_angle_text_is_in_0_to_360_after_rounding(deg, text):
+    assert hud.angle_text(deg) == text
+
+
+def test_angle_text_other_decimals():
+    assert hud.angle_text(359.6, decimals=0) == "0"
+    assert hud.angle_text(359.4, decimals=0) == "359"
+    assert hud.angle_text(-0.004, decimals=2) == "0.00"
+
+
+def hull_length_m(vehicle) -> float:
+    """The hull mesh's longest extent, from its vertices."""
+    m = vehicle.model
+    mesh = m.mesh("hull").id
+    first, count = m.mesh_vertadr[mesh], m.mesh_vertnum[mesh]
+    vertices = m.mesh_vert[first : first + count]
+    return float(np.max(vertices.max(axis=0) - vertices.min(axis=0)))
+
+
+def constant_run(heading_deg: float, desired_deg: float, rudder_deg: float) -> Trajectory:
+    t = np.linspace(0.0, 1.0, 11)
+    zeros = np.zeros_like(t)
+    return Trajectory({
+        "t_s": t, "x_m": zeros, "y_m": zeros, "z_m": zeros + 5.0, "roll_deg": zeros,
+        "pitch_deg": zeros, "heading_deg": zeros + heading_deg, "rudder_deg": zeros + rudder_deg,
+        "stern_plane_deg": zeros, "desired_heading_deg": zeros + desired_deg,
+        "current_speed_mps": zeros + 0.3, "current_dir_deg": zeros - 315.0,
+    }, {})  # fmt: skip
+
+
+def test_hud_lines_by_hand(remus, tmp_path):
+    runs = {"a": constant_run(-0.04, 359.96, -2.26), "bb": constant_run(359.94, -0.04, 7.0)}
+    job = prepare_job(remus, runs, tmp_path / "x.mp4", colors={"a": (1, 1, 1), "bb": (1, 1, 1)},
+                      camera="top", width=64, height=48, fps=10, speed=2.0, desired_path=None,
+                      show_progress=False)  # fmt: skip
+    spacing = 1.5 * hull_length_m(remus)  # 1.5 x 1.3327 m
+    assert [text for text, _ in hud.text_lines(job, 0)] == [
+        "t    0.0 s  x2  current 0.30 m/s to  45.0°",
+        "a   heading   0.0°  desired   0.0°  rudder  -2.3°",
+        "bb  heading 359.9°  desired   0.0°  rudder  +7.0°",
+        f"runs drawn {spacing:.1f} m apart sideways",
+    ]
+    assert f"{spacing:.1f}" == "2.0"
+    one = prepare_job(remus, {"a": runs["a"]}, tmp_path / "x.mp4", colors={"a": (1, 1, 1)},
+                      camera="top", width=64, height=48, fps=10, speed=1.0, desired_path=None,
+                      show_progress=False)  # fmt: skip
+    assert [text for text, _ in hud.text_lines(one, 0)] == [
+        "t    0.0 s  current 0.30 m/s to  45.0°",
+        "a  heading   0.0°  desired   0.0°  rudder  -2.3°",
+    ]  # one run: drawn where it was, so no spacing line
+
+
+@pytest.mark.parametrize(
+    ("heading_deg", "starboard_ne"),
+    [(0.0, (0.0, 1.0)), (90.0, (-1.0, 0.0)), (225.0, (0.5**0.5, -(0.5**0.5)))],
+)
+def test_comparison_runs_are_drawn_side_by_side_not_moved_in_the_record(
+    remus, tmp_path, heading_deg, starboard_ne
+):
+    runs = {name: constant_run(heading_deg, heading_deg, 0.0) for name in "abcd"}
+    recorded = {name: {k: v.copy() for k, v in r.columns.items()} for name, r in runs.items()}
+    job = prepare_job(remus, runs, tmp_path / "x.mp4", colors=dict.fromkeys(runs, (1, 1, 1)),
+                      camera="chase", width=64, height=48, fps=10, speed=1.0, desired_path=None,
+                      show_progress=False)  # fmt: skip
+    spacing = 1.5 * hull_length_m(remus)
+    assert job.spacing_m == pytest.approx(spacing)
+    # All four start at (0, 0): drawn at -1.5, -0.5, 0.5 and 1.5 spacings to starboard, in order.
+    for track, lane in zip(job.tracks, (-1.5, -0.5, 0.5, 1.5), strict=True):
+        expected = np.array([lane * spacing * starboard_ne[0], lane * spacing * starboard_ne[1],
+                             5.0])  # fmt: skip
+        np.testing.assert_allclose(track.position_ned_m, np.tile(expected, (11, 1)), atol=1e-12)
+        np.testing.assert_allclose(track.sample_ned_m, np.tile(expected, (11, 1)), atol=1e-12)
+    for name, r in runs.items():  # the records are untouched
+        for k, v in recorded[name].items():
+            np.testing.assert_array_equal(r.columns[k], v)
+    one = prepare_job(remus, {"a": runs["a"]}, tmp_path / "x.mp4", colors={"a": (1, 1, 1)},
+                      camera="chase", width=64, height=48, fps=10, speed=1.0, desired_path=None,
+                      show_progress=False)  # fmt: skip
+    assert one.spacing_m == 0.0
+    np.testing.assert_allclose(one.tracks[0].position_ned_m[:, :2], 0.0, atol=0.0)
+
+
+@pytest.mark.parametrize(
+    ("metres_per_px", "max_px", "length_m", "length_px", "label"),
+    [
+        (0.1, 128, 10.0, 100, "10 m"),  # at most 12.8 m
+        (0.05, 128, 5.0, 100, "5 m"),  # at most 6.4 m
+        (0.2, 100, 20.0, 100, "20 m"),  # exactly 20 m fits
+        (0.013, 100, 1.0, 77, "1 m"),  # at most 1.3 m; 1 / 0.013 = 76.9 px
+        (0.004, 128, 0.5, 125, "0.5 m"),  # at most 0.512 m
+        (2.9, 100, 200.0, 69, "200 m"),  # at most 290 m; 200 / 2.9 = 68.97 px
+    ],
+)
+def test_scale_bar_takes_the_longest_round_length(metres_per_px, max_px, length_m, length_px,
+                                                  label):  # fmt: skip
+    bar = hud.scale_bar(metres_per_px, max_px)
+    assert (bar.length_m, bar.length_px, bar.label) == (pytest.approx(length_m), length_px, label)
+
+
+def bright_runs(values: np.ndarray, threshold: float) -> list[tuple[int, int]]:
+    """(first, last) index of each run of values above threshold."""
+    above = np.concatenate([[False], values > threshold, [False]])
+    edges = np.flatnonzero(np.diff(above.astype(int)))
+    return [(int(a), int(b) - 1) for a, b in zip(edges[::2], edges[1::2], strict=True)]
+
+
+def test_top_view_scale_bar_and_seabed_grid_match_the_image(remus, gl, tmp_path):
+    """Measured against a line of known length in the same frame: 30 m of desired path
+    east-west at the vehicle's depth gives the image's pixels per metre there, and with it the
+    camera's height (45 deg field of view) and the scale at the seabed, 4 m deeper."""
+    width, height = 640, 480
+    record = north_then_east(1.0)
+    for name in ("current_speed_mps", "current_dir_deg", "desired_heading_deg"):
+        del record.columns[name]  # nothing else bright in the picture
+    path = render_trajectory_video(remus, record, tmp_path / "top.mp4", camera="top",
+                                   width=width, height=height, fps=2,
+                                   desired_path=[(2.0, -15.0), (2.0, 15.0)])  # fmt: skip
+    frame = mediapy.read_video(path)[0].astype(float).mean(axis=2)
+    text = TextOverlay(width, height)
+    band = frame[text.box_height(2) : height - text.box_height(1)]
+    row = int(np.argmax((band > 140).sum(axis=1)))  # the desired path, a horizontal line
+    first, last = bright_runs(band[row], 140)[0][0], bright_runs(band[row], 140)[-1][1]
+    px_per_m = (last - first + 1) / 30.0
+
+    longest_m = 0.2 * width / px_per_m  # the bar is at most a fifth of the width
+    nice = max(s * 10.0**p for s in (1, 2, 5) for p in range(-2, 4) if s * 10.0**p <= longest_m)
+    assert 1.2 < longest_m / nice < 1.8, "the geometry should keep the choice unambiguous"
+    bar_row = height - text.box_height(1) + text.box_height(1) // 2
+    bar_first, bar_last = bright_runs(frame[bar_row], 140)[0]  # the bar, left of its label
+    assert bar_first < 20
+    assert bar_last - bar_first + 1 == pytest.approx(nice * px_per_m, abs=2.0)
+
+    half_fov = math.tan(math.radians(22.5))
+    camera_height_m = height / (2 * half_fov * px_per_m)
+    seabed_px_per_m = height / (2 * half_fov * (camera_height_m + 4.0))
+    seabed = np.convolve(band[20], np.ones(5) / 5, mode="valid")  # far from line and vehicle
+    light = seabed > (seabed.min() + seabed.max()) / 2
+    runs = np.diff(np.flatnonzero(np.diff(light.astype(int))))  # squares between two edges
+    assert np.median(runs) == pytest.approx(2.0 * seabed_px_per_m, rel=0.1)  # 2 m squares
+
+
+def test_top_view_frames_the_paths_between_text_box_and_scale_bar(remus, tmp_path):
+    """Pinhole projection of every recorded point (camera straight down, 45 deg vertical field
+    of view, north up): all fall between the text box and the scale bar's strip."""
+    width, height = 640, 480
+    job = prepare_job(remus, {"a": north_then_east(8.0)}, tmp_path / "x.mp4",
+                      colors={"a": (1, 0, 0, 1)}, camera="top", width=width, height=height,
+                      fps=5, speed=1.0, desired_path=None, show_progress=False)  # fmt: skip
+    text = TextOverlay(width, height)
+    top_px, bottom_px = text.box_height(2), text.box_height(1)  # two lines; one for the bar
+    view = views.view_for(job, top_px / height, bottom_px / height)
+    north, west, _ = view.lookat_nwu[0]
+    px_per_m = height / (2 * view.distance_m[0] * math.tan(math.radians(22.5)))
+    assert view.metres_per_px == pytest.approx(1 / px_per_m)
+    points = job.tracks[0].sample_ned_m  # at 10 m, the look-at depth
+    rows = height / 2 - (points[:, 0] - north) * px_per_m
+    cols = width / 2 + (points[:, 1] + west) * px_per_m
+    assert rows.min() > top_px and rows.max() < height - bottom_px
+    assert cols.min() > 0 and cols.max() < width
+    # The north-south extent (12 m) sets the height: 15 % margin shared above and below.
+    margin = (height - top_px - bottom_px) - (rows.max() - rows.min())
+    assert margin == pytest.approx(0.15 * (rows.max() - rows.min()), rel=1e-6)
+    assert rows.min() - top_px == pytest.approx(height - bottom_px - rows.max(), abs=1e-6)

@@ -157,7 +157,7 @@ def _add_seabed(spec: mujoco.MjSpec, seabed: Seabed) -> None:
         width=256, height=256,
     )  # fmt: skip
     material = spec.add_material(
-        name="seabed", texrepeat=(0.5 / GRID_TILE_M, 0.5 / GRID_TILE_M), texuniform=True
+        name="seabed", texrepeat=(1.0 / GRID_TILE_M, 1.0 / GRID_TILE_M), texuniform=True
     )  # the checker texture holds 2 x 2 squares
     material.textures[mujoco.mjtTextureRole.mjTEXROLE_RGB] = "seabed"
     spec.worldbody.add_geom(
