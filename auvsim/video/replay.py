@@ -108,9 +108,9 @@ def render_job(job: RenderJob, stats: RenderStats | None = None) -> Path:
     t0 = time.perf_counter()
     use_imageio_ffmpeg()
     text = TextOverlay(job.width, job.height)
-    bar_bottom = text.box_height(1) / job.height if job.camera == "top" else 0.0
-    view = view_for(job, text.box_height(len(text_lines(job, 0))) / job.height, bar_bottom)
-    bar = None
+    text_top = text.box_height(len(text_lines(job, 0))) / job.height
+    view = view_for(job, text_top, bar_bottom=text.box_height(1) / job.height)
+    bar = None  # only where the image has one scale: the top view
     if view.metres_per_px is not None:
         bar = scale_bar(view.metres_per_px, SCALE_BAR_MAX_FRACTION * job.width)
     scale = job.height / 480

@@ -156,9 +156,11 @@ def _add_seabed(spec: mujoco.MjSpec, seabed: Seabed) -> None:
         rgb1=(0.36, 0.36, 0.29), rgb2=(0.31, 0.32, 0.26), markrgb=(0.52, 0.54, 0.46),
         width=256, height=256,
     )  # fmt: skip
+    # On a plane a uniform texture repeats every 2 / texrepeat metres and the checker holds
+    # 2 x 2 squares, so a square is GRID_TILE_M (measured in tests/test_render.py).
     material = spec.add_material(
         name="seabed", texrepeat=(1.0 / GRID_TILE_M, 1.0 / GRID_TILE_M), texuniform=True
-    )  # the checker texture holds 2 x 2 squares
+    )
     material.textures[mujoco.mjtTextureRole.mjTEXROLE_RGB] = "seabed"
     spec.worldbody.add_geom(
         name="seabed", type=mujoco.mjtGeom.mjGEOM_PLANE, material="seabed",
