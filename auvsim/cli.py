@@ -13,6 +13,8 @@ from auvsim.errors import AuvsimError, InputError
 from auvsim.outputs import check_destination, check_writable, result_set, safe_stem
 from auvsim.progress import Progress
 from auvsim.vehicles.catalog import DEFAULT_VEHICLE, available_vehicles
+from auvsim.video.command import add_render_parser
+from auvsim.video.defaults import DEFAULT_FPS, DEFAULT_HEIGHT_PX, DEFAULT_WIDTH_PX
 
 if TYPE_CHECKING:
     import numpy as np
@@ -271,8 +273,8 @@ def check_video_arguments(a: argparse.Namespace, duration_s: float) -> None:
 
         try:
             render.check_video_settings(
-                a.video_camera, render.DEFAULT_WIDTH_PX, render.DEFAULT_HEIGHT_PX,
-                render.DEFAULT_FPS, a.video_speed, duration_s,
+                a.video_camera, DEFAULT_WIDTH_PX, DEFAULT_HEIGHT_PX, DEFAULT_FPS, a.video_speed,
+                duration_s,
             )  # fmt: skip
         except InputError as exc:
             raise InputError(f"--video-camera / --video-speed: {exc}") from None
@@ -593,8 +595,6 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--force", action="store_true", help="replace an existing figure file")
     p.set_defaults(func=cmd_plot)
-
-    from auvsim.video.render import add_render_parser
 
     add_render_parser(sub)
     return parser

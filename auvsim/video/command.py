@@ -6,10 +6,11 @@ import zipfile
 from pathlib import Path
 
 from auvsim.errors import InputError
-from auvsim.sim.trajectory import load_npz
-from auvsim.vehicles.vehicle import DEFAULT_VEHICLE, load_vehicle
-from auvsim.video.job import DEFAULT_FPS, DEFAULT_HEIGHT_PX, DEFAULT_WIDTH_PX
-from auvsim.video.replay import render_trajectory_video
+from auvsim.outputs import check_writable
+from auvsim.vehicles.catalog import DEFAULT_VEHICLE
+from auvsim.video.defaults import DEFAULT_FPS, DEFAULT_HEIGHT_PX, DEFAULT_WIDTH_PX
+
+# The parser is built for every auvsim command; MuJoCo and the renderer load only in cmd_render.
 
 
 def add_render_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
@@ -37,19 +38,27 @@ def add_render_parser(subparsers: argparse._SubParsersAction) -> argparse.Argume
     p.add_argument("--vehicle", default=None,
                    help="vehicle name or folder; default: the one named in the trajectory's "
                         f"JSON summary beside it, else {DEFAULT_VEHICLE}")  # fmt: skip
+    p.add_argument("--force", action="store_true", help="replace an existing video file")
     p.set_defaults(func=cmd_render)
     return p
 
 
 def cmd_render(a: argparse.Namespace) -> int:
+    from auvsim.sim.trajectory import load_npz
+    from auvsim.vehicles.vehicle import load_vehicle
+    from auvsim.video.replay import render_trajectory_video
+
     if not a.trajectory.is_file():
         raise InputError(f"trajectory file not found: {a.trajectory}")
+    out = a.out if a.out is not None else a.trajectory.with_suffix(".mp4")
+    check_writable(out)
+    if out.exists() and not a.force:
+        raise InputError(f"--out {out} exists; pass --force to replace it")
     try:
         trajectory = load_npz(a.trajectory)
     except (OSError, ValueError, EOFError, zipfile.BadZipFile) as exc:
         raise InputError(f"trajectory file {a.trajectory} is unreadable: {exc}") from None
     vehicle = load_vehicle(a.vehicle or _recorded_vehicle(a.trajectory))
-    out = a.out if a.out is not None else a.trajectory.with_suffix(".mp4")
     path = render_trajectory_video(vehicle, trajectory, out, camera=a.camera, width=a.width,
                                    height=a.height, fps=a.fps, speed=a.speed)  # fmt: skip
     print(f"wrote {path}")

@@ -22,7 +22,6 @@ from auvsim.video.tracks import (
 )
 
 CAMERAS = ("chase", "top")
-DEFAULT_WIDTH_PX, DEFAULT_HEIGHT_PX, DEFAULT_FPS = 640, 480, 30.0
 MAX_SIZE_PX = 4096
 MAX_FRAMES = 1_000_000  # 9 hours at 30 fps
 # Runs of one comparison are drawn this many hull lengths apart, side by side across their
