@@ -23,7 +23,7 @@ def require_finite(name: str, value: float) -> float:
     """Return value as float, or raise naming the field if it is not a finite number."""
     try:
         x = float(value)
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):  # OverflowError: an int beyond float
         raise InputError(f"{name} must be a finite number, got {value!r}") from None
     if x != x or x in (float("inf"), float("-inf")):
         raise InputError(f"{name} must be a finite number, got {value!r}")

@@ -1,6 +1,7 @@
 """Currents: direction convention, ramps, windows, derivatives, Gauss-Markov, validation."""
 
 import math
+import re
 
 import numpy as np
 import pytest
@@ -190,12 +191,15 @@ def test_gauss_markov_velocity_and_derivative_are_continuous():
 @pytest.mark.parametrize(
     ("kwargs", "field_name"),
     [
-        ({"speed_mps": -0.1}, "current speed_mps"),
+        ({"speed_mps": -0.1}, "current speed_mps must be in [0, 5] m/s"),
         ({"speed_mps": math.nan}, "current speed_mps"),
         ({"speed_mps": math.inf}, "current speed_mps"),
-        ({"speed_mps": 11.0}, "current speed_mps"),
+        ({"speed_mps": 5.01}, "current speed_mps must be in [0, 5] m/s"),
+        ({"speed_mps": 10**400}, "current speed_mps must be a finite number"),
         ({"direction_deg": math.nan}, "current direction_deg"),
-        ({"vertical_up_mps": 6.0}, "current vertical_up_mps"),
+        ({"direction_deg": -math.inf}, "current direction_deg"),
+        ({"vertical_up_mps": 1.01}, "current vertical_up_mps must be in [-1, 1] m/s"),
+        ({"vertical_up_mps": -1.01}, "current vertical_up_mps must be in [-1, 1] m/s"),
         ({"ramp_s": 0.0}, "current ramp_s"),
         ({"ramp_s": -1.0}, "current ramp_s"),
         ({"ramp_s": math.nan}, "current ramp_s"),
@@ -207,17 +211,82 @@ def test_gauss_markov_velocity_and_derivative_are_continuous():
             {"changes": (CurrentChange(10.0, 0.2, 0.0), CurrentChange(5.0, 0.3, 0.0))},
             "current change 1 time_s",
         ),
-        ({"changes": (CurrentChange(-1.0, 0.2, 0.0),)}, "current change 0 time_s"),
-        ({"changes": (CurrentChange(5.0, -0.2, 0.0),)}, "current change 0 speed_mps"),
-        ({"changes": (CurrentChange(5.0, math.nan, 0.0),)}, "current change 0 speed_mps"),
-        ({"gauss_markov": GaussMarkov(-0.1, 0.0, 10.0)}, "gauss_markov speed_sigma_mps"),
-        ({"gauss_markov": GaussMarkov(0.1, -1.0, 10.0)}, "gauss_markov direction_sigma_deg"),
-        ({"gauss_markov": GaussMarkov(0.1, 1.0, 0.0)}, "gauss_markov tau_s"),
     ],
 )
-def test_validation_errors_name_the_field(kwargs, field_name):
-    with pytest.raises(InputError, match=field_name):
+def test_current_spec_refuses_values_naming_the_argument(kwargs, field_name):
+    with pytest.raises(InputError, match=re.escape(field_name)):
         CurrentSpec(**kwargs)
+
+
+@pytest.mark.parametrize(
+    ("args", "field_name"),
+    [
+        ((-1.0, 0.2, 0.0), "current change time_s must be in [0, inf] s"),
+        ((math.inf, 0.2, 0.0), "current change time_s"),
+        ((5.0, -0.2, 0.0), "current change speed_mps must be in [0, 5] m/s"),
+        ((5.0, math.nan, 0.0), "current change speed_mps"),
+        ((5.0, 5.5, 0.0), "current change speed_mps must be in [0, 5] m/s"),
+        ((5.0, 0.2, math.nan), "current change direction_deg"),
+        ((5.0, 0.2, 0.0, 2.0), "current change vertical_up_mps must be in [-1, 1] m/s"),
+    ],
+)
+def test_current_change_refuses_values_naming_the_argument(args, field_name):
+    with pytest.raises(InputError, match=re.escape(field_name)):
+        CurrentChange(*args)
+
+
+@pytest.mark.parametrize(
+    ("args", "field_name"),
+    [
+        ((-0.1, 0.0, 10.0), "gauss_markov speed_sigma_mps must be in [0, 1] m/s"),
+        ((1.01, 0.0, 10.0), "gauss_markov speed_sigma_mps must be in [0, 1] m/s"),
+        ((19.0, 0.0, 10.0), "gauss_markov speed_sigma_mps"),  # the audit's 19 m/s currents
+        ((0.1, -1.0, 10.0), "gauss_markov direction_sigma_deg must be in [0, 60] deg"),
+        ((0.1, 61.0, 10.0), "gauss_markov direction_sigma_deg must be in [0, 60] deg"),
+        ((0.1, math.nan, 10.0), "gauss_markov direction_sigma_deg"),
+        ((0.1, 1.0, 0.0), "gauss_markov tau_s must be in [1, 1e+06] s"),
+        ((0.1, 1.0, 0.99), "gauss_markov tau_s must be in [1, 1e+06] s"),
+        ((0.1, 1.0, 1.01e6), "gauss_markov tau_s must be in [1, 1e+06] s"),
+        ((0.1, 1.0, math.inf), "gauss_markov tau_s"),
+        ((0.1, 1.0, 10.0, -1), "gauss_markov seed must be an integer in [0, 4294967295]"),
+        ((0.1, 1.0, 10.0, 2**32), "gauss_markov seed must be an integer in [0, 4294967295]"),
+    ],
+)
+def test_gauss_markov_refuses_values_naming_the_argument(args, field_name):
+    with pytest.raises(InputError, match=re.escape(field_name)):
+        GaussMarkov(*args)
+
+
+@pytest.mark.parametrize(
+    ("make", "field_name"),
+    [
+        (lambda: CurrentSpec(speed_mps="0.5"), "current speed_mps must be a real number"),
+        (lambda: CurrentSpec(direction_deg=None), "current direction_deg must be a real number"),
+        (lambda: CurrentSpec(vertical_up_mps=True), "current vertical_up_mps"),  # bool: no
+        (lambda: CurrentSpec(ramp_s="2"), "current ramp_s must be a real number"),
+        (lambda: CurrentSpec(changes=[CurrentChange(1.0, 0.2, 0.0)]), "current changes"),
+        (lambda: CurrentSpec(changes=((1.0, 0.2, 0.0),)), "current changes"),
+        (lambda: CurrentSpec(gauss_markov={"tau_s": 5.0}), "current gauss_markov"),
+        (lambda: CurrentChange("5", 0.2, 0.0), "current change time_s must be a real number"),
+        (lambda: CurrentChange(5.0, [0.2], 0.0), "current change speed_mps"),
+        (lambda: GaussMarkov(0.1, 1.0, 10.0, seed=1.7), "gauss_markov seed must be an integer"),
+        (lambda: GaussMarkov(0.1, 1.0, 10.0, seed=3.0), "gauss_markov seed must be an integer"),
+        (lambda: GaussMarkov(0.1, 1.0, 10.0, seed=True), "gauss_markov seed must be an integer"),
+        (lambda: GaussMarkov("0.1", 1.0, 10.0), "gauss_markov speed_sigma_mps"),
+        (lambda: CurrentSpec(0.5).windowed("10", 20.0), "current window start_s"),
+    ],
+)
+def test_wrong_types_are_a_type_error_naming_the_argument(make, field_name):
+    with pytest.raises(TypeError, match=re.escape(field_name)):
+        make()
+
+
+def test_values_on_the_edges_of_their_ranges_are_accepted():
+    gm = GaussMarkov(1.0, 60.0, 1.0, seed=2**32 - 1)
+    spec = CurrentSpec(5.0, -720.0, -1.0, (CurrentChange(0.0, 5.0, 1e6, 1.0),), 1e-3, gm)
+    assert spec.gauss_markov.seed == 2**32 - 1
+    assert GaussMarkov(0.0, 0.0, 1e6, seed=np.int64(7)).seed == 7
+    assert CurrentSpec(np.float64(0.5), 45).speed_mps == 0.5
 
 
 def test_window_must_end_after_it_starts():
@@ -225,6 +294,8 @@ def test_window_must_end_after_it_starts():
         CurrentSpec(0.5, 0.0).windowed(20.0, 10.0)
     with pytest.raises(InputError, match="time_s"):
         CurrentSpec(0.5, 0.0, ramp_s=5.0).windowed(10.0, 12.0)  # shorter than the ramp
+    with pytest.raises(InputError, match=re.escape("current window start_s must be in [0, inf]")):
+        CurrentSpec(0.5, 0.0).windowed(-1.0, 20.0)
 
 
 def test_still_current():

@@ -30,13 +30,16 @@ def test_every_shipped_scenario_loads():
 @pytest.mark.parametrize(
     ("change", "message"),
     [
-        (lambda d: d.update(duration_s=-5.0), "duration_s must be in"),
+        (lambda d: d.update(duration_s=-5.0), "duration_s must be a number in (0, 100000] s"),
         (lambda d: d.pop("duration_s"), "duration_s is required"),
         (lambda d: d.update(control_period_s="fast"), "control_period_s must be a number"),
         (lambda d: d["reference"].update(kind="spiral"), "reference.kind"),
         (lambda d: d["analysis"].update(kind="vibes"), "analysis.kind"),
         (lambda d: d["analysis"].update(window_s=[0.0, 500.0]), "analysis.window_s"),
-        (lambda d: d.update(current={"speed_mps": -1.0}), "current speed_mps must be in"),
+        (
+            lambda d: d.update(current={"speed_mps": -1.0}),
+            "current.speed_mps must be a number in [0, 5] m/s",
+        ),
         (lambda d: d.update(current={"speed_mps": float("nan")}), "speed_mps must be"),
         (lambda d: d.update(colour="red"), "unknown field(s) in the top level: ['colour']"),
         (lambda d: d["analysis"].update(windw_s=[0, 1]), "unknown field(s) in [analysis]"),

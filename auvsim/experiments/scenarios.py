@@ -6,17 +6,23 @@ schedule, a sine, or line-of-sight guidance along waypoints), the current, the d
 one is reported by name. The shipped scenarios live in auvsim/data/scenarios/.
 """
 
+import inspect
+import itertools
+import math
 import tomllib
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
 
-from auvsim.errors import InputError, require_range
+from auvsim.errors import InputError
+from auvsim.experiments import schema as sc
 from auvsim.experiments.guidance import SineProfile, StepProfile
+from auvsim.physics import currents as cu
 from auvsim.physics.currents import CurrentChange, CurrentSpec, GaussMarkov
-from auvsim.physics.disturbances import WaveYawMoment
-
-ANALYSES = ("step", "tracking", "path")
+from auvsim.physics.disturbances import COMPONENTS_RANGE, PEAK_PERIOD_RANGE_S, WaveYawMoment
+from auvsim.sim.simulation import control_substeps
+from auvsim.vehicles.vehicle import DEFAULT_VEHICLE, available_vehicles
 
 
 @dataclass(frozen=True)
@@ -79,207 +85,637 @@ class Scenario:
     tags: tuple[str, ...] = field(default_factory=tuple)
 
 
-class _Reader:
-    """Reads fields of one table, naming the file, table and key in every error."""
-
-    def __init__(self, source: str, table: dict, where: str):
-        self.source, self.table, self.where = source, table, where
-        if not isinstance(table, dict):
-            raise InputError(f"{source}: [{where}] must be a table")
-        self.used: set[str] = set()
-
-    def _name(self, key: str) -> str:
-        return f"{self.source}: {self.where}.{key}" if self.where else f"{self.source}: {key}"
-
-    def get(self, key: str, default=None, required: bool = False):
-        self.used.add(key)
-        if key not in self.table:
-            if required:
-                raise InputError(f"{self._name(key)} is required")
-            return default
-        return self.table[key]
-
-    def number(self, key: str, default=None, low=None, high=None, required=False, **kw):
-        value = self.get(key, default, required)
-        if value is None:
-            return None
-        if isinstance(value, bool) or not isinstance(value, int | float):
-            raise InputError(f"{self._name(key)} must be a number, got {value!r}")
-        return require_range(self._name(key), value, low, high, **kw)
-
-    def pair(self, key: str, default=None, required=False) -> tuple[float, float] | None:
-        value = self.get(key, default, required)
-        if value is None:
-            return None
-        if not (
-            isinstance(value, list | tuple)
-            and len(value) == 2
-            and all(isinstance(v, int | float) for v in value)
-        ):
-            raise InputError(f"{self._name(key)} must be a pair of numbers, got {value!r}")
-        return float(value[0]), float(value[1])
-
-    def pairs(self, key: str, required=False) -> tuple[tuple[float, float], ...]:
-        value = self.get(key, [], required)
-        if not isinstance(value, list):
-            raise InputError(f"{self._name(key)} must be a list of pairs")
-        out = []
-        for i, item in enumerate(value):
-            if not (
-                isinstance(item, list)
-                and len(item) in (2, 3)
-                and all(isinstance(v, int | float) for v in item)
-            ):
-                raise InputError(f"{self._name(key)}[{i}] must be a list of numbers, got {item!r}")
-            out.append(tuple(float(v) for v in item))
-        return tuple(out)
-
-    def done(self) -> None:
-        unknown = sorted(set(self.table) - self.used)
-        if unknown:
-            where = f"[{self.where}]" if self.where else "the top level"
-            raise InputError(f"{self.source}: unknown field(s) in {where}: {unknown}")
-
-
-def _reference(source: str, table: dict | None):
-    if table is None:
-        return None
-    r = _Reader(source, table, "reference")
-    kind = r.get("kind", required=True)
-    if kind == "steps":
-        steps = r.pairs("steps", required=True)
-        if any(len(s) != 2 for s in steps):
-            raise InputError(f"{source}: reference.steps items are (time_s, heading_deg)")
-        ref = StepProfile(steps)
-    elif kind == "sine":
-        ref = SineProfile(
-            r.number("amplitude_deg", required=True, low=0, high=180),
-            r.number("period_s", required=True, low=0, low_open=True),
-            r.number("offset_deg", 0.0),
-            r.number("start_s", 0.0, low=0),
-        )
-    else:
-        raise InputError(f"{source}: reference.kind must be 'steps' or 'sine', got {kind!r}")
-    r.done()
-    return ref
-
-
-def _current(source: str, table: dict | None) -> CurrentSpec:
-    if table is None:
-        return CurrentSpec()
-    r = _Reader(source, table, "current")
-    changes = r.pairs("changes")
-    if any(len(c) != 3 for c in changes):
-        raise InputError(f"{source}: current.changes items are (time_s, speed_mps, direction_deg)")
-    gm = None
-    if r.get("gauss_markov") is not None:
-        g = _Reader(source, r.get("gauss_markov"), "current.gauss_markov")
-        gm = GaussMarkov(
-            g.number("speed_sigma_mps", 0.0),
-            g.number("direction_sigma_deg", 0.0),
-            g.number("tau_s", 60.0),
-            int(g.number("seed", 0)),
-        )
-        g.done()
-    spec = CurrentSpec(
-        r.number("speed_mps", 0.0),
-        r.number("direction_deg", 0.0),
-        r.number("vertical_up_mps", 0.0),
-        tuple(CurrentChange(*c) for c in changes),
-        r.number("ramp_s", 2.0),
-        gm,
-    )
-    window = r.pair("window_s")
-    r.done()
-    return spec.windowed(*window) if window is not None else spec
-
-
-def _analysis(source: str, table: dict | None, duration: float) -> Analysis:
-    r = _Reader(source, table or {}, "analysis")
-    kind = r.get("kind", required=True)
-    if kind not in ANALYSES:
-        raise InputError(f"{source}: analysis.kind must be one of {ANALYSES}, got {kind!r}")
-    window = r.pair("window_s", [0.0, duration])
-    if not (0 <= window[0] < window[1] <= duration + 1e-9):
-        raise InputError(f"{source}: analysis.window_s must lie within [0, duration_s]")
-    a = Analysis(
-        kind=kind,
-        window_s=window,
-        step_time_s=r.number("step_time_s", 0.0, low=0),
-        start_deg=r.number("start_deg", 0.0),
-        target_deg=r.number("target_deg", 0.0),
-        final_window_s=r.number("final_window_s", 5.0, low=0, low_open=True),
-        band_deg=r.number("band_deg", None, low=0, low_open=True),
-        steady_window_s=r.pair("steady_window_s"),
-    )
-    if kind == "step" and a.start_deg == a.target_deg:
-        raise InputError(f"{source}: analysis of a step needs start_deg != target_deg")
-    r.done()
-    return a
-
+# -- the schema: every key of a scenario file, once (docs/scenarios.md is printed from it) ---
 
 TUNING_PROFILES = ("simulation", "lake")
+# The analysis window, a step's part of it and a steady window must each hold this many
+# control samples: the metrics are means, crossings and settling times over the samples, and
+# fewer make them artefacts of the sampling (a 5 s run at control_period_s = 8 s had one
+# sample, and every metric came out 0.0).
+MIN_ANALYSIS_SAMPLES = 10
+SEED_DOC = "seed of the random numbers (the same seed gives the same run)"
 
 
-def _profile(source: str, value: object) -> str:
-    if value not in TUNING_PROFILES:
-        raise InputError(
-            f"{source}: tuning_profile must be one of {TUNING_PROFILES}, got {value!r}"
+def _seed(doc: str) -> sc.Integer:
+    return sc.Integer(key="seed", doc=doc, default=0, low=cu.SEED_RANGE[0], high=cu.SEED_RANGE[1])
+
+
+def _heading(key: str, doc: str, default: object = 0.0) -> sc.Number:
+    return sc.Number(key=key, doc=f"{doc} (any angle: 370 is 10)", default=default, unit="deg")
+
+
+@dataclass(frozen=True, kw_only=True)
+class VehicleName(sc.Text):
+    """A shipped vehicle's name or the folder of a vehicle (as auvsim.vehicles.load_vehicle)."""
+
+    def read(self, name: str, value: object) -> str:
+        shipped = value in available_vehicles()
+        if not (isinstance(value, str) and (shipped or (Path(value) / "vehicle.toml").is_file())):
+            raise self._refuse(name, value)
+        return value
+
+    def allowed(self) -> str:
+        return (
+            f"one of {', '.join(available_vehicles())}, or the folder of a vehicle "
+            "(holding a vehicle.toml)"
         )
-    return str(value)
 
 
-def parse_scenario(data: dict, source: str) -> Scenario:
-    r = _Reader(source, data, "")
-    duration = r.number("duration_s", required=True, low=0, high=1e5, low_open=True)
-    reference = _reference(source, r.get("reference"))
-    guidance = None
-    if r.get("guidance") is not None:
-        g = _Reader(source, r.get("guidance"), "guidance")
-        guidance = Guidance(
-            g.pairs("waypoints_ne_m", required=True),
-            g.number("lookahead_m", required=True, low=0, low_open=True),
-            g.number("acceptance_m", 5.0, low=0),
-            g.number("integral_gain_mps", 0.0, low=0, high=10),
-        )
-        g.done()
-    if (reference is None) == (guidance is None):
+TOP = sc.Table(
+    "",
+    "What the run is: its name, length, time steps, speed, depth and start heading.",
+    (
+        sc.FileStem(key="name", doc="the scenario's name; output files are named after it"),
+        sc.Text(key="description", doc="one line saying what the scenario is", default=""),
+        sc.Text(key="paper", doc="where in the paper it comes from", default=""),
+        sc.Texts(key="tags", doc="labels for grouping scenarios", default=()),
+        VehicleName(
+            key="vehicle",
+            doc="the vehicle to run (the command line's --vehicle overrides it)",
+            default=None,
+            default_text=f"the command line's --vehicle, else {DEFAULT_VEHICLE}",
+        ),
+        sc.Choice(
+            key="tuning_profile",
+            doc="which tuned controller parameters to use (simulation runs or lake trials)",
+            default="simulation",
+            choices=TUNING_PROFILES,
+        ),
+        sc.Number(
+            key="duration_s", doc="length of the run", unit="s", low=0, high=1e5, low_open=True
+        ),
+        sc.Number(
+            key="dt_s",
+            doc="physics time step (RK4)",
+            default=0.01,
+            unit="s",
+            low=0,
+            high=0.1,
+            low_open=True,
+        ),
+        sc.Number(
+            key="control_period_s",
+            doc="control period: the heading is measured and the rudder commanded this often",
+            default=0.1,
+            unit="s",
+            low=0,
+            high=10,
+            low_open=True,
+        ),
+        sc.Number(
+            key="speed_mps",
+            doc="surge speed held through the water",
+            default=None,
+            default_text="the vehicle's nominal speed",
+            unit="m/s",
+            low=0,
+            high=20,
+            low_open=True,
+        ),
+        sc.Number(key="depth_m", doc="depth held", default=10.0, unit="m", low=0, high=10000),
+        _heading("initial_heading_deg", "heading at t = 0, clockwise from north"),
+        sc.Subtable(
+            key="reference",
+            doc="a desired-heading profile (this or [guidance])",
+            default=None,
+            default_text="none",
+            table="reference",
+        ),
+        sc.Subtable(
+            key="guidance",
+            doc="line-of-sight path following (this or [reference])",
+            default=None,
+            default_text="none",
+            table="guidance",
+        ),
+        sc.Subtable(
+            key="current",
+            doc="the ocean current",
+            default=None,
+            default_text="still water",
+            table="current",
+        ),
+        sc.Subtable(
+            key="waves",
+            doc="a wave yaw moment",
+            default=None,
+            default_text="no waves",
+            table="waves",
+        ),
+        sc.Subtable(
+            key="sensor",
+            doc="heading-sensor noise",
+            default=None,
+            default_text="exact heading",
+            table="sensor",
+        ),
+        sc.Subtable(key="analysis", doc="what to measure", table="analysis"),
+    ),
+)
+
+REFERENCE = sc.Variants(
+    "the shape of the desired heading",
+    (
+        sc.Table(
+            "reference",
+            "A piecewise-constant desired heading: from each row's time on, its heading.",
+            (
+                sc.Rows(
+                    key="steps",
+                    doc="the schedule, one [time_s, heading_deg] row per step",
+                    columns=(
+                        sc.Number(key="time_s", doc="", unit="s", low=0),
+                        _heading("heading_deg", ""),
+                    ),
+                ),
+            ),
+            variant="steps",
+        ),
+        sc.Table(
+            "reference",
+            "psi_d(t) = offset + amplitude sin(2 pi (t - start) / period) from start_s on, "
+            "offset before.",
+            (
+                sc.Number(key="amplitude_deg", doc="amplitude", unit="deg", low=0, high=180),
+                sc.Number(key="period_s", doc="period", unit="s", low=0, low_open=True),
+                _heading("offset_deg", "mean heading"),
+                sc.Number(key="start_s", doc="when the sine starts", default=0.0, unit="s", low=0),
+            ),
+            variant="sine",
+        ),
+    ),
+)
+
+GUIDANCE = sc.Table(
+    "guidance",
+    "Line-of-sight guidance along straight legs between waypoints (Fossen 2011, ch. 10); "
+    "integral LOS with integral_gain_mps > 0.",
+    (
+        sc.Rows(
+            key="waypoints_ne_m",
+            doc="the path, one [north_m, east_m] row per waypoint (from the start position)",
+            columns=(
+                sc.Number(key="north_m", doc="", unit="m"),
+                sc.Number(key="east_m", doc="", unit="m"),
+            ),
+        ),
+        sc.Number(key="lookahead_m", doc="lookahead distance", unit="m", low=0, low_open=True),
+        sc.Number(
+            key="acceptance_m",
+            doc="switch legs this far before a leg's end",
+            default=5.0,
+            unit="m",
+            low=0,
+        ),
+        sc.Number(
+            key="integral_gain_mps",
+            doc="integral LOS gain sigma (0: plain LOS)",
+            default=0.0,
+            unit="m/s",
+            low=0,
+            high=10,
+        ),
+    ),
+)
+
+_SPEED = {"unit": "m/s", "low": cu.SPEED_RANGE_MPS[0], "high": cu.SPEED_RANGE_MPS[1]}
+CURRENT = sc.Table(
+    "current",
+    "A current: where the water flows toward, clockwise from north like a heading; "
+    "scheduled changes ramp over ramp_s (smoothstep).",
+    (
+        sc.Number(key="speed_mps", doc="speed at t = 0", default=0.0, **_SPEED),
+        _heading("direction_deg", "direction at t = 0, where the water flows toward"),
+        sc.Number(
+            key="vertical_up_mps",
+            doc="upward water speed",
+            default=0.0,
+            unit="m/s",
+            low=cu.VERTICAL_RANGE_MPS[0],
+            high=cu.VERTICAL_RANGE_MPS[1],
+        ),
+        sc.Rows(
+            key="changes",
+            doc="scheduled changes: from time_s on, ramp to the row's speed and direction",
+            default=(),
+            columns=(
+                sc.Number(key="time_s", doc="", unit="s", low=0),
+                sc.Number(key="speed_mps", doc="", **_SPEED),
+                _heading("direction_deg", ""),
+            ),
+        ),
+        sc.Number(
+            key="ramp_s",
+            doc="ramp time of every change",
+            default=2.0,
+            unit="s",
+            low=0,
+            low_open=True,
+        ),
+        sc.Pair(
+            key="window_s",
+            doc="the current flows only from start to end (ramped)",
+            default=None,
+            default_text="always",
+            unit="s",
+        ),
+        sc.Subtable(
+            key="gauss_markov",
+            doc="random variation of speed and direction",
+            default=None,
+            default_text="none",
+            table="current.gauss_markov",
+        ),
+    ),
+)
+
+GAUSS_MARKOV = sc.Table(
+    "current.gauss_markov",
+    "First-order Gauss-Markov variation of the current's speed and direction, "
+    "dx = -x / tau dt + sigma sqrt(2 / tau) dW, added to the scheduled values.",
+    (
+        sc.Number(
+            key="speed_sigma_mps",
+            doc="std of the speed variation",
+            default=0.0,
+            unit="m/s",
+            low=cu.SPEED_SIGMA_RANGE_MPS[0],
+            high=cu.SPEED_SIGMA_RANGE_MPS[1],
+        ),
+        sc.Number(
+            key="direction_sigma_deg",
+            doc="std of the direction variation",
+            default=0.0,
+            unit="deg",
+            low=cu.DIRECTION_SIGMA_RANGE_DEG[0],
+            high=cu.DIRECTION_SIGMA_RANGE_DEG[1],
+        ),
+        sc.Number(
+            key="tau_s",
+            doc="correlation time",
+            default=60.0,
+            unit="s",
+            low=cu.TAU_RANGE_S[0],
+            high=cu.TAU_RANGE_S[1],
+        ),
+        _seed(SEED_DOC),
+    ),
+)
+
+WAVES = sc.Table(
+    "waves",
+    "A wave yaw moment (sum of sinusoids, Pierson-Moskowitz shape), sized against the vehicle "
+    "so one scenario means the same sea for any vehicle.",
+    (
+        sc.Number(
+            key="rudder_moment_fraction",
+            doc="its std as a fraction of the rudder's yaw moment at full deflection and "
+            "the scenario's speed",
+            low=0,
+            high=10,
+        ),
+        sc.Number(
+            key="peak_period_s",
+            doc="peak period of the spectrum",
+            unit="s",
+            low=PEAK_PERIOD_RANGE_S[0],
+            high=PEAK_PERIOD_RANGE_S[1],
+        ),
+        sc.Integer(
+            key="components",
+            doc="number of sinusoids",
+            default=30,
+            low=COMPONENTS_RANGE[0],
+            high=COMPONENTS_RANGE[1],
+        ),
+        _seed("seed of the random phases"),
+    ),
+)
+
+SENSOR = sc.Table(
+    "sensor",
+    "The heading sensor: white Gaussian noise on the measured heading.",
+    (
+        sc.Number(
+            key="heading_noise_deg", doc="std of the noise", default=0.0, unit="deg", low=0, high=30
+        ),
+        _seed(SEED_DOC),
+    ),
+)
+
+_WINDOW = sc.Pair(
+    key="window_s",
+    doc="the samples the metrics are computed over",
+    default=None,
+    default_text="[0, duration_s]",
+    unit="s",
+)
+_STEADY = sc.Pair(
+    key="steady_window_s",
+    doc="samples for steady-state metrics",
+    default=None,
+    default_text="none",
+    unit="s",
+)
+ANALYSIS = sc.Variants(
+    "which metrics (docs/experiments.md defines them)",
+    (
+        sc.Table(
+            "analysis",
+            "A step response: overshoot, rising time, adjusting time, steady-state error; with "
+            "steady_window_s also the error, RMS and RMSE over that window.",
+            (
+                _WINDOW,
+                sc.Number(
+                    key="step_time_s",
+                    doc="when the step is commanded",
+                    default=0.0,
+                    unit="s",
+                    low=0,
+                ),
+                _heading("start_deg", "heading before the step"),
+                _heading("target_deg", "heading the step goes to", default=sc.REQUIRED),
+                sc.Number(
+                    key="final_window_s",
+                    doc="steady-state error: mean |error| over this last part of the window",
+                    default=5.0,
+                    unit="s",
+                    low=0,
+                    low_open=True,
+                ),
+                sc.Number(
+                    key="band_deg",
+                    doc="settling band for the adjusting time",
+                    default=None,
+                    default_text="2 % of the step size",
+                    unit="deg",
+                    low=0,
+                    low_open=True,
+                ),
+                _STEADY,
+            ),
+            variant="step",
+        ),
+        sc.Table(
+            "analysis",
+            "Heading tracking: RMS, RMSE and MAE over the window.",
+            (_WINDOW,),
+            variant="tracking",
+        ),
+        sc.Table(
+            "analysis",
+            "Path following: heading RMS error, RMSE, MAE and cross-track RMS and maximum; with "
+            "steady_window_s also the mean cross-track error over that window.",
+            (_WINDOW, _STEADY),
+            variant="path",
+        ),
+    ),
+)
+
+SCHEMA: tuple[sc.Table | sc.Variants, ...] = (
+    TOP,
+    REFERENCE,
+    GUIDANCE,
+    CURRENT,
+    GAUSS_MARKOV,
+    WAVES,
+    SENSOR,
+    ANALYSIS,
+)
+
+# -- rules across fields -------------------------------------------------------------------
+
+RULES: list[tuple[str, str]] = []  # (table path, the rule in words), for the docs
+
+
+def rule(table: str, **values: object) -> Callable[[Callable], Callable]:
+    """Register a check across fields: its docstring, with {name} replaced by values[name], is
+    the rule as docs/scenarios.md states it."""
+
+    def register(check: Callable) -> Callable:
+        RULES.append((table, inspect.cleandoc(check.__doc__ or "").format(**values)))
+        return check
+
+    return register
+
+
+@rule("")
+def _check_heading_source(source: str, top: dict) -> None:
+    """Exactly one of [reference] and [guidance]."""
+    if (top["reference"] is None) == (top["guidance"] is None):
         raise InputError(f"{source}: give exactly one of [reference] and [guidance]")
-    waves = None
-    if r.get("waves") is not None:
-        w = _Reader(source, r.get("waves"), "waves")
-        waves = WaveSpec(
-            w.number("rudder_moment_fraction", required=True, low=0, high=10),
-            w.number("peak_period_s", required=True, low=0.5, high=60),
-            int(w.number("components", 30, low=1, high=1000)),
-            int(w.number("seed", 0)),
+
+
+@rule("")
+def _check_time_steps(source: str, dt_s: float, control_period_s: float) -> None:
+    """control_period_s is a whole multiple (1, 2, 3, ...) of dt_s, to 1e-9 relative: the run
+    holds each rudder command for whole physics steps (so dt_s <= control_period_s)."""
+    try:
+        control_substeps(control_period_s, dt_s)
+    except InputError as exc:
+        raise InputError(f"{source}: {exc}") from None
+
+
+@rule("reference")
+def _check_steps(source: str, steps: tuple[tuple[float, float], ...], duration_s: float) -> None:
+    """steps: at least one row; the times increase and lie within [0, duration_s]."""
+    times = [t for t, _ in steps]
+    if not times or any(b <= a for a, b in itertools.pairwise(times)) or times[-1] > duration_s:
+        raise InputError(
+            f"{source}: reference.steps times must increase and lie within [0, duration_s = "
+            f"{duration_s:g}] s (at least one step), got {times}"
         )
-        w.done()
-    sensor = _Reader(source, r.get("sensor", {}), "sensor")
-    scenario = Scenario(
-        name=str(r.get("name", required=True)),
-        description=str(r.get("description", "")),
-        paper=str(r.get("paper", "")),
+
+
+@rule("guidance")
+def _check_waypoints(source: str, waypoints: tuple[tuple[float, float], ...]) -> None:
+    """waypoints_ne_m: at least two; consecutive waypoints differ."""
+    if len(waypoints) < 2 or any(a == b for a, b in itertools.pairwise(waypoints)):
+        raise InputError(
+            f"{source}: guidance.waypoints_ne_m must be at least two waypoints, consecutive "
+            f"ones different, got {list(waypoints)}"
+        )
+
+
+@rule("current")
+def _check_current_times(source: str, values: dict) -> None:
+    """changes: each time at least ramp_s after the previous one (a ramp ends before the next
+    begins). window_s: start >= 0 and end - start >= ramp_s; not combined with changes."""
+    ramp, changes, window = values["ramp_s"], values["changes"], values["window_s"]
+    crowded = cu.first_crowded_change([c[0] for c in changes], ramp)
+    if crowded is not None:
+        raise InputError(
+            f"{source}: current.changes[{crowded}] time_s = {changes[crowded][0]:g} must be at "
+            f"least current.ramp_s = {ramp:g} s after the previous change"
+        )
+    if window is None:
+        return
+    if changes:
+        raise InputError(f"{source}: current.window_s and current.changes cannot be combined")
+    if window[0] < 0 or cu.first_crowded_change(window, ramp) is not None:
+        raise InputError(
+            f"{source}: current.window_s must start at >= 0 s and last at least current.ramp_s "
+            f"= {ramp:g} s, got {list(window)}"
+        )
+
+
+@dataclass(frozen=True)
+class _Timing:
+    source: str
+    duration_s: float
+    control_period_s: float
+
+    def samples(self, start_s: float, end_s: float) -> int:
+        """Control samples (at k control_period_s, k = 0, 1, ... up to duration_s) within
+        [start_s, end_s], with the 1e-9 s tolerance of the metrics."""
+        h = self.control_period_s
+        last = math.floor(self.duration_s / h + 1e-9)
+        first_k = max(0, math.ceil((start_s - 1e-9) / h))
+        last_k = min(last, math.floor((end_s + 1e-9) / h))
+        return max(0, last_k - first_k + 1)
+
+    def check_window(self, key: str, window: tuple[float, float]) -> None:
+        if not (0 <= window[0] and window[1] <= self.duration_s):
+            raise InputError(
+                f"{self.source}: analysis.{key} must lie within [0, duration_s = "
+                f"{self.duration_s:g}] s, got {list(window)}"
+            )
+        self.check_samples(f"analysis.{key} = {list(window)}", window)
+
+    def check_samples(self, what: str, window: tuple[float, float]) -> None:
+        n = self.samples(*window)
+        if n < MIN_ANALYSIS_SAMPLES:
+            raise InputError(
+                f"{self.source}: {what} holds {n} control sample(s) at control_period_s = "
+                f"{self.control_period_s:g} s; its metrics need at least "
+                f"{MIN_ANALYSIS_SAMPLES} (shorten control_period_s or widen the window)"
+            )
+
+
+@rule("analysis", min_samples=MIN_ANALYSIS_SAMPLES)
+def _check_windows(timing: _Timing, values: dict) -> None:
+    """window_s and steady_window_s lie within [0, duration_s], and each holds at least
+    {min_samples} control samples (one every control_period_s from t = 0)."""
+    timing.check_window("window_s", values["window_s"])
+    if values.get("steady_window_s") is not None:
+        timing.check_window("steady_window_s", values["steady_window_s"])
+
+
+@rule("analysis", min_samples=MIN_ANALYSIS_SAMPLES)
+def _check_step(timing: _Timing, values: dict) -> None:
+    """kind = "step": step_time_s lies within window_s, with at least {min_samples}
+    control samples from it to the window's end; final_window_s is at most that stretch;
+    target_deg differs from start_deg (modulo 360)."""
+    source, (start, end), step = timing.source, values["window_s"], values["step_time_s"]
+    if not start <= step < end:
+        raise InputError(
+            f"{source}: analysis.step_time_s = {step:g} must lie within analysis.window_s = "
+            f"[{start:g}, {end:g}] s"
+        )
+    timing.check_samples(f"analysis from step_time_s = {step:g} s to the window's end", (step, end))
+    if values["final_window_s"] > end - step:
+        raise InputError(
+            f"{source}: analysis.final_window_s = {values['final_window_s']:g} must be at most "
+            f"the {end - step:g} s from step_time_s to the end of analysis.window_s"
+        )
+    if math.remainder(values["target_deg"] - values["start_deg"], 360.0) == 0.0:
+        raise InputError(
+            f"{source}: analysis.target_deg must differ from start_deg (modulo 360) for a step, "
+            f"got {values['start_deg']:g} and {values['target_deg']:g}"
+        )
+
+
+# -- reading -------------------------------------------------------------------------------
+
+
+def _reference(source: str, data: dict, duration_s: float) -> StepProfile | SineProfile:
+    kind, v = REFERENCE.read(source, data)
+    if kind == "steps":
+        _check_steps(source, v["steps"], duration_s)
+        return StepProfile(v["steps"])
+    return SineProfile(v["amplitude_deg"], v["period_s"], v["offset_deg"], v["start_s"])
+
+
+def _guidance(source: str, data: dict) -> Guidance:
+    v = GUIDANCE.read(source, data)
+    _check_waypoints(source, v["waypoints_ne_m"])
+    return Guidance(
+        v["waypoints_ne_m"], v["lookahead_m"], v["acceptance_m"], v["integral_gain_mps"]
+    )
+
+
+def _current(source: str, data: dict | None) -> CurrentSpec:
+    if data is None:
+        return CurrentSpec()
+    v = CURRENT.read(source, data)
+    _check_current_times(source, v)
+    gm = None
+    if v["gauss_markov"] is not None:
+        g = GAUSS_MARKOV.read(source, v["gauss_markov"])
+        gm = GaussMarkov(g["speed_sigma_mps"], g["direction_sigma_deg"], g["tau_s"], g["seed"])
+    spec = CurrentSpec(
+        v["speed_mps"],
+        v["direction_deg"],
+        v["vertical_up_mps"],
+        tuple(CurrentChange(*c) for c in v["changes"]),
+        v["ramp_s"],
+        gm,
+    )
+    return spec.windowed(*v["window_s"]) if v["window_s"] is not None else spec
+
+
+def _waves(source: str, data: dict | None) -> WaveSpec | None:
+    if data is None:
+        return None
+    v = WAVES.read(source, data)
+    return WaveSpec(v["rudder_moment_fraction"], v["peak_period_s"], v["components"], v["seed"])
+
+
+def _analysis(timing: _Timing, data: dict) -> Analysis:
+    kind, v = ANALYSIS.read(timing.source, data)
+    if v["window_s"] is None:
+        v["window_s"] = (0.0, timing.duration_s)
+    _check_windows(timing, v)
+    if kind == "step":
+        _check_step(timing, v)
+    return Analysis(kind=kind, **v)
+
+
+def parse_scenario(data: object, source: str) -> Scenario:
+    """A scenario from the contents of a TOML file (source names the file in errors). Every
+    field and every rule across fields is checked here, before anything runs: a bad one is an
+    InputError naming the file, table and key and stating what is allowed."""
+    top = TOP.read(source, data)
+    duration, period = top["duration_s"], top["control_period_s"]
+    _check_time_steps(source, top["dt_s"], period)
+    _check_heading_source(source, top)
+    reference = guidance = None
+    if top["reference"] is not None:
+        reference = _reference(source, top["reference"], duration)
+    else:
+        guidance = _guidance(source, top["guidance"])
+    sensor = SENSOR.read(source, top["sensor"] if top["sensor"] is not None else {})
+    return Scenario(
+        name=top["name"],
+        description=top["description"],
+        paper=top["paper"],
         duration_s=duration,
-        control_period_s=r.number("control_period_s", 0.1, low=0, high=10, low_open=True),
-        dt_s=r.number("dt_s", 0.01, low=0, high=0.1, low_open=True),
-        speed_mps=r.number("speed_mps", None, low=0, high=20, low_open=True),
-        depth_m=r.number("depth_m", 10.0, low=0, high=10000),
-        initial_heading_deg=r.number("initial_heading_deg", 0.0),
+        control_period_s=period,
+        dt_s=top["dt_s"],
+        speed_mps=top["speed_mps"],
+        depth_m=top["depth_m"],
+        initial_heading_deg=top["initial_heading_deg"],
         reference=reference,
         guidance=guidance,
-        current=_current(source, r.get("current")),
-        waves=waves,
-        heading_noise_deg=sensor.number("heading_noise_deg", 0.0, low=0, high=30),
-        noise_seed=int(sensor.number("seed", 0)),
-        analysis=_analysis(source, r.get("analysis"), duration),
-        vehicle=r.get("vehicle"),
-        tuning_profile=_profile(source, r.get("tuning_profile", "simulation")),
-        tags=tuple(r.get("tags", [])),
+        current=_current(source, top["current"]),
+        waves=_waves(source, top["waves"]),
+        heading_noise_deg=sensor["heading_noise_deg"],
+        noise_seed=sensor["seed"],
+        analysis=_analysis(_Timing(source, duration, period), top["analysis"]),
+        vehicle=top["vehicle"],
+        tuning_profile=top["tuning_profile"],
+        tags=top["tags"],
     )
-    sensor.done()
-    r.done()
-    return scenario
 
 
 def load_scenario(path_or_name: str | Path) -> Scenario:

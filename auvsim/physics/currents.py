@@ -12,11 +12,58 @@ splines for the same reason.
 """
 
 import math
+import numbers
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from auvsim.errors import InputError, require_finite, require_range
+from auvsim.errors import InputError, require_range
+
+# Allowed ranges, shared with the scenario validator (auvsim/experiments/scenarios.py) so that a
+# scenario file and the Python API refuse the same values.
+# Ocean currents are a few m/s at most: about 2.5 m/s in the Gulf Stream's core, up to about
+# 5 m/s in the strongest tidal streams where vehicles are deployed (e.g. the Pentland Firth). A
+# torpedo AUV (REMUS 100: about 2.5 m/s top speed) cannot make way in more.
+SPEED_RANGE_MPS = (0.0, 5.0)
+# Vertical currents are mm/s to cm/s (upwelling, convection); internal waves reach a few
+# tenths of a m/s.
+VERTICAL_RANGE_MPS = (-1.0, 1.0)
+# Gauss-Markov variation: a 1 m/s std swings the speed by +-3 m/s at 3 sigma, the whole range
+# of real currents; a 60 deg std spans every direction at 3 sigma.
+SPEED_SIGMA_RANGE_MPS = (0.0, 1.0)
+DIRECTION_SIGMA_RANGE_DEG = (0.0, 60.0)
+# Correlation time: from 1 s (faster variation is turbulence, which this model is not) to 1e6 s
+# (about 12 days: slower is a constant offset over the longest run, 1e5 s).
+TAU_RANGE_S = (1.0, 1e6)
+# Seeds: the integers every common generator accepts (NumPy's legacy RandomState, MATLAB's rng).
+SEED_RANGE = (0, 2**32 - 1)
+
+
+def _real(name: str, value: object, low=None, high=None, **kw) -> float:
+    """A real number (not a bool, not a string) in its range; TypeError names a wrong type."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise TypeError(f"{name} must be a real number, got {value!r} ({type(value).__name__})")
+    return require_range(name, value, low, high, **kw)
+
+
+def check_seed(name: str, value: object) -> int:
+    """An integer seed in SEED_RANGE: 1.7 is refused, not truncated."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
+        raise TypeError(f"{name} must be an integer, got {value!r} ({type(value).__name__})")
+    low, high = SEED_RANGE
+    if not low <= value <= high:
+        raise InputError(f"{name} must be an integer in [{low}, {high}], got {value!r}")
+    return int(value)
+
+
+def first_crowded_change(times: Sequence[float], ramp_s: float) -> int | None:
+    """Index of the first change that starts less than ramp_s after the previous one (so
+    before the previous ramp has ended), or None if every change has its whole ramp."""
+    for i in range(1, len(times)):
+        if times[i] < times[i - 1] + ramp_s:
+            return i
+    return None
 
 
 @dataclass(frozen=True)
@@ -28,6 +75,10 @@ class CurrentChange:
     direction_deg: float
     vertical_up_mps: float = 0.0
 
+    def __post_init__(self) -> None:
+        _real("current change time_s", self.time_s, 0.0, None, unit="s")
+        _check_values("current change", self.speed_mps, self.direction_deg, self.vertical_up_mps)
+
 
 @dataclass(frozen=True)
 class GaussMarkov:
@@ -37,6 +88,19 @@ class GaussMarkov:
     direction_sigma_deg: float
     tau_s: float
     seed: int = 0
+
+    def __post_init__(self) -> None:
+        _real(
+            "gauss_markov speed_sigma_mps", self.speed_sigma_mps, *SPEED_SIGMA_RANGE_MPS, unit="m/s"
+        )
+        _real(
+            "gauss_markov direction_sigma_deg",
+            self.direction_sigma_deg,
+            *DIRECTION_SIGMA_RANGE_DEG,
+            unit="deg",
+        )
+        _real("gauss_markov tau_s", self.tau_s, *TAU_RANGE_S, unit="s")
+        check_seed("gauss_markov seed", self.seed)
 
 
 @dataclass(frozen=True)
@@ -51,23 +115,24 @@ class CurrentSpec:
     gauss_markov: GaussMarkov | None = None
 
     def __post_init__(self) -> None:
-        validate_values("current", self.speed_mps, self.direction_deg, self.vertical_up_mps)
-        require_range("current ramp_s", self.ramp_s, 0.0, None, low_open=True, unit="s")
-        last = -math.inf
-        for i, c in enumerate(self.changes):
-            require_range(f"current change {i} time_s", c.time_s, 0.0, None, unit="s")
-            if c.time_s < last + self.ramp_s:
-                raise InputError(
-                    f"current change {i} time_s = {c.time_s} must be at least ramp_s = "
-                    f"{self.ramp_s} s after the previous change"
-                )
-            last = c.time_s
-            validate_values(f"current change {i}", c.speed_mps, c.direction_deg, c.vertical_up_mps)
-        gm = self.gauss_markov
-        if gm is not None:
-            require_range("gauss_markov speed_sigma_mps", gm.speed_sigma_mps, 0.0, None)
-            require_range("gauss_markov direction_sigma_deg", gm.direction_sigma_deg, 0.0, None)
-            require_range("gauss_markov tau_s", gm.tau_s, 0.0, None, low_open=True, unit="s")
+        _check_values("current", self.speed_mps, self.direction_deg, self.vertical_up_mps)
+        _real("current ramp_s", self.ramp_s, 0.0, None, low_open=True, unit="s")
+        if not isinstance(self.changes, tuple) or not all(
+            isinstance(c, CurrentChange) for c in self.changes
+        ):
+            raise TypeError(
+                f"current changes must be a tuple of CurrentChange, got {self.changes!r}"
+            )
+        crowded = first_crowded_change([c.time_s for c in self.changes], self.ramp_s)
+        if crowded is not None:
+            raise InputError(
+                f"current change {crowded} time_s = {self.changes[crowded].time_s} must be at "
+                f"least ramp_s = {self.ramp_s} s after the previous change"
+            )
+        if not isinstance(self.gauss_markov, GaussMarkov | None):
+            raise TypeError(
+                f"current gauss_markov must be a GaussMarkov or None, got {self.gauss_markov!r}"
+            )
 
     @property
     def is_still(self) -> bool:
@@ -84,6 +149,8 @@ class CurrentSpec:
 
     def windowed(self, start_s: float, end_s: float) -> "CurrentSpec":
         """This current switched on only from start_s to end_s (the paper's Table 5)."""
+        _real("current window start_s", start_s, 0.0, None, unit="s")
+        _real("current window end_s", end_s, unit="s")
         if not end_s > start_s:
             raise InputError(f"current window end_s ({end_s}) must be after start_s ({start_s})")
         on = CurrentChange(start_s, self.speed_mps, self.direction_deg, self.vertical_up_mps)
@@ -91,10 +158,10 @@ class CurrentSpec:
         return CurrentSpec(0.0, self.direction_deg, 0.0, (on, off), self.ramp_s, self.gauss_markov)
 
 
-def validate_values(what: str, speed: float, direction: float, vertical: float) -> None:
-    require_range(f"{what} speed_mps", speed, 0.0, 10.0, unit="m/s")
-    require_finite(f"{what} direction_deg", direction)
-    require_range(f"{what} vertical_up_mps", vertical, -5.0, 5.0, unit="m/s")
+def _check_values(what: str, speed: object, direction: object, vertical: object) -> None:
+    _real(f"{what} speed_mps", speed, *SPEED_RANGE_MPS, unit="m/s")
+    _real(f"{what} direction_deg", direction, unit="deg")
+    _real(f"{what} vertical_up_mps", vertical, *VERTICAL_RANGE_MPS, unit="m/s")
 
 
 class CurrentField:

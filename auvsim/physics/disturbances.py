@@ -14,6 +14,10 @@ import numpy as np
 
 from auvsim.errors import require_range
 
+# Allowed ranges, shared with the scenario validator (auvsim/experiments/scenarios.py).
+PEAK_PERIOD_RANGE_S = (0.5, 60.0)  # wind sea to long swell
+COMPONENTS_RANGE = (1, 1000)
+
 
 @dataclass(frozen=True)
 class WaveYawMoment:
@@ -24,8 +28,8 @@ class WaveYawMoment:
 
     def __post_init__(self) -> None:
         require_range("wave yaw moment std_nm", self.std_nm, 0.0, None, unit="N m")
-        require_range("wave peak_period_s", self.peak_period_s, 0.5, 60.0, unit="s")
-        require_range("wave components", self.components, 1, 1000)
+        require_range("wave peak_period_s", self.peak_period_s, *PEAK_PERIOD_RANGE_S, unit="s")
+        require_range("wave components", self.components, *COMPONENTS_RANGE)
 
     def sampler(self) -> "WaveSampler":
         return WaveSampler(self)

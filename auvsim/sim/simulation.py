@@ -55,6 +55,18 @@ class Autopilots:
     pitch_kd_s: float = 1.0
 
 
+def control_substeps(control_period_s: float, dt_s: float) -> int:
+    """Physics steps per control sample: the control period must be a whole multiple (1, 2,
+    3, ...) of the physics step, since the run holds each command for whole steps."""
+    substeps = round(control_period_s / dt_s)
+    if substeps < 1 or abs(substeps * dt_s - control_period_s) > 1e-9 * control_period_s:
+        raise InputError(
+            f"control_period_s ({control_period_s} s) must be a whole multiple (1, 2, 3, ...) "
+            f"of dt_s ({dt_s} s)"
+        )
+    return substeps
+
+
 class Simulation:
     """One vehicle in one MjData with its hydrodynamic layer."""
 
@@ -165,9 +177,7 @@ class Simulation:
         require_range("duration_s", duration_s, 0.0, 1e6, low_open=True, unit="s")
         h = require_range("control_period_s", control_period_s, 0.0, 10.0, low_open=True, unit="s")
         dt = self.model.opt.timestep
-        substeps = round(h / dt)
-        if substeps < 1 or abs(substeps * dt - h) > 1e-9 * h:
-            raise InputError(f"control_period_s ({h}) must be a whole multiple of dt_s ({dt})")
+        substeps = control_substeps(h, dt)
         speed = self.vehicle.spec.nominal_speed_mps if speed_mps is None else speed_mps
         require_range("speed_mps", speed, 0.0, 20.0, low_open=True, unit="m/s")
         rudder_fn = self._rudder_source(rudder)
