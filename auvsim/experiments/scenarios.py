@@ -93,7 +93,10 @@ TUNING_PROFILES = ("simulation", "lake")
 # fewer make them artefacts of the sampling (a 5 s run at control_period_s = 8 s had one
 # sample, and every metric came out 0.0).
 MIN_ANALYSIS_SAMPLES = 10
-SEED_DOC = "seed of the random numbers (the same seed gives the same run)"
+SEED_DOC = (
+    "seed of the random numbers: the same seed, the same run (the range is what every common "
+    "generator accepts)"
+)
 
 
 def _seed(doc: str) -> sc.Integer:
@@ -109,8 +112,7 @@ class VehicleName(sc.Text):
     """A shipped vehicle's name or the folder of a vehicle (as auvsim.vehicles.load_vehicle)."""
 
     def read(self, name: str, value: object) -> str:
-        shipped = value in available_vehicles()
-        if not (isinstance(value, str) and (shipped or (Path(value) / "vehicle.toml").is_file())):
+        if not (isinstance(value, str) and value and _is_vehicle(value)):
             raise self._refuse(name, value)
         return value
 
@@ -119,6 +121,10 @@ class VehicleName(sc.Text):
             f"one of {', '.join(available_vehicles())}, or the folder of a vehicle "
             "(holding a vehicle.toml)"
         )
+
+
+def _is_vehicle(name: str) -> bool:
+    return name in available_vehicles() or (Path(name) / "vehicle.toml").is_file()
 
 
 TOP = sc.Table(
@@ -282,7 +288,10 @@ _SPEED = {"unit": "m/s", "low": cu.SPEED_RANGE_MPS[0], "high": cu.SPEED_RANGE_MP
 CURRENT = sc.Table(
     "current",
     "A current: where the water flows toward, clockwise from north like a heading; "
-    "scheduled changes ramp over ramp_s (smoothstep).",
+    "scheduled changes ramp over ramp_s (smoothstep). The speed is bounded by real currents: "
+    "about 2.5 m/s in the Gulf Stream's core, up to about 5 m/s in the strongest tidal "
+    "streams where vehicles are deployed; vertical currents are mm/s to cm/s, internal waves "
+    "a few tenths of a m/s.",
     (
         sc.Number(key="speed_mps", doc="speed at t = 0", default=0.0, **_SPEED),
         _heading("direction_deg", "direction at t = 0, where the water flows toward"),
@@ -332,7 +341,10 @@ CURRENT = sc.Table(
 GAUSS_MARKOV = sc.Table(
     "current.gauss_markov",
     "First-order Gauss-Markov variation of the current's speed and direction, "
-    "dx = -x / tau dt + sigma sqrt(2 / tau) dW, added to the scheduled values.",
+    "dx = -x / tau dt + sigma sqrt(2 / tau) dW, added to the scheduled values. A speed std "
+    "of 1 m/s swings the current by 3 m/s at 3 sigma, and a direction std of 60 deg spans "
+    "every direction; tau from 1 s (faster is turbulence, which this model is not) to 1e6 s "
+    "(slower is a constant offset over the longest run).",
     (
         sc.Number(
             key="speed_sigma_mps",
@@ -388,7 +400,7 @@ WAVES = sc.Table(
             low=COMPONENTS_RANGE[0],
             high=COMPONENTS_RANGE[1],
         ),
-        _seed("seed of the random phases"),
+        _seed("seed of the random phases (the same seed, the same sea)"),
     ),
 )
 

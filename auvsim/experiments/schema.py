@@ -33,7 +33,9 @@ def _is_finite(value: numbers.Real) -> bool:
 
 
 def interval_text(low, high, low_open: bool = False, high_open: bool = False) -> str:
-    left, right = "(" if low_open else "[", ")" if high_open else "]"
+    """[low, high] with open ends where asked; an infinite end is open (inf is refused)."""
+    left = "(" if low_open or low is None else "["
+    right = ")" if high_open or high is None else "]"
     lo = "-inf" if low is None else f"{low:g}"
     hi = "inf" if high is None else f"{high:g}"
     return f"{left}{lo}, {hi}{right}"
@@ -90,9 +92,9 @@ class Number(Field):
         return above and below
 
     def allowed(self) -> str:
-        unit = f" {self.unit}" if self.unit else ""
         if self.low is None and self.high is None:
-            return f"a finite number{unit}"
+            return f"a finite number ({self.unit})" if self.unit else "a finite number"
+        unit = f" {self.unit}" if self.unit else ""
         span = interval_text(self.low, self.high, self.low_open, self.high_open)
         return f"a number in {span}{unit}"
 
