@@ -422,6 +422,14 @@ _WINDOW = sc.Pair(
     default_text="[0, duration_s]",
     unit="s",
 )
+_FINAL_WINDOW = sc.Number(
+    key="final_window_s",
+    doc="steady-state error: mean |error| over this last part of the window",
+    default=5.0,
+    unit="s",
+    low=0,
+    low_open=True,
+)
 _STEADY = sc.Pair(
     key="steady_window_s",
     doc="samples for steady-state metrics",
@@ -447,14 +455,7 @@ ANALYSIS = sc.Variants(
                 ),
                 _heading("start_deg", "heading before the step"),
                 _heading("target_deg", "heading the step goes to", default=sc.REQUIRED),
-                sc.Number(
-                    key="final_window_s",
-                    doc="steady-state error: mean |error| over this last part of the window",
-                    default=5.0,
-                    unit="s",
-                    low=0,
-                    low_open=True,
-                ),
+                _FINAL_WINDOW,
                 sc.Number(
                     key="band_deg",
                     doc="settling band for the adjusting time",
@@ -628,7 +629,8 @@ def _check_step(timing: _Timing, values: dict) -> None:
     if values["final_window_s"] > end - step:
         raise InputError(
             f"{source}: analysis.final_window_s = {values['final_window_s']:g} must be at most "
-            f"the {end - step:g} s from step_time_s to the end of analysis.window_s"
+            f"the {end - step:g} s from step_time_s to the end of analysis.window_s (its "
+            f"default is {_FINAL_WINDOW.default:g} s)"
         )
     if math.remainder(values["target_deg"] - values["start_deg"], 360.0) == 0.0:
         raise InputError(
@@ -731,21 +733,23 @@ def parse_scenario(data: object, source: str) -> Scenario:
 
 
 def load_scenario(path_or_name: str | Path) -> Scenario:
-    """A shipped scenario by name, or a TOML file by path."""
+    """A TOML file by path, or a shipped scenario by name (one of shipped_scenarios())."""
     path = Path(path_or_name)
-    if not path.is_file():
-        shipped = scenario_folder() / f"{path_or_name}.toml"
-        if not shipped.is_file():
-            raise InputError(
-                f"no scenario file or shipped scenario {path_or_name!r}; shipped: "
-                f"{', '.join(shipped_scenarios())}"
-            )
-        path = shipped
+    if path.is_file():
+        source = str(path_or_name)  # errors name the file as the user wrote it
+    elif str(path_or_name) in shipped_scenarios():  # by name only: no path into the package
+        path = scenario_folder() / f"{path_or_name}.toml"
+        source = path.name
+    else:
+        raise InputError(
+            f"no scenario file or shipped scenario {str(path_or_name)!r}; shipped: "
+            f"{', '.join(shipped_scenarios())}"
+        )
     try:
-        data = tomllib.loads(path.read_text())
-    except (OSError, tomllib.TOMLDecodeError) as exc:
-        raise InputError(f"scenario file {path} is unreadable: {exc}") from None
-    return parse_scenario(data, path.name)
+        data = tomllib.loads(path.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError) as exc:
+        raise InputError(f"scenario file {source} is unreadable: {exc}") from None
+    return parse_scenario(data, source)
 
 
 def scenario_folder() -> Path:
