@@ -7,7 +7,9 @@ import tomllib
 import pytest
 
 from auvsim.errors import InputError
+from auvsim.experiments import schema as sc
 from auvsim.experiments.scenarios import (
+    SCHEMA,
     Scenario,
     load_scenario,
     parse_scenario,
@@ -76,7 +78,7 @@ def minimal() -> dict:
 
 
 def full() -> dict:
-    """Every table, every key (tests/test_scenario_properties.py checks it covers the schema)."""
+    """Every table, every key (test_the_test_scenarios_cover_every_key checks it)."""
     return {
         "name": "full",
         "description": "every key",
@@ -157,6 +159,26 @@ def test_the_test_scenarios_are_valid():
         assert isinstance(parse_scenario(data, "test.toml"), Scenario)
     s = parse_scenario(variants()[3], "test.toml")
     assert [c.time_s for c in s.current.changes] == [10.0, 30.0]  # the window, as changes
+
+
+def keys_in(data: dict, path: str = "") -> set[tuple[str, str]]:
+    out = set()
+    for k, v in data.items():
+        out.add((path, k))
+        if isinstance(v, dict):
+            out |= keys_in(v, f"{path}.{k}".lstrip("."))
+    return out
+
+
+def test_the_test_scenarios_cover_every_key():
+    """So the nan test below reaches every number of every layout."""
+    schema_keys = {
+        (t.path, f.key)
+        for entry in SCHEMA
+        for t in (entry.tables if isinstance(entry, sc.Variants) else (entry,))
+        for f in t.fields
+    } | {(e.path, "kind") for e in SCHEMA if isinstance(e, sc.Variants)}
+    assert set().union(*(keys_in(d) for d in variants())) == schema_keys
 
 
 SEED_RULE = "must be an integer in [0, 4294967295]"
