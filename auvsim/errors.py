@@ -27,7 +27,10 @@ def require_finite(name: str, value: float) -> float:
     string or a bool is not one: "0.5" is refused, not parsed)."""
     if isinstance(value, bool) or not isinstance(value, numbers.Real):
         raise InputError(f"{name} must be a finite number, got {value!r}")
-    x = float(value)
+    try:
+        x = float(value)
+    except OverflowError:  # an int beyond float
+        raise InputError(f"{name} must be a finite number, got {value!r}") from None
     if not math.isfinite(x):
         raise InputError(f"{name} must be a finite number, got {value!r}")
     return x
