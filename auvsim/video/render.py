@@ -8,10 +8,8 @@ docs/rendering.md lists every module of auvsim.video.
 
 from auvsim.video.colors import CONTROLLER_COLORS
 from auvsim.video.command import add_render_parser
+from auvsim.video.defaults import DEFAULT_FPS, DEFAULT_HEIGHT_PX, DEFAULT_WIDTH_PX
 from auvsim.video.job import (
-    DEFAULT_FPS,
-    DEFAULT_HEIGHT_PX,
-    DEFAULT_WIDTH_PX,
     check_video_settings,
     prepare_job,
 )

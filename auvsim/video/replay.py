@@ -18,12 +18,10 @@ from auvsim.sim.trajectory import Trajectory
 from auvsim.vehicles.vehicle import Vehicle
 from auvsim.video.backend import GLUnavailable, run_with_fallback
 from auvsim.video.colors import run_colors
+from auvsim.video.defaults import DEFAULT_FPS, DEFAULT_HEIGHT_PX, DEFAULT_WIDTH_PX
 from auvsim.video.encode import atomic_video, progress, use_imageio_ffmpeg
 from auvsim.video.hud import SCALE_BAR_MAX_FRACTION, scale_bar, text_lines
 from auvsim.video.job import (
-    DEFAULT_FPS,
-    DEFAULT_HEIGHT_PX,
-    DEFAULT_WIDTH_PX,
     RenderJob,
     prepare_job,
 )
