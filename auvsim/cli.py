@@ -31,7 +31,6 @@ def load_vehicle(name_or_folder: str | Path) -> "Vehicle":
 
     return load(name_or_folder)
 
-MAX_SEED = 2**32 - 1
 DEFAULT_RUN_FOLDER = Path("renders/run")
 DEFAULT_TUNED_OUT = Path("renders/tune/tuned_parameters.toml")
 
@@ -89,20 +88,22 @@ def add_current_arguments(p: argparse.ArgumentParser) -> None:
         "--seed",
         type=int,
         default=0,
-        help=f"seed of the random current variation, in [0, {MAX_SEED}]",
+        help="seed of the random current variation, in [0, 2**32 - 1]",
     )
 
 
 def current_from_args(a: argparse.Namespace) -> "CurrentSpec":
-    from auvsim.physics.currents import CurrentChange, CurrentSpec, GaussMarkov
+    from auvsim.physics.currents import CurrentChange, CurrentSpec, GaussMarkov, check_seed
 
-    if not 0 <= a.seed <= MAX_SEED:
-        raise InputError(f"--seed must be in [0, {MAX_SEED}], got {a.seed}")
+    check_seed("--seed", a.seed)
     gm = None
     if a.current_gm_speed_sigma_mps or a.current_gm_dir_sigma_deg:
-        gm = GaussMarkov(
-            a.current_gm_speed_sigma_mps, a.current_gm_dir_sigma_deg, a.current_gm_tau_s, a.seed
-        )
+        try:
+            gm = GaussMarkov(
+                a.current_gm_speed_sigma_mps, a.current_gm_dir_sigma_deg, a.current_gm_tau_s, a.seed
+            )
+        except InputError as exc:
+            raise InputError(f"--current-gm-*: {exc}") from None
     changes = tuple(CurrentChange(t, s, d) for t, s, d in a.current_change)
     spec = CurrentSpec(
         a.current_speed_mps,
@@ -364,6 +365,9 @@ def cmd_tune(a: argparse.Namespace) -> int:
     for n in names:
         if n not in controllers.REGISTRY:
             raise InputError(f"--controller must be one of {', '.join(controllers.REGISTRY)}")
+    from auvsim.physics.currents import check_seed
+
+    check_seed("--seed", a.seed)
     vehicle = load_vehicle(a.vehicle)
     require_workers(a.workers)
     setup = TuningSetup(vehicle.name, a.profile, a.budget, a.initial, a.seed, a.scenario)

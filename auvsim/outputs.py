@@ -15,6 +15,7 @@ import errno
 import fcntl
 import json
 import os
+import re
 import shutil
 import tempfile
 from collections.abc import Callable, Iterator
@@ -58,20 +59,18 @@ def _umask() -> int:
     return umask
 
 
-def safe_stem(name: str, what: str = "name") -> str:
-    """A file name that stays inside its folder: letters, digits, '_', '-', '.', not starting
-    with '.', at most 100 characters."""
-    ok = (
-        isinstance(name, str)
-        and 0 < len(name) <= 100
-        and not name.startswith(".")
-        and all(c.isascii() and (c.isalnum() or c in "_-.") for c in name)
-    )
-    if not ok:
-        raise InputError(
-            f"{what} must be 1-100 characters of letters, digits, '_', '-' or '.', not starting "
-            f"with '.' (it becomes a file name), got {name!r}"
-        )
+FILE_STEM = re.compile(r"[A-Za-z0-9_\-][A-Za-z0-9_.\-]{0,99}")
+FILE_STEM_RULE = (
+    "a file-name-safe string: 1 to 100 characters, each a letter (A-Z, a-z), a digit, "
+    "'_', '-' or '.', not starting with '.'"
+)
+
+
+def safe_stem(name: object, what: str = "name") -> str:
+    """`name` if it stays inside its folder as a file name (FILE_STEM_RULE), else an
+    InputError naming `what`."""
+    if not (isinstance(name, str) and FILE_STEM.fullmatch(name)):
+        raise InputError(f"{what} must be {FILE_STEM_RULE}, got {name!r}")
     return name
 
 

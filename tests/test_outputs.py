@@ -175,7 +175,7 @@ def test_the_manifest_alone_does_not_make_a_stray_folder_ours(tmp_path):
 
 @pytest.mark.parametrize("stem", ["", "../../escaped", "a/b", ".hidden", "x" * 101, "é", None])
 def test_unsafe_stems_are_refused(stem):
-    with pytest.raises(InputError, match="becomes a file name"):
+    with pytest.raises(InputError, match="file-name-safe string"):
         safe_stem(stem)
 
 

@@ -12,6 +12,7 @@ from hypothesis import strategies as st
 from auvsim.errors import InputError
 from auvsim.experiments import schema as sc
 from auvsim.experiments.scenarios import SCHEMA, Scenario, parse_scenario, scenario_folder
+from auvsim.outputs import FILE_STEM
 
 TABLES = {entry.path: entry for entry in SCHEMA}
 SHIPPED = sorted(scenario_folder().glob("*.toml"))
@@ -47,7 +48,7 @@ def valid(f: sc.Field) -> st.SearchStrategy:
     if isinstance(f, sc.Integer):
         return st.integers(f.low, f.high)
     if isinstance(f, sc.FileStem):
-        return st.from_regex(sc.FILE_STEM, fullmatch=True)
+        return st.from_regex(FILE_STEM, fullmatch=True)
     if isinstance(f, sc.Choice):
         return st.sampled_from(f.choices)
     if isinstance(f, sc.Texts):

@@ -6,10 +6,10 @@ file, table and key, and states what is allowed) and the documentation is printe
 
 import math
 import numbers
-import re
 from dataclasses import dataclass
 
 from auvsim.errors import InputError
+from auvsim.outputs import FILE_STEM_RULE, safe_stem
 
 
 class _Required:
@@ -132,27 +132,12 @@ class Text(Field):
 
 
 # A name that is used as a file name: no folders, no hidden files, no surprises in a shell.
-FILE_STEM = re.compile(r"[A-Za-z0-9_\-][A-Za-z0-9_.\-]{0,99}")
-FILE_STEM_RULE = (
-    "a file-name-safe string: 1 to 100 characters, each a letter (A-Z, a-z), a digit, "
-    "'_', '-' or '.', not starting with '.'"
-)
-
-
-def check_file_stem(name: str, value: object) -> str:
-    """value if it is safe as a file name stem (FILE_STEM_RULE), else an InputError naming
-    `name`."""
-    if not (isinstance(value, str) and FILE_STEM.fullmatch(value)):
-        raise InputError(f"{name} must be {FILE_STEM_RULE}, got {value!r}")
-    return value
-
-
 @dataclass(frozen=True, kw_only=True)
 class FileStem(Field):
     kind = "string"
 
     def read(self, name: str, value: object) -> str:
-        return check_file_stem(name, value)
+        return safe_stem(value, name)
 
     def allowed(self) -> str:
         return FILE_STEM_RULE
