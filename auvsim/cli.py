@@ -409,7 +409,7 @@ def primed_form(coefficients) -> str:
 
 def cmd_list(a: argparse.Namespace) -> int:
     import controllers
-    from auvsim.experiments.scenarios import shipped_scenarios
+    from auvsim.experiments.catalog import shipped_scenarios
 
     listing = {
         "vehicles": available_vehicles(),
@@ -470,7 +470,7 @@ def add_force_argument(p: argparse.ArgumentParser) -> None:
 
 def build_parser() -> argparse.ArgumentParser:
     import controllers
-    from auvsim.experiments.scenarios import shipped_scenarios
+    from auvsim.experiments.catalog import shipped_scenarios
 
     parser = argparse.ArgumentParser(
         prog="auvsim", description="Torpedo AUV simulator (MuJoCo)", formatter_class=_Formatter

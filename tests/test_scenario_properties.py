@@ -11,7 +11,8 @@ from hypothesis import strategies as st
 
 from auvsim.errors import InputError
 from auvsim.experiments import schema as sc
-from auvsim.experiments.scenarios import SCHEMA, Scenario, parse_scenario, scenario_folder
+from auvsim.experiments.catalog import scenario_folder
+from auvsim.experiments.scenarios import SCHEMA, Scenario, parse_scenario
 from auvsim.outputs import FILE_STEM
 
 TABLES = {entry.path: entry for entry in SCHEMA}

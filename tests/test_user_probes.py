@@ -16,8 +16,9 @@ import pytest
 import controllers
 from auvsim.cli import DEFAULT_TUNED_OUT, main
 from auvsim.errors import InputError
+from auvsim.experiments.catalog import shipped_scenarios
 from auvsim.experiments.runner import make_controller, run_scenario
-from auvsim.experiments.scenarios import load_scenario, shipped_scenarios
+from auvsim.experiments.scenarios import load_scenario
 from auvsim.experiments.tuned import tuned_file
 from auvsim.sim.simulation import Simulation
 from auvsim.vehicles.vehicle import available_vehicles
@@ -281,3 +282,17 @@ def test_numba_cache_falls_back_when_home_is_unwritable(tmp_path):
                           env={**env, "HOME": str(home)}, cwd=ROOT)  # fmt: skip
     assert done.returncode == 0, done.stderr
     assert done.stdout.strip() == "True"
+
+
+@pytest.mark.parametrize("argv", [["list"], ["--version"], ["run", "--help"]])
+def test_light_commands_load_no_physics(argv):
+    """Start-up: listing and help must not pay for MuJoCo, numba or the renderer."""
+    code = (
+        "import sys\nfrom auvsim.cli import main\n"
+        f"try:\n    main({argv!r})\nexcept SystemExit:\n    pass\n"
+        "print(sorted(m for m in ('mujoco', 'numba', 'dm_control', 'matplotlib') "
+        "if m in sys.modules))"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.strip().splitlines()[-1] == "[]"

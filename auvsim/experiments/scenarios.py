@@ -12,11 +12,11 @@ import math
 import tomllib
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from importlib import resources
 from pathlib import Path
 
 from auvsim.errors import InputError
 from auvsim.experiments import schema as sc
+from auvsim.experiments.catalog import scenario_folder, shipped_scenarios
 from auvsim.experiments.guidance import SineProfile, StepProfile
 from auvsim.physics import currents as cu
 from auvsim.physics.currents import CurrentChange, CurrentSpec, GaussMarkov
@@ -752,9 +752,3 @@ def load_scenario(path_or_name: str | Path) -> Scenario:
     return parse_scenario(data, source)
 
 
-def scenario_folder() -> Path:
-    return Path(str(resources.files("auvsim"))) / "data" / "scenarios"
-
-
-def shipped_scenarios() -> list[str]:
-    return sorted(p.stem for p in scenario_folder().glob("*.toml"))
