@@ -7,7 +7,8 @@ controller for --duration-s, timed end to end through run_scenario (metrics incl
 the same number of mj_step calls on the same model with no layer ("bare") and with the layer
 only ("layer": the physics the run pays for, without the control loop's Python). The variants
 are interleaved per repeat; medians are reported with their ratios to bare. Not a test: the
-numbers depend on the machine; the ratios are what to compare.
+numbers depend on the machine; the ratios are what to compare. Times are this process's CPU
+time, so other work on a shared machine disturbs them less than wall-clock time would.
 """
 
 import argparse
@@ -24,9 +25,9 @@ from auvsim.vehicles.vehicle import load_vehicle
 
 
 def time_run(scenario, vehicle) -> tuple[float, int]:
-    start = time.perf_counter()
+    start = time.process_time()
     result = run_scenario(scenario, "pid", vehicle)
-    seconds = time.perf_counter() - start
+    seconds = time.process_time() - start
     samples = len(result.trajectory)
     return seconds, samples
 
@@ -38,10 +39,10 @@ def time_steps(vehicle, steps: int, layered: bool) -> float:
     if layered:
         sim.layer.install()
     try:
-        start = time.perf_counter()
+        start = time.process_time()
         for _ in range(steps):
             mujoco.mj_step(m, d)
-        return time.perf_counter() - start
+        return time.process_time() - start
     finally:
         if layered:
             sim.layer.remove()

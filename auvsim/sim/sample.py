@@ -1,13 +1,13 @@
 """What the sensors report at one control sample: the record a rudder source reads."""
 
-from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
 
-@dataclass(frozen=True)
-class Sample:
-    """What the sensors report at one control sample (marine frames, SI)."""
+class Sample(NamedTuple):
+    """What the sensors report at one control sample (marine frames, SI). A named tuple: made
+    once a sample, it must cost next to nothing to build."""
 
     time_s: float
     position_ned_m: np.ndarray
@@ -18,3 +18,5 @@ class Sample:
     nu_r: np.ndarray  # relative to the water
     rudder_rad: float  # actual hinge angle
     stern_plane_rad: float
+    # the packed state (auvsim.sim.state_kernel) that position_ned_m, nu and nu_r are views of
+    state: np.ndarray | None = None

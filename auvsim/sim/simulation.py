@@ -16,12 +16,21 @@ import numpy as np
 from auvsim.errors import InputError, SimulationDiverged, require_finite, require_range
 from auvsim.physics.currents import CurrentField, CurrentSpec
 from auvsim.physics.frames import (
-    euler_from_rotation,
     mujoco_quat_from_euler,
-    ned_rotation_from_mujoco,
 )
 from auvsim.physics.plugin import HydrodynamicLayer
 from auvsim.sim.sample import Sample
+from auvsim.sim.state_kernel import (
+    ATTITUDE,
+    FINITE,
+    NU,
+    NU_R,
+    POSITION,
+    RATE,
+    SPEED,
+    STATE_SIZE,
+    sample_state,
+)
 from auvsim.sim.trajectory import Recorder, Trajectory
 from auvsim.vehicles.vehicle import Vehicle
 
@@ -39,6 +48,7 @@ MAX_SAMPLES = 5_000_000
 # No free surface is modelled, so the hull must stay well below it (1 m is three Sailfish
 # diameters); the lower end is the deepest ocean.
 MIN_DEPTH_M, MAX_DEPTH_M = 1.0, 11_000.0
+_STILL = np.zeros(3)  # the water's velocity where there is no current
 MAX_SPEED_MPS = 50.0  # beyond this the state is taken as diverged
 MAX_RATE_RAD_S = 20.0
 
@@ -109,7 +119,8 @@ class Simulation:
         )
         self.autopilots = autopilots or Autopilots()
         m = self.model
-        self._rotation = np.empty(9)
+        # MjData's arrays, bound once: each attribute access builds a new numpy view
+        self._qpos, self._qvel = self.data.qpos, self.data.qvel
         self._rudder_q = m.jnt_qposadr[m.joint("rudder").id]
         self._stern_q = m.jnt_qposadr[m.joint("stern_plane").id]
         self._act = {n: m.actuator(n).id for n in ("rudder_servo", "stern_plane_servo", "thrust")}
@@ -136,34 +147,23 @@ class Simulation:
 
     def sample(self) -> Sample:
         d = self.data
-        # the attitude from qpos, not d.xmat: mj_step leaves xmat at the step's last stage
-        # (a whole step old under the first-order integrators)
-        mujoco.mju_quat2Mat(self._rotation, d.qpos[3:7])
-        r_ned = ned_rotation_from_mujoco(self._rotation)
-        roll, pitch, heading = euler_from_rotation(r_ned)
-        v_ned = d.qvel[0:3] * [1.0, -1.0, -1.0]
-        nu = np.empty(6)
-        nu[0:3] = r_ned.T @ v_ned
-        nu[3:6] = d.qvel[3:6] * [1.0, -1.0, -1.0]
         # relative to the water now (the layer's nu_r is from its last evaluation, which the
-        # first-order integrators make one step old)
-        nu_r = nu.copy()
+        # first-order integrators make one step old); the attitude from qpos, not d.xmat, for
+        # the same reason
         field = self.layer.current
+        water = _STILL
         if field is not None:
             if not field.spec.is_constant:
                 field.update(float(d.time))
-            nu_r[0:3] -= r_ned.T @ field.velocity_ned
+            water = field.velocity_ned
+        qpos = self._qpos
+        state = np.empty(STATE_SIZE)
+        sample_state(qpos, self._qvel, water, state)
+        roll, pitch, heading = state[ATTITUDE].tolist()
         return Sample(
-            time_s=float(d.time),
-            position_ned_m=d.qpos[0:3] * [1.0, -1.0, -1.0],
-            roll_rad=roll,
-            pitch_rad=pitch,
-            heading_rad=heading,
-            nu=nu,
-            nu_r=nu_r,
-            rudder_rad=float(d.qpos[self._rudder_q]),
-            stern_plane_rad=float(d.qpos[self._stern_q]),
-        )
+            d.time, state[POSITION], roll, pitch, heading, state[NU], state[NU_R],
+            float(qpos[self._rudder_q]), float(qpos[self._stern_q]), state,
+        )  # fmt: skip
 
     # -- running -----------------------------------------------------------------------------
     def run(
@@ -285,11 +285,7 @@ class Simulation:
         return lambda s: value
 
     def _check(self, s: Sample) -> None:
-        nu = s.nu
-        speed = math.sqrt(nu[0] * nu[0] + nu[1] * nu[1] + nu[2] * nu[2])
-        rate = math.sqrt(nu[3] * nu[3] + nu[4] * nu[4] + nu[5] * nu[5])
-        # a sum is finite exactly when every term is (short of overflow near 1e308)
-        finite = math.isfinite(self.data.qpos.sum()) and math.isfinite(self.data.qvel.sum())
+        speed, rate, finite = s.state[SPEED], s.state[RATE], s.state[FINITE] == 1.0
         if finite and speed <= MAX_SPEED_MPS and rate <= MAX_RATE_RAD_S:
             return
         reason = (

@@ -9,6 +9,7 @@ import numpy as np
 
 from auvsim import jsonio
 from auvsim.outputs import atomic_write, result_set, safe_stem
+from auvsim.sim.state_kernel import fill_row
 
 if TYPE_CHECKING:
     import pandas
@@ -157,24 +158,9 @@ class Recorder:
             vc = self._current.velocity_ned
             current_speed = math.hypot(vc[0], vc[1])
             current_dir = math.degrees(math.atan2(vc[1], vc[0])) % 360.0
-        nu, nu_r, deg = s.nu, s.nu_r, math.degrees
-        self._table[k] = (
-            t_s,
-            *s.position_ned_m,
-            deg(s.roll_rad),
-            deg(s.pitch_rad),
-            heading % 360.0,
-            unwrapped,
-            nu[0], nu[1], nu[2],
-            deg(nu[3]), deg(nu[4]), deg(nu[5]),
-            nu_r[0], nu_r[1], nu_r[2],
-            deg(s.rudder_rad),
-            deg(rudder_cmd_rad),
-            deg(s.stern_plane_rad),
-            thrust_n,
-            current_speed,
-            current_dir,
-            *layer.wrench,
+        fill_row(
+            self._table[k], t_s, s.state, unwrapped, s.rudder_rad, rudder_cmd_rad,
+            s.stern_plane_rad, thrust_n, current_speed, current_dir, layer.wrench,
         )  # fmt: skip
         if extras:
             c = self.trajectory.columns

@@ -1,0 +1,98 @@
+"""One control sample's state from MuJoCo's qpos/qvel in one compiled call.
+
+Assembled with numpy, the sample (attitude matrix, Euler angles, body velocities over ground and
+through the water, divergence measures) cost about 30 us of small-array calls a sample, a fifth
+of a closed-loop run; this kernel does the same arithmetic in about 1 us. The layout of the
+packed state (STATE_*) is what Sample's arrays are views of.
+"""
+
+import math
+
+import numba
+import numpy as np
+
+# out[0:3] position NED (m); out[3:6] roll, pitch, heading (rad); out[6:12] nu over ground
+# (FRD, m/s and rad/s); out[12:18] nu relative to the water; out[18] |v| (m/s); out[19] |omega|
+# (rad/s); out[20] 1.0 if every qpos and qvel entry is finite, else 0.0.
+STATE_SIZE = 21
+POSITION, ATTITUDE, NU, NU_R = slice(0, 3), slice(3, 6), slice(6, 12), slice(12, 18)
+SPEED, RATE, FINITE = 18, 19, 20
+
+
+@numba.njit(cache=True, fastmath=False)
+def sample_state(qpos: np.ndarray, qvel: np.ndarray, water_ned: np.ndarray, out: np.ndarray):
+    """Fill out (STATE_SIZE) from a free joint first in qpos/qvel (MuJoCo: world NWU, body
+    FLU) and the water's NED velocity at the vehicle."""
+    w, x, y, z = qpos[3], qpos[4], qpos[5], qpos[6]
+    # mju_quat2Mat's products, then the NED/FRD sign flip S R S with S = diag(1, -1, -1)
+    q00, q01, q02, q03 = w * w, w * x, w * y, w * z
+    q11, q12, q13 = x * x, x * y, x * z
+    q22, q23, q33 = y * y, y * z, z * z
+    r00 = q00 + q11 - q22 - q33
+    r11 = q00 - q11 + q22 - q33
+    r22 = q00 - q11 - q22 + q33
+    r01 = -2.0 * (q12 - q03)
+    r02 = -2.0 * (q13 + q02)
+    r10 = -2.0 * (q12 + q03)
+    r12 = 2.0 * (q23 - q01)
+    r20 = -2.0 * (q13 - q02)
+    r21 = 2.0 * (q23 + q01)
+    out[0], out[1], out[2] = qpos[0], -qpos[1], -qpos[2]
+    out[3] = math.atan2(r21, r22)
+    out[4] = -math.asin(max(-1.0, min(1.0, r20)))
+    out[5] = math.atan2(r10, r00)
+    vn, ve, vd = qvel[0], -qvel[1], -qvel[2]
+    # body velocity = R^T v_ned
+    out[6] = r00 * vn + r10 * ve + r20 * vd
+    out[7] = r01 * vn + r11 * ve + r21 * vd
+    out[8] = r02 * vn + r12 * ve + r22 * vd
+    out[9], out[10], out[11] = qvel[3], -qvel[4], -qvel[5]
+    cn, ce, cd = water_ned[0], water_ned[1], water_ned[2]
+    out[12] = out[6] - (r00 * cn + r10 * ce + r20 * cd)
+    out[13] = out[7] - (r01 * cn + r11 * ce + r21 * cd)
+    out[14] = out[8] - (r02 * cn + r12 * ce + r22 * cd)
+    out[15], out[16], out[17] = out[9], out[10], out[11]
+    out[18] = math.sqrt(out[6] * out[6] + out[7] * out[7] + out[8] * out[8])
+    out[19] = math.sqrt(out[9] * out[9] + out[10] * out[10] + out[11] * out[11])
+    # a sum is finite exactly when every term is (short of overflow near 1e308)
+    total = 0.0
+    for v in qpos:
+        total += v
+    for v in qvel:
+        total += v
+    out[20] = 1.0 if math.isfinite(total) else 0.0
+
+
+@numba.njit(cache=True, fastmath=False)
+def fill_row(
+    row: np.ndarray,
+    t_s: float,
+    state: np.ndarray,
+    heading_unwrapped_deg: float,
+    rudder_rad: float,
+    rudder_cmd_rad: float,
+    stern_plane_rad: float,
+    thrust_n: float,
+    current_speed_mps: float,
+    current_dir_deg: float,
+    wrench: np.ndarray,
+):
+    """One row of the trajectory's base columns (auvsim.sim.trajectory.BASE_COLUMNS), in
+    their order and units."""
+    rad = math.pi / 180.0  # dividing by it is what math.degrees does: the same bits
+    row[0] = t_s
+    row[1], row[2], row[3] = state[0], state[1], state[2]
+    row[4], row[5] = state[3] / rad, state[4] / rad
+    row[6] = (state[5] / rad) % 360.0
+    row[7] = heading_unwrapped_deg
+    row[8], row[9], row[10] = state[6], state[7], state[8]
+    row[11], row[12], row[13] = state[9] / rad, state[10] / rad, state[11] / rad
+    row[14], row[15], row[16] = state[12], state[13], state[14]
+    row[17] = rudder_rad / rad
+    row[18] = rudder_cmd_rad / rad
+    row[19] = stern_plane_rad / rad
+    row[20] = thrust_n
+    row[21] = current_speed_mps
+    row[22] = current_dir_deg
+    for i in range(6):
+        row[23 + i] = wrench[i]

@@ -1,0 +1,89 @@
+"""The compiled sample kernel against MuJoCo's own quaternion-to-matrix and numpy algebra."""
+
+import math
+
+import mujoco
+import numpy as np
+import pytest
+
+from auvsim.physics.frames import euler_from_rotation, ned_rotation_from_mujoco
+from auvsim.sim.state_kernel import (
+    ATTITUDE,
+    FINITE,
+    NU,
+    NU_R,
+    POSITION,
+    RATE,
+    SPEED,
+    STATE_SIZE,
+    sample_state,
+)
+
+S = np.array([1.0, -1.0, -1.0])
+
+
+def oracle(qpos, qvel, water):
+    xmat = np.empty(9)
+    mujoco.mju_quat2Mat(xmat, qpos[3:7])
+    r = ned_rotation_from_mujoco(xmat)
+    nu = np.concatenate([r.T @ (qvel[0:3] * S), qvel[3:6] * S])
+    nu_r = nu.copy()
+    nu_r[0:3] -= r.T @ water
+    return qpos[0:3] * S, np.array(euler_from_rotation(r)), nu, nu_r
+
+
+@pytest.mark.parametrize("seed", range(20))
+def test_state_matches_mujoco_and_numpy(seed):
+    rng = np.random.default_rng(seed)
+    quat = rng.normal(size=4)
+    qpos = np.concatenate([rng.normal(size=3) * 50, quat / np.linalg.norm(quat), [0.1, -0.2]])
+    qvel = np.concatenate([rng.normal(size=6), [0.3, 0.4]])
+    water = rng.normal(size=3) * 0.5
+    out = np.empty(STATE_SIZE)
+    sample_state(qpos, qvel, water, out)
+    position, attitude, nu, nu_r = oracle(qpos, qvel, water)
+    np.testing.assert_allclose(out[POSITION], position, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(out[ATTITUDE], attitude, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(out[NU], nu, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(out[NU_R], nu_r, rtol=0, atol=1e-12)
+    assert out[SPEED] == pytest.approx(np.linalg.norm(nu[0:3]), rel=1e-14)
+    assert out[RATE] == pytest.approx(np.linalg.norm(nu[3:6]), rel=1e-14)
+    assert out[FINITE] == 1.0
+
+
+@pytest.mark.parametrize("bad", [math.nan, math.inf])
+@pytest.mark.parametrize("where", ["qpos", "qvel"])
+def test_a_non_finite_entry_anywhere_is_flagged(bad, where):
+    qpos = np.array([0, 0, -10, 1, 0, 0, 0, 0, 0], dtype=float)
+    qvel = np.zeros(8)
+    (qpos if where == "qpos" else qvel)[-1] = bad  # the last entry: a hinge, not the body
+    out = np.empty(STATE_SIZE)
+    sample_state(qpos, qvel, np.zeros(3), out)
+    assert out[FINITE] == 0.0
+
+
+def test_a_recorded_row_holds_the_sample_in_the_columns_units(sailfish):
+    """The compiled row writer against the same numbers converted one by one in Python."""
+    from auvsim.sim.simulation import Simulation
+    from auvsim.sim.trajectory import BASE_COLUMNS
+
+    sim = Simulation(sailfish)
+    traj = sim.run(3.0, math.radians(8.0), control_period_s=0.5, thrust_n=20.0)
+    s = sim.sample()  # the state after the run: the last recorded row
+    row = {name: traj[name][-1] for name in BASE_COLUMNS}
+    deg = math.degrees
+    expected = {
+        "t_s": 3.0, "x_m": s.position_ned_m[0], "y_m": s.position_ned_m[1],
+        "z_m": s.position_ned_m[2], "roll_deg": deg(s.roll_rad), "pitch_deg": deg(s.pitch_rad),
+        "heading_deg": deg(s.heading_rad) % 360.0, "u_mps": s.nu[0], "v_mps": s.nu[1],
+        "w_mps": s.nu[2], "p_dps": deg(s.nu[3]), "q_dps": deg(s.nu[4]), "r_dps": deg(s.nu[5]),
+        "u_rel_mps": s.nu_r[0], "v_rel_mps": s.nu_r[1], "w_rel_mps": s.nu_r[2],
+        "rudder_deg": deg(s.rudder_rad), "rudder_cmd_deg": 8.0,
+        "stern_plane_deg": deg(s.stern_plane_rad), "thrust_N": 20.0,
+        "current_speed_mps": 0.0, "current_dir_deg": 0.0,
+    }  # fmt: skip
+    for name, value in expected.items():
+        assert row[name] == pytest.approx(value, rel=1e-12, abs=1e-12), name
+    assert np.all(
+        np.isfinite([row[f"water_{a}"] for a in ("X_N", "Y_N", "Z_N", "K_Nm", "M_Nm", "N_Nm")])
+    )
