@@ -105,7 +105,7 @@ target_deg = 10.0
 @pytest.mark.parametrize(
     ("args", "message"),
     [
-        (["--seed", "-1"], "--seed must be in [0, 4294967295]"),
+        (["--seed", "-1"], "--seed must be an integer in [0, 4294967295]"),
         (["--depth-m", "-5"], "depth_m must be in [1, 11000]"),
         (["--depth-m", "nan"], "depth_m must be a finite number"),
         (["--heading-deg", "nan"], "heading_rad must be a finite number"),
