@@ -9,7 +9,7 @@ import pytest
 
 from auvsim.errors import InputError
 from auvsim.physics.coefficients import CoefficientSet
-from auvsim.physics.currents import CurrentChange, CurrentField, CurrentSpec
+from auvsim.physics.currents import CurrentChange, CurrentField, CurrentSpec, GaussMarkov
 from auvsim.physics.frames import S3, mujoco_quat_from_euler
 from auvsim.physics.plugin import DISPATCHER, HydrodynamicLayer
 from auvsim.sim.simulation import Simulation
@@ -299,12 +299,16 @@ def test_a_plain_mjdata_gets_no_water_while_a_compiled_layer_is_installed(remus)
 
 
 def test_inputs_evaluated_in_python_select_the_python_callback(remus):
-    """A time-varying current or a disturbance is evaluated in Python every step, so its
-    layer, and every layer installed beside it, goes through the Python callback."""
-    schedule = CurrentSpec(0.5, 45.0).windowed(10.0, 20.0)
-    varying = Simulation(remus, schedule)
+    """A Gauss-Markov current or a disturbance is evaluated in Python every step, so its
+    layer, and every layer installed beside it, goes through the Python callback; a
+    scheduled current (evaluated in the kernel from mjData.time) stays compiled."""
+    gm = CurrentSpec(0.5, 45.0, gauss_markov=GaussMarkov(0.1, 5.0, 60.0, seed=3))
+    varying = Simulation(remus, gm)
     disturbed = Simulation(remus, disturbance=lambda t, out: None)
     constant = Simulation(remus, CurrentSpec(0.5, 45.0))
+    scheduled = Simulation(remus, CurrentSpec(0.5, 45.0).windowed(10.0, 20.0))
+    with scheduled.layer:
+        assert scheduled.layer.native and is_native(passive_callback())
     with constant.layer:
         assert is_native(passive_callback())
         for other in (varying, disturbed):

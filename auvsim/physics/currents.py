@@ -192,6 +192,17 @@ class CurrentField:
             self._gm = np.zeros((2, 2))  # samples of (speed, direction rad) variation
         self.update(0.0)
 
+    @property
+    def initial(self) -> tuple[float, float, float]:
+        """(U, alpha rad, w_up) before the first change."""
+        return self._initial
+
+    @property
+    def segments(self) -> tuple:
+        """The changes as (start time, values before, values after), values (U, alpha rad,
+        w_up), directions unwrapped so that each ramp turns the short way."""
+        return tuple(self._segments)
+
     def schedule(self, t: float) -> tuple[tuple[float, float, float], tuple[float, float, float]]:
         """Scheduled (U, alpha, w_up) at t and their time derivatives."""
         current, rate = self._initial, (0.0, 0.0, 0.0)

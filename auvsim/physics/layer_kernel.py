@@ -21,18 +21,21 @@ from numba.core import cgutils
 from numba.extending import intrinsic
 
 MAX_FACTORS = 4
-SCRATCH_SIZE = 48  # apply_layer's work space: 6 floats, the wrench f (6), the 6x6 block
+# apply_layer's work space: 6 floats, the wrench f (6), the 6x6 block (36), a water sample
+# (18), a kind's sample (15), the strip wrench (6)
+SCRATCH_SIZE = 87
 MAX_LAYERS = 64  # rows of native_callback's table
 # One table row: the MjData's address, then the kernel's arguments (array addresses and sizes).
 FIELDS = (
-    "data", "xmat", "qvel", "nv", "qpos", "nq", "rudder_qpos", "stern_qpos", "mass_matrix",
-    "nm", "m_index", "qfrc", "axis", "nterms", "factors", "value", "basis", "nbasis", "ma_mj",
-    "vc", "ac", "scalars", "extra", "nu_r", "wrench", "scratch",
+    "data", "time_offset", "xmat", "qvel", "nv", "qpos", "nq", "rudder_qpos", "stern_qpos",
+    "mass_matrix", "nm", "m_index", "qfrc", "axis", "nterms", "factors", "value", "basis",
+    "nbasis", "ma_mj", "kinds", "nkinds", "params", "nparams", "stations", "nstations", "vc",
+    "ac", "scalars", "extra", "nu_r", "wrench", "scratch", "strip",
 )  # fmt: skip
 (
-    DATA, XMAT, QVEL, NV, QPOS, NQ, RUDDER_QPOS, STERN_QPOS, MASS_MATRIX, NM, M_INDEX, QFRC,
-    AXIS, NTERMS, FACTORS, VALUE, BASIS, NBASIS, MA_MJ, VC, AC, SCALARS, EXTRA, NU_R, WRENCH,
-    SCRATCH,
+    DATA, TIME_OFFSET, XMAT, QVEL, NV, QPOS, NQ, RUDDER_QPOS, STERN_QPOS, MASS_MATRIX, NM,
+    M_INDEX, QFRC, AXIS, NTERMS, FACTORS, VALUE, BASIS, NBASIS, MA_MJ, KINDS, NKINDS, PARAMS,
+    NPARAMS, STATIONS, NSTATIONS, VC, AC, SCALARS, EXTRA, NU_R, WRENCH, SCRATCH, STRIP,
 ) = range(len(FIELDS))  # fmt: skip
 
 # The compiled callback reaches the table and mj_factorM through two external symbols that
@@ -40,6 +43,330 @@ FIELDS = (
 # compiled or loaded from numba's cache: no address is baked into the cached machine code.
 TABLE_SYMBOL = "auvsim_native_layer_table"
 FACTOR_SYMBOL = "mj_factorM"
+
+
+# --- the water: velocity, gradient and time derivative of a packed sum of kinds ----------
+# A water field is packed (auvsim.physics.water.field) as `kinds`, rows (kind, offset into
+# `params`, offset of its tide or -1), and one float array `params`. A point's sample `out`
+# (WATER_SAMPLE floats) holds v (NED, 0:3), the gradient G[i, j] = dv_i/dx_j of everything but
+# the waves (3:12, row-major), dv/dt (12:15) and the velocity of everything but the waves
+# (15:18). Waves are linear: their gradient enters nothing (they are irrotational, and their
+# convective acceleration is second order in the wave steepness).
+UNIFORM, POWER_LAW, LOG_PROFILE, TABLE, SHEAR, EDDY, GRID, WAVES = range(8)
+WATER_SAMPLE = 18
+KIND_SAMPLE = 15  # one kind's v, G, dv/dt before its tide factor
+WAVE_COLUMNS = 7  # amplitude, omega, k, cos beta, sin beta, phase, k * depth
+
+
+@numba.njit(cache=True, fastmath=False)
+def _uniform(p, o, t, k):
+    """A CurrentSpec's schedule (currents.CurrentField.schedule, same arithmetic): params
+    ramp, n, (U, alpha, w_up), then n rows (start, before (3), after (3))."""
+    ramp, n = p[o], int(p[o + 1])
+    speed, alpha, w_up = p[o + 2], p[o + 3], p[o + 4]
+    ds, da, dw = 0.0, 0.0, 0.0
+    for i in range(n):
+        row = o + 5 + 7 * i
+        start = p[row]
+        if t < start:
+            break
+        if t < start + ramp:
+            s = (t - start) / ramp
+            blend, slope = s * s * (3.0 - 2.0 * s), 6.0 * s * (1.0 - s) / ramp
+            speed = p[row + 1] + blend * (p[row + 4] - p[row + 1])
+            alpha = p[row + 2] + blend * (p[row + 5] - p[row + 2])
+            w_up = p[row + 3] + blend * (p[row + 6] - p[row + 3])
+            ds = slope * (p[row + 4] - p[row + 1])
+            da = slope * (p[row + 5] - p[row + 2])
+            dw = slope * (p[row + 6] - p[row + 3])
+            break
+        speed, alpha, w_up = p[row + 4], p[row + 5], p[row + 6]
+    ca, sa = math.cos(alpha), math.sin(alpha)
+    k[0], k[1], k[2] = speed * ca, speed * sa, -w_up
+    k[12] = ds * ca - speed * sa * da
+    k[13] = ds * sa + speed * ca * da
+    k[14] = -dw
+
+
+@numba.njit(cache=True, fastmath=False)
+def _along(k, speed, dspeed_dz, ca, sa):
+    """A horizontal current speed * (cos a, sin a, 0) that varies with depth only."""
+    k[0], k[1] = speed * ca, speed * sa
+    k[3 + 2], k[3 + 5] = dspeed_dz * ca, dspeed_dz * sa
+
+
+@numba.njit(cache=True, fastmath=False)
+def _power_law(p, o, z, k):
+    """params U_surface, cos a, sin a, water depth d, exponent: U ((d - z)/d)^n."""
+    d, n = p[o + 3], p[o + 4]
+    zc = max(z, 0.0)  # above the mean surface: the surface value
+    h = d - zc
+    if h <= 0.0:
+        return
+    speed = p[o] * (h / d) ** n
+    slope = -n * speed / h if z > 0.0 else 0.0
+    _along(k, speed, slope, p[o + 1], p[o + 2])
+
+
+@numba.njit(cache=True, fastmath=False)
+def _log_profile(p, o, z, k):
+    """params U_ref, cos a, sin a, d, z0, ln(h_ref/z0): U_ref ln(h/z0) / ln(h_ref/z0)."""
+    d, z0, norm = p[o + 3], p[o + 4], p[o + 5]
+    zc = max(z, 0.0)
+    h = d - zc
+    if h <= z0:
+        return
+    speed = p[o] * math.log(h / z0) / norm
+    slope = -p[o] / (norm * h) if z > 0.0 else 0.0
+    _along(k, speed, slope, p[o + 1], p[o + 2])
+
+
+@numba.njit(cache=True, fastmath=False)
+def _table(p, o, z, k):
+    """params n, depths (n), north (n), east (n): linear between rows, held beyond."""
+    n = int(p[o])
+    zs, vn, ve = o + 1, o + 1 + n, o + 1 + 2 * n
+    if z <= p[zs]:
+        k[0], k[1] = p[vn], p[ve]
+        return
+    if z >= p[zs + n - 1]:
+        k[0], k[1] = p[vn + n - 1], p[ve + n - 1]
+        return
+    i = 0
+    while p[zs + i + 1] < z:
+        i += 1
+    h = p[zs + i + 1] - p[zs + i]
+    s = (z - p[zs + i]) / h
+    dn, de = p[vn + i + 1] - p[vn + i], p[ve + i + 1] - p[ve + i]
+    k[0], k[1] = p[vn + i] + s * dn, p[ve + i] + s * de
+    k[3 + 2], k[3 + 5] = dn / h, de / h
+
+
+@numba.njit(cache=True, fastmath=False)
+def _shear(p, o, x, y, k):
+    """params U, cos a, sin a, north0, east0, rate: U + rate n, n to starboard of the flow."""
+    ca, sa, rate = p[o + 1], p[o + 2], p[o + 5]
+    n = -(x - p[o + 3]) * sa + (y - p[o + 4]) * ca
+    speed = p[o] + rate * n
+    k[0], k[1] = speed * ca, speed * sa
+    k[3 + 0], k[3 + 1] = -rate * ca * sa, rate * ca * ca
+    k[3 + 3], k[3 + 4] = -rate * sa * sa, rate * sa * ca
+
+
+@numba.njit(cache=True, fastmath=False)
+def _eddy(p, o, t, x, y, k):
+    """params Gamma, r_c, north0, east0, drift north, drift east (Lamb-Oseen):
+    v = f(r^2) (-dy, dx), f = Gamma/(2 pi r_c^2) g(x), g(x) = (1 - exp(-x))/x, x = r^2/r_c^2."""
+    gamma, c = p[o], p[o + 1] * p[o + 1]
+    dn, de = p[o + 4], p[o + 5]
+    dx, dy = x - (p[o + 2] + dn * t), y - (p[o + 3] + de * t)
+    q = (dx * dx + dy * dy) / c
+    if q < 1e-3:  # series: the closed forms cancel near the centre
+        g = 1.0 - q / 2.0 + q * q / 6.0 - q * q * q / 24.0
+        dg = -0.5 + q / 3.0 - q * q / 8.0 + q * q * q / 30.0
+    else:
+        em = math.expm1(-q)
+        g = -em / q
+        dg = (q * math.exp(-q) + em) / (q * q)
+    scale = gamma / (2.0 * math.pi * c)
+    f, df = scale * g, 2.0 * scale * dg / c  # df: d f / d(r^2) times 2
+    k[0], k[1] = -f * dy, f * dx
+    k[3 + 0], k[3 + 1] = -dy * df * dx, -f - dy * df * dy
+    k[3 + 3], k[3 + 4] = f + dx * df * dx, dx * df * dy
+    # a drifting centre: dv/dt = -G drift
+    k[12] = -(k[3] * dn + k[4] * de)
+    k[13] = -(k[6] * dn + k[7] * de)
+
+
+@numba.njit(cache=True, fastmath=False)
+def _cell(p, start, n, value):
+    """Index i and fraction s of value in the increasing axis p[start:start+n], and 1/h for
+    the derivative (0 outside the axis or for a single point: held constant)."""
+    if n == 1 or value <= p[start]:
+        return 0, 0.0, 0.0
+    if value >= p[start + n - 1]:
+        return n - 2, 1.0, 0.0
+    lo, hi = 0, n - 1
+    while hi - lo > 1:
+        mid = (lo + hi) // 2
+        if p[start + mid] <= value:
+            lo = mid
+        else:
+            hi = mid
+    h = p[start + lo + 1] - p[start + lo]
+    return lo, (value - p[start + lo]) / h, 1.0 / h
+
+
+@numba.njit(cache=True, fastmath=False)
+def _grid(p, o, t, x, y, z, k):
+    """params nt, nz, nn, ne, the axes (time, depth, north, east), then u_north and u_east
+    (nt, nz, nn, ne), C order: quadrilinear interpolation, held beyond the grid."""
+    nt, nz, nn, ne = int(p[o]), int(p[o + 1]), int(p[o + 2]), int(p[o + 3])
+    at, az, an = o + 4, o + 4 + nt, o + 4 + nt + nz
+    ae = an + nn
+    un = ae + ne
+    ue = un + nt * nz * nn * ne
+    it, st, ht = _cell(p, at, nt, t)
+    iz, sz, hz = _cell(p, az, nz, z)
+    i_n, sn, hn = _cell(p, an, nn, x)
+    ie, se, he = _cell(p, ae, ne, y)
+    for corner in range(16):
+        bt, bz, bn, be = (corner >> 3) & 1, (corner >> 2) & 1, (corner >> 1) & 1, corner & 1
+        if (bt and nt == 1) or (bz and nz == 1) or (bn and nn == 1) or (be and ne == 1):
+            continue
+        wt = st if bt else 1.0 - st
+        wz = sz if bz else 1.0 - sz
+        wn = sn if bn else 1.0 - sn
+        we = se if be else 1.0 - se
+        gt = ht if bt else -ht
+        gz = hz if bz else -hz
+        gn = hn if bn else -hn
+        ge = he if be else -he
+        index = (((it + bt) * nz + iz + bz) * nn + i_n + bn) * ne + ie + be
+        vn, ve = p[un + index], p[ue + index]
+        w = wt * wz * wn * we
+        k[0] += w * vn
+        k[1] += w * ve
+        dwn, dwe, dwz = wt * wz * gn * we, wt * wz * wn * ge, wt * gz * wn * we
+        k[3 + 0] += dwn * vn
+        k[3 + 1] += dwe * vn
+        k[3 + 2] += dwz * vn
+        k[3 + 3] += dwn * ve
+        k[3 + 4] += dwe * ve
+        k[3 + 5] += dwz * ve
+        dwt = gt * wz * wn * we
+        k[12] += dwt * vn
+        k[13] += dwt * ve
+
+
+@numba.njit(cache=True, fastmath=False)
+def _wave_factors(kz, kd):
+    """cosh(k(d - z))/sinh(kd) and sinh(k(d - z))/sinh(kd) in a form that neither overflows
+    nor needs a deep-water branch (kd = inf gives exp(-kz) for both)."""
+    e1, e2 = math.exp(-kz), math.exp(kz - 2.0 * kd)
+    den = 1.0 - math.exp(-2.0 * kd)
+    return (e1 + e2) / den, (e1 - e2) / den
+
+
+@numba.njit(cache=True, fastmath=False)
+def _waves(p, o, t, x, y, z, out):
+    """Airy components at one point: adds v to out[0:3] and dv/dt to out[12:15]."""
+    n = int(p[o])
+    for i in range(n):
+        r = o + 1 + WAVE_COLUMNS * i
+        a, w, kk, cb, sb, eps, kd = p[r], p[r + 1], p[r + 2], p[r + 3], p[r + 4], p[r + 5], p[r + 6]
+        theta = kk * (x * cb + y * sb) - w * t + eps
+        c, s = math.cos(theta), math.sin(theta)
+        f, g = _wave_factors(kk * z, kd)
+        aw, aww = a * w, a * w * w
+        out[0] += aw * f * c * cb
+        out[1] += aw * f * c * sb
+        out[2] -= aw * g * s
+        out[12] += aww * f * s * cb
+        out[13] += aww * f * s * sb
+        out[14] += aww * g * c
+
+
+@numba.njit(cache=True, fastmath=False)
+def water_point(kinds, p, t, x, y, z, with_waves, out, k):
+    """Fill out (WATER_SAMPLE) at NED point (x, y, z) and time t; k: KIND_SAMPLE floats of
+    work space. Waves are skipped unless with_waves (the hull's stations take them along the
+    hull in one sweep, `wave_strip`)."""
+    for i in range(WATER_SAMPLE):
+        out[i] = 0.0
+    for row in range(kinds.shape[0]):
+        kind, o, tide = kinds[row, 0], kinds[row, 1], kinds[row, 2]
+        if kind == WAVES:
+            if with_waves:
+                _waves(p, o, t, x, y, z, out)
+            continue
+        for i in range(KIND_SAMPLE):
+            k[i] = 0.0
+        if kind == UNIFORM:
+            _uniform(p, o, t, k)
+        elif kind == POWER_LAW:
+            _power_law(p, o, z, k)
+        elif kind == LOG_PROFILE:
+            _log_profile(p, o, z, k)
+        elif kind == TABLE:
+            _table(p, o, z, k)
+        elif kind == SHEAR:
+            _shear(p, o, x, y, k)
+        elif kind == EDDY:
+            _eddy(p, o, t, x, y, k)
+        elif kind == GRID:
+            _grid(p, o, t, x, y, z, k)
+        f, df = 1.0, 0.0
+        if tide >= 0:  # params mean, amplitude, omega, phase
+            arg = p[tide + 2] * t + p[tide + 3]
+            f = p[tide] + p[tide + 1] * math.cos(arg)
+            df = -p[tide + 1] * p[tide + 2] * math.sin(arg)
+        for i in range(12):
+            out[i] += f * k[i]
+        for i in range(3):
+            out[12 + i] += f * k[12 + i] + df * k[i]
+            out[15 + i] += f * k[i]
+
+
+@numba.njit(cache=True, fastmath=False)
+def material_acceleration(sample, extra_v, i):
+    """Component i of Dv/Dt = dv/dt + G v (G and v of everything but the waves, extra_v a
+    uniform velocity added outside the packed field)."""
+    acc = sample[12 + i]
+    for j in range(3):
+        acc += sample[3 + 3 * i + j] * (sample[15 + j] + extra_v[j])
+    return acc
+
+
+@numba.njit(cache=True, fastmath=False)
+def wave_strip(kinds, p, t, x0, y0, z0, ex, ey, ez, stations, acc):
+    """Add the waves' dv/dt (NED) at each hull station to acc (n, 3): station i at
+    (x0, y0, z0) + stations[i, 0] (ex, ey, ez). The stations are equally spaced, so along the
+    hull each component's phase advances by a fixed angle and its depth factors by fixed
+    ratios: one set of transcendentals per component, not per station."""
+    n = stations.shape[0]
+    if n == 0:
+        return
+    s0 = stations[0, 0]
+    h = stations[1, 0] - s0 if n > 1 else 0.0
+    for row in range(kinds.shape[0]):
+        if kinds[row, 0] != WAVES:
+            continue
+        o = kinds[row, 1]
+        for i in range(int(p[o])):
+            r = o + 1 + WAVE_COLUMNS * i
+            a, w, kk, cb, sb = p[r], p[r + 1], p[r + 2], p[r + 3], p[r + 4]
+            eps, kd = p[r + 5], p[r + 6]
+            aww = a * w * w
+            theta = kk * ((x0 + s0 * ex) * cb + (y0 + s0 * ey) * sb) - w * t + eps
+            c, s = math.cos(theta), math.sin(theta)
+            step = kk * h * (ex * cb + ey * sb)
+            cd, sd = math.cos(step), math.sin(step)
+            kz = kk * (z0 + s0 * ez)
+            e1, e2 = math.exp(-kz), math.exp(kz - 2.0 * kd)
+            den = 1.0 - math.exp(-2.0 * kd)
+            r1, r2 = math.exp(-kk * h * ez), math.exp(kk * h * ez)
+            for j in range(n):
+                f, g = (e1 + e2) / den, (e1 - e2) / den
+                acc[j, 0] += aww * f * s * cb
+                acc[j, 1] += aww * f * s * sb
+                acc[j, 2] += aww * g * c
+                c, s = c * cd - s * sd, s * cd + c * sd
+                e1 *= r1
+                e2 *= r2
+
+
+@numba.njit(cache=True, fastmath=False)
+def water_sample(kinds, p, t, position, extra_v, extra_a, out):
+    """The water at one NED position, waves included (the Python side's evaluation):
+    out[0:18] as water_point with the uniform extra added, out[18:21] Dv/Dt."""
+    k = np.empty(KIND_SAMPLE)
+    water_point(kinds, p, t, position[0], position[1], position[2], True, out, k)
+    for i in range(3):
+        out[18 + i] = material_acceleration(out, extra_v, i) + extra_a[i]
+        out[i] += extra_v[i]
+        out[15 + i] += extra_v[i]
+        out[12 + i] += extra_a[i]
 
 
 @numba.njit(cache=True, fastmath=False)
@@ -90,6 +417,7 @@ def wrench_kernel(
 
 @numba.njit(cache=True, fastmath=False)
 def apply_layer(
+    t,
     xmat,
     qvel,
     qpos,
@@ -103,6 +431,9 @@ def apply_layer(
     value,
     basis,
     ma_mj,
+    kinds,
+    params,
+    stations,
     vc_ned,
     ac_ned,
     scalars,
@@ -110,32 +441,84 @@ def apply_layer(
     nu_r,
     wrench,
     scratch,
+    strip_acc,
 ):
-    """One evaluation of the layer; writes qfrc (free-joint part) and d.M; fills nu_r, wrench.
-    scalars = [displaced mass (kg), buoyancy (N)]; scratch: SCRATCH_SIZE floats of work space
-    (no allocation here: the compiled callback runs it four times an RK4 step)."""
+    """One evaluation of the layer at time t; writes qfrc (free-joint part) and d.M; fills
+    nu_r, wrench. The water: the packed field (kinds, params) plus a uniform vc_ned, ac_ned
+    (a Gauss-Markov current, evaluated in Python). scalars = [displaced mass (kg), buoyancy
+    (N)]; stations (n, 3): x forward of the CB, axial weight rho A dx, transverse weight
+    (rho A + m_a) dx, equally spaced; scratch (SCRATCH_SIZE) and strip_acc (n, 3): work
+    space (no allocation here: the compiled callback runs it four times an RK4 step)."""
     displaced_mass, buoyancy = scalars[0], scalars[1]
     # MuJoCo world NWU / body FLU -> NED / FRD is diag(1, -1, -1) in both frames.
     r = xmat
+    px, py, pz = qpos[0], -qpos[1], -qpos[2]  # the body origin (the CB), NED
+    sample, work = scratch[48:66], scratch[66:81]
+    water_point(kinds, params, t, px, py, pz, True, sample, work)
+    vw0 = sample[0] + vc_ned[0]
+    vw1 = sample[1] + vc_ned[1]
+    vw2 = sample[2] + vc_ned[2]
+    an0 = material_acceleration(sample, vc_ned, 0) + ac_ned[0]
+    an1 = material_acceleration(sample, vc_ned, 1) + ac_ned[1]
+    an2 = material_acceleration(sample, vc_ned, 2) + ac_ned[2]
+    # half the vorticity, the water's rotation rate (NED)
+    g = sample[3:12]
+    o0 = 0.5 * (g[7] - g[5])
+    o1 = 0.5 * (g[2] - g[6])
+    o2 = 0.5 * (g[3] - g[1])
     vb0 = r[0] * qvel[0] + r[3] * qvel[1] + r[6] * qvel[2]
     vb1 = r[1] * qvel[0] + r[4] * qvel[1] + r[7] * qvel[2]
     vb2 = r[2] * qvel[0] + r[5] * qvel[1] + r[8] * qvel[2]
-    cw0, cw1, cw2 = vc_ned[0], -vc_ned[1], -vc_ned[2]  # current in the MuJoCo world
+    cw0, cw1, cw2 = vw0, -vw1, -vw2  # water velocity in the MuJoCo world
     cb0 = r[0] * cw0 + r[3] * cw1 + r[6] * cw2
     cb1 = r[1] * cw0 + r[4] * cw1 + r[7] * cw2
     cb2 = r[2] * cw0 + r[5] * cw1 + r[8] * cw2
-    aw0, aw1, aw2 = ac_ned[0], -ac_ned[1], -ac_ned[2]
+    aw0, aw1, aw2 = an0, -an1, -an2
     ab0 = r[0] * aw0 + r[3] * aw1 + r[6] * aw2
     ab1 = r[1] * aw0 + r[4] * aw1 + r[7] * aw2
     ab2 = r[2] * aw0 + r[5] * aw1 + r[8] * aw2
+    ow0, ow1, ow2 = o0, -o1, -o2
+    ob0 = r[0] * ow0 + r[3] * ow1 + r[6] * ow2
+    ob1 = r[1] * ow0 + r[4] * ow1 + r[7] * ow2
+    ob2 = r[2] * ow0 + r[5] * ow1 + r[8] * ow2
     w0, w1, w2 = qvel[3], qvel[4], qvel[5]
     nu_r[0] = vb0 - cb0
     nu_r[1] = -(vb1 - cb1)
     nu_r[2] = -(vb2 - cb2)
-    nu_r[3] = w0
-    nu_r[4] = -w1
-    nu_r[5] = -w2
+    nu_r[3] = w0 - ob0
+    nu_r[4] = -(w1 - ob1)
+    nu_r[5] = -(w2 - ob2)
     wrench_kernel(nu_r, qpos[rudder_qpos], qpos[stern_qpos], axis, factors, value, basis, wrench)
+    # Strip theory along the hull for the part of the water's acceleration that is not
+    # uniform (the uniform part is the exact M_A and displaced-mass terms below): at station
+    # x the section feels rho A (axial) and rho A + m_a (across) times (a(x) - a(CB)).
+    strip = scratch[81:87]
+    for i in range(6):
+        strip[i] = 0.0
+    ns = stations.shape[0]
+    if ns > 0:
+        ex, ey, ez = r[0], -r[3], -r[6]  # the body's x axis in NED
+        for j in range(ns):
+            x = stations[j, 0]
+            water_point(kinds, params, t, px + x * ex, py + x * ey, pz + x * ez, False,
+                        sample, work)  # fmt: skip
+            for i in range(3):
+                strip_acc[j, i] = material_acceleration(sample, vc_ned, i)
+        wave_strip(kinds, params, t, px, py, pz, ex, ey, ez, stations, strip_acc)
+        for j in range(ns):
+            d0 = strip_acc[j, 0] - (an0 - ac_ned[0])
+            d1 = -(strip_acc[j, 1] - (an1 - ac_ned[1]))
+            d2 = -(strip_acc[j, 2] - (an2 - ac_ned[2]))
+            # body FRD components of the difference
+            b0 = r[0] * d0 + r[3] * d1 + r[6] * d2
+            b1 = -(r[1] * d0 + r[4] * d1 + r[7] * d2)
+            b2 = -(r[2] * d0 + r[5] * d1 + r[8] * d2)
+            x, wa, wt = stations[j, 0], stations[j, 1], stations[j, 2]
+            strip[0] += wa * b0
+            strip[1] += wt * b1
+            strip[2] += wt * b2
+            strip[4] -= x * wt * b2
+            strip[5] += x * wt * b1
     # -M_A nudot_r in body components, with nudot = J qacc - [w x v; 0] (the body frame
     # rotates) and nudot_c = -w x nu_c + R^T a_c: the mass matrix takes -M_A J qacc, and the
     # rest is the passive force M_A [w x v_r + R^T a_c; 0].
@@ -146,7 +529,7 @@ def apply_layer(
     f = scratch[6:12]
     for i in range(6):
         sign = 1.0 if i == 0 or i == 3 else -1.0
-        f[i] = sign * (wrench[i] + extra_frd[i])
+        f[i] = sign * (wrench[i] + extra_frd[i] + strip[i])
         f[i] += ma_mj[i, 0] * scratch[0] + ma_mj[i, 1] * scratch[1] + ma_mj[i, 2] * scratch[2]
     f[0] += displaced_mass * ab0
     f[1] += displaced_mass * ab1
@@ -245,8 +628,9 @@ def build_passive():
             t = table[row]
             if t[DATA] != key:
                 continue
-            n = t[NTERMS]
+            n, ns = t[NTERMS], t[NSTATIONS]
             apply_layer(
+                numba.carray(_float_array_at(key + t[TIME_OFFSET]), 1)[0],  # mjData.time
                 numba.carray(_float_array_at(t[XMAT]), 9),
                 numba.carray(_float_array_at(t[QVEL]), t[NV]),
                 numba.carray(_float_array_at(t[QPOS]), t[NQ]),
@@ -260,6 +644,9 @@ def build_passive():
                 numba.carray(_float_array_at(t[VALUE]), n),
                 numba.carray(_float_array_at(t[BASIS]), t[NBASIS]),
                 numba.carray(_float_array_at(t[MA_MJ]), (6, 6)),
+                numba.carray(_int_array_at(t[KINDS]), (t[NKINDS], 3)),
+                numba.carray(_float_array_at(t[PARAMS]), t[NPARAMS]),
+                numba.carray(_float_array_at(t[STATIONS]), (ns, 3)),
                 numba.carray(_float_array_at(t[VC]), 3),
                 numba.carray(_float_array_at(t[AC]), 3),
                 numba.carray(_float_array_at(t[SCALARS]), 2),
@@ -267,6 +654,7 @@ def build_passive():
                 numba.carray(_float_array_at(t[NU_R]), 6),
                 numba.carray(_float_array_at(t[WRENCH]), 6),
                 numba.carray(_float_array_at(t[SCRATCH]), SCRATCH_SIZE),
+                numba.carray(_float_array_at(t[STRIP]), (ns, 3)),
             )
             _mj_factor_m(m, d)
             return

@@ -57,20 +57,55 @@ def native_callback():
     return None if entry is None else entry[1]
 
 
+_time_offset: list[int] = []
+
+
+def time_offset(data: mujoco.MjData) -> int:
+    """Byte offset of mjData.time in the C struct, found once per process by writing three
+    distinct values to `data.time` and reading the struct back: the Python bindings expose
+    the struct's address but not its layout, and the layout moves between MuJoCo versions.
+    The search reads forward in 4 kB pages and stops at the page that holds the field, so it
+    never reads past the struct (mjData has many fields after `time`)."""
+    with _lock:
+        if not _time_offset:
+            saved = data.time
+            probes = (0.123456789012345, 98765.4321, -3.25e-7)
+            page, found = 512, None  # doubles per page
+            for end in range(page, 1 << 20, page):
+                view = np.frombuffer((ctypes.c_double * end).from_address(data._address),
+                                     dtype=np.float64)  # fmt: skip
+                hits = None
+                for probe in probes:
+                    data.time = probe
+                    here = set(np.flatnonzero(view == probe).tolist())
+                    hits = here if hits is None else hits & here
+                if hits:
+                    found = min(hits) * 8
+                    break
+            data.time = saved
+            if found is None:
+                raise RuntimeError("mjData.time not found in the MjData struct")
+            _time_offset.append(found)
+        return _time_offset[0]
+
+
 def _address(array: np.ndarray, dtype: type, shape: tuple[int, ...]) -> int:
     if array.dtype != dtype or array.shape != shape or not array.flags.c_contiguous:
         raise ValueError(f"native callback: expected a contiguous {dtype} array of {shape}")
     return int(array.ctypes.data)
 
 
-def register(data_address: int, args: tuple) -> bool:
+def register(data_address: int, time_offset: int, args: tuple) -> bool:
     """Give MjData `data_address` a row for the kernel's argument tuple `args` (the Python
-    path's, same order); False if the table is full. The key is written last, so the callback
-    never sees half a row."""
+    path's, same order, time excluded: the callback reads mjData.time at `time_offset` bytes
+    from the MjData's address); False if the table is full. The key is written last, so the
+    callback never sees half a row."""
     (xmat, qvel, qpos, rudder_qpos, stern_qpos, mass_matrix, m_index, qfrc, axis, factors,
-     value, basis, ma_mj, vc, ac, scalars, extra, nu_r, wrench, scratch) = args  # fmt: skip
-    n = len(axis)
+     value, basis, ma_mj, kinds, params, stations, vc, ac, scalars, extra, nu_r, wrench,
+     scratch, strip) = args  # fmt: skip
+    n, ns = len(axis), len(stations)
     row = np.zeros(len(k.FIELDS), dtype=np.int64)
+    row[k.TIME_OFFSET] = time_offset
     row[k.XMAT] = _address(xmat, np.float64, (9,))
     row[k.QVEL], row[k.NV] = _address(qvel, np.float64, qvel.shape), len(qvel)
     row[k.QPOS], row[k.NQ] = _address(qpos, np.float64, qpos.shape), len(qpos)
@@ -84,12 +119,16 @@ def register(data_address: int, args: tuple) -> bool:
     row[k.VALUE] = _address(value, np.float64, (n,))
     row[k.BASIS], row[k.NBASIS] = _address(basis, np.float64, basis.shape), len(basis)
     row[k.MA_MJ] = _address(ma_mj, np.float64, (6, 6))
+    row[k.KINDS], row[k.NKINDS] = _address(kinds, np.int64, (len(kinds), 3)), len(kinds)
+    row[k.PARAMS], row[k.NPARAMS] = _address(params, np.float64, params.shape), len(params)
+    row[k.STATIONS], row[k.NSTATIONS] = _address(stations, np.float64, (ns, 3)), ns
     row[k.VC], row[k.AC] = _address(vc, np.float64, (3,)), _address(ac, np.float64, (3,))
     row[k.SCALARS] = _address(scalars, np.float64, (2,))
     row[k.EXTRA] = _address(extra, np.float64, (6,))
     row[k.NU_R] = _address(nu_r, np.float64, (6,))
     row[k.WRENCH] = _address(wrench, np.float64, (6,))
     row[k.SCRATCH] = _address(scratch, np.float64, (k.SCRATCH_SIZE,))
+    row[k.STRIP] = _address(strip, np.float64, (ns, 3))
     with _lock:
         free = np.flatnonzero(_TABLE[:, k.DATA] == 0)
         if len(free) == 0:

@@ -28,6 +28,7 @@ from auvsim.physics.currents import CurrentField
 from auvsim.physics.frames import S6
 from auvsim.physics.hydrodynamics import PackedTerms
 from auvsim.physics.layer_kernel import SCRATCH_SIZE, apply_layer
+from auvsim.physics.water.field import WaterField, WaterSpec
 
 SUPPORTED_INTEGRATORS = {
     mujoco.mjtIntegrator.mjINT_EULER: "euler",
@@ -53,7 +54,9 @@ class _Dispatcher:
             key = id(layer.data)
             if key in self._layers:
                 raise RuntimeError("this MjData already has a hydrodynamic layer")
-            if layer.native and not native_callback.register(layer.data._address, layer._args):
+            if layer.native and not native_callback.register(
+                layer.data._address, native_callback.time_offset(layer.data), layer._args
+            ):
                 layer.native = False  # the table is full: this one takes the Python callback
             self._layers[key] = layer
             self._choose_callback()
@@ -104,6 +107,18 @@ def _mass_matrix_index(m: mujoco.MjModel, dofs: range) -> np.ndarray:
     return index
 
 
+def _check_stations(stations: np.ndarray | None) -> np.ndarray:
+    if stations is None:
+        return np.zeros((0, 3))
+    stations = np.ascontiguousarray(stations, dtype=np.float64)
+    if stations.ndim != 2 or stations.shape[1] != 3 or not np.all(np.isfinite(stations)):
+        raise InputError(f"stations must be finite (n, 3) rows, got shape {stations.shape}")
+    steps = np.diff(stations[:, 0])
+    if len(steps) and (np.any(steps <= 0) or np.ptp(steps) > 1e-9 * abs(steps[0])):
+        raise InputError("stations must be equally spaced, increasing in x")
+    return stations
+
+
 class HydrodynamicLayer:
     """Hydrodynamics of one vehicle (the body 'hull' with a free joint) in one MjData."""
 
@@ -113,13 +128,18 @@ class HydrodynamicLayer:
         data: mujoco.MjData,
         coefficients: CoefficientSet,
         buoyancy_n: float,
-        current: CurrentField | None = None,
+        current: WaterField | CurrentField | None = None,
         disturbance: Callable[[float, np.ndarray], None] | None = None,
         hull_body: str = "hull",
         rudder_joint: str = "rudder",
         stern_joint: str = "stern_plane",
         allow_native: bool = True,
+        stations: np.ndarray | None = None,
     ):
+        """current: the water (a CurrentField is taken as the WaterField of its spec);
+        stations: (n, 3) rows (x forward of the CB, rho A dx, (rho A + m_a) dx), equally
+        spaced along the hull, for the strip-theory forces of a non-uniform water
+        acceleration (None: none; the uniform part is exact without them)."""
         if model.opt.integrator not in SUPPORTED_INTEGRATORS:
             raise InputError(f"integrator {model.opt.integrator} is not supported")
         if not np.allclose(coefficients.added_mass_matrix(), coefficients.added_mass_matrix().T):
@@ -148,7 +168,8 @@ class HydrodynamicLayer:
         g = float(np.linalg.norm(model.opt.gravity))
         self.buoyancy_n = float(buoyancy_n)
         self._displaced_mass = self.buoyancy_n / g if g > 0 else 0.0
-        self._still = np.zeros(3)
+        self.stations = _check_stations(stations)
+        self._strip = np.zeros((len(self.stations), 3))
         self.nu_r = np.zeros(6)  # last relative velocity, FRD
         self.wrench = np.zeros(6)  # last water wrench, FRD, about the CB
         self._scalars = np.zeros(2)  # displaced mass, buoyancy: filled at install
@@ -158,8 +179,16 @@ class HydrodynamicLayer:
         self.installed = False
 
     @property
-    def current(self) -> CurrentField | None:
+    def current(self) -> WaterField | CurrentField | None:
         return self._current
+
+    @property
+    def water(self) -> WaterField:
+        """The water the layer applies (still water if none was given)."""
+        c = self._current
+        if isinstance(c, WaterField):
+            return c
+        return WaterField(WaterSpec() if c is None else WaterSpec((c.spec,)))
 
     @property
     def disturbance(self) -> Callable[[float, np.ndarray], None] | None:
@@ -167,7 +196,7 @@ class HydrodynamicLayer:
         return self._disturbance
 
     @current.setter
-    def current(self, value: CurrentField | None) -> None:
+    def current(self, value: WaterField | CurrentField | None) -> None:
         self._refuse_while_installed("current")
         self._current = value
 
@@ -184,17 +213,16 @@ class HydrodynamicLayer:
     def _bind(self) -> None:
         """Take the array views and settings once: attribute look-ups and MjData view
         creation cost more than the kernel itself at this size (mujoco-notes)."""
-        d, current = self.data, self.current
+        d, water = self.data, self.water
+        self._water = water  # keeps the packed arrays alive for the native table
         self._scalars[:] = self._displaced_mass, self.buoyancy_n
-        still = current is None
-        vc = self._still if still else current.velocity_ned
-        ac = self._still if still else current.acceleration_ned
-        self._update = None if still or current.spec.is_constant else current.update
+        self._update = water.update if water.needs_python else None
         self._args = (
             self._xmat, d.qvel, d.qpos, self._rudder_qpos, self._stern_qpos, d.M,
             self._m_index, d.qfrc_passive, self._axis, self._factors, self._value, self._basis,
-            self._ma_mj, vc, ac, self._scalars, self.extra_wrench, self.nu_r, self.wrench,
-            self._scratch,
+            self._ma_mj, water.kinds, water.params, self.stations, water.extra_velocity,
+            water.extra_acceleration, self._scalars, self.extra_wrench, self.nu_r, self.wrench,
+            self._scratch, self._strip,
         )  # fmt: skip
         # Nothing to evaluate in Python between steps: MuJoCo can call compiled code directly.
         self.native = (
@@ -209,7 +237,7 @@ class HydrodynamicLayer:
             self._update(d.time)
         if self.disturbance is not None:
             self.disturbance(d.time, self.extra_wrench)
-        apply_layer(*self._args)
+        apply_layer(d.time, *self._args)
         mujoco.mj_factorM(m, d)
 
     def install(self) -> "HydrodynamicLayer":

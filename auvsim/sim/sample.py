@@ -18,3 +18,4 @@ class Sample:
     nu_r: np.ndarray  # relative to the water
     rudder_rad: float  # actual hinge angle
     stern_plane_rad: float
+    water_ned: np.ndarray | None = None  # the water's velocity at the CB, NED (None: still)

@@ -14,13 +14,14 @@ import mujoco
 import numpy as np
 
 from auvsim.errors import InputError, SimulationDiverged, require_finite, require_range
-from auvsim.physics.currents import CurrentField, CurrentSpec
+from auvsim.physics.currents import CurrentSpec
 from auvsim.physics.frames import (
     euler_from_rotation,
     mujoco_quat_from_euler,
     ned_rotation_from_mujoco,
 )
 from auvsim.physics.plugin import HydrodynamicLayer
+from auvsim.physics.water.field import WaterField, WaterSpec
 from auvsim.sim.sample import Sample
 from auvsim.sim.trajectory import Recorder, Trajectory
 from auvsim.vehicles.vehicle import Vehicle
@@ -78,7 +79,7 @@ class Simulation:
     def __init__(
         self,
         vehicle: Vehicle,
-        current: CurrentSpec | None = None,
+        current: CurrentSpec | WaterSpec | None = None,
         dt_s: float = 0.01,
         integrator: str = "rk4",
         autopilots: Autopilots | None = None,
@@ -86,8 +87,8 @@ class Simulation:
     ):
         if not isinstance(vehicle, Vehicle):
             raise TypeError(f"vehicle must be a Vehicle (load_vehicle(name)), got {vehicle!r}")
-        if not isinstance(current, CurrentSpec | None):
-            raise TypeError(f"current must be a CurrentSpec or None, got {current!r}")
+        if not isinstance(current, CurrentSpec | WaterSpec | None):
+            raise TypeError(f"current must be a CurrentSpec, a WaterSpec or None, got {current!r}")
         require_range("dt_s", dt_s, 0.0, 0.1, low_open=True, unit="s")
         if integrator not in INTEGRATORS:
             raise InputError(
@@ -102,11 +103,14 @@ class Simulation:
         self.model.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_AUTORESET
         self.model.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_CONTACT
         self.data = mujoco.MjData(self.model)
-        self.current_spec = current or CurrentSpec()
-        field = None if self.current_spec.is_still else CurrentField(self.current_spec)
+        self.water_spec = current if isinstance(current, WaterSpec) else WaterSpec.of(current)
+        self.water = WaterField(self.water_spec)
+        # the stations only matter where the water's acceleration varies along the hull
+        stations = None if self.water.is_steady else vehicle.stations()
         self.layer = HydrodynamicLayer(
-            self.model, self.data, vehicle.coefficients, vehicle.spec.buoyancy_n, field, disturbance
-        )
+            self.model, self.data, vehicle.coefficients, vehicle.spec.buoyancy_n,
+            None if self.water_spec.is_still else self.water, disturbance, stations=stations,
+        )  # fmt: skip
         self.autopilots = autopilots or Autopilots()
         m = self.model
         self._rotation = np.empty(9)
@@ -125,11 +129,7 @@ class Simulation:
         mujoco.mj_resetData(self.model, d)
         d.qpos[0:3] = [0.0, 0.0, -depth_m]
         d.qpos[3:7] = mujoco_quat_from_euler(0.0, 0.0, heading_rad)
-        field = self.layer.current
-        water = np.zeros(3)
-        if field is not None:
-            field.update(0.0)
-            water = field.velocity_ned.copy()
+        water = self.water.velocity(np.array([0.0, 0.0, depth_m]), 0.0)
         ground_ned = np.array([math.cos(heading_rad), math.sin(heading_rad), 0.0]) * speed + water
         d.qvel[0:3] = ground_ned * [1.0, -1.0, -1.0]
         mujoco.mj_forward(self.model, d)
@@ -148,14 +148,16 @@ class Simulation:
         # relative to the water now (the layer's nu_r is from its last evaluation, which the
         # first-order integrators make one step old)
         nu_r = nu.copy()
-        field = self.layer.current
-        if field is not None:
-            if not field.spec.is_constant:
-                field.update(float(d.time))
-            nu_r[0:3] -= r_ned.T @ field.velocity_ned
+        position = d.qpos[0:3] * [1.0, -1.0, -1.0]
+        water = None
+        if not self.water_spec.is_still:
+            w = self.water.sample(position, float(d.time))
+            water = w.velocity
+            nu_r[0:3] -= r_ned.T @ water
+            nu_r[3:6] -= r_ned.T @ w.rotation_rate
         return Sample(
             time_s=float(d.time),
-            position_ned_m=d.qpos[0:3] * [1.0, -1.0, -1.0],
+            position_ned_m=position,
             roll_rad=roll,
             pitch_rad=pitch,
             heading_rad=heading,
@@ -163,6 +165,7 @@ class Simulation:
             nu_r=nu_r,
             rudder_rad=float(d.qpos[self._rudder_q]),
             stern_plane_rad=float(d.qpos[self._stern_q]),
+            water_ned=water,
         )
 
     # -- running -----------------------------------------------------------------------------
@@ -201,7 +204,7 @@ class Simulation:
                 f"duration_s / control_period_s = {n - 1} samples; at most {MAX_SAMPLES} are "
                 "recorded (about 1.2 GB): shorten duration_s or lengthen control_period_s"
             )
-        record = Recorder(n, self.record_meta(h), self.layer.current)
+        record = Recorder(n, self.record_meta(h))
         rudder_spec, stern_spec = self.vehicle.spec.rudder, self.vehicle.spec.stern_plane
         ap = self.autopilots
         speed_int = depth_int = 0.0

@@ -13,7 +13,6 @@ from auvsim.outputs import atomic_write, result_set, safe_stem
 if TYPE_CHECKING:
     import pandas
 
-    from auvsim.physics.currents import CurrentField
     from auvsim.physics.plugin import HydrodynamicLayer
     from auvsim.sim.sample import Sample
 
@@ -129,11 +128,10 @@ class Recorder:
     row: per-column writes cost more than a physics step), and holds it as a Trajectory whose
     base columns are views of the table."""
 
-    def __init__(self, n: int, meta: dict, current: "CurrentField | None"):
+    def __init__(self, n: int, meta: dict):
         self._table = np.full((n, len(BASE_COLUMNS)), np.nan)
         columns = {name: self._table[:, i] for i, name in enumerate(BASE_COLUMNS)}
         self.trajectory = Trajectory(columns, meta)
-        self._current = current
         self._last_heading: float | None = None
 
     def store(
@@ -153,8 +151,8 @@ class Recorder:
             unwrapped = self._last_heading + (heading - self._last_heading + 180.0) % 360.0 - 180.0
         self._last_heading = unwrapped
         current_speed = current_dir = 0.0
-        if self._current is not None:
-            vc = self._current.velocity_ned
+        if s.water_ned is not None:
+            vc = s.water_ned
             current_speed = math.hypot(vc[0], vc[1])
             current_dir = math.degrees(math.atan2(vc[1], vc[0])) % 360.0
         nu, nu_r, deg = s.nu, s.nu_r, math.degrees

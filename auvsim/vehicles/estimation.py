@@ -17,6 +17,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Protocol
 
+import numpy as np
 from scipy.integrate import quad
 
 from auvsim.physics.coefficients import ANGULAR, REQUIRED, parse_name
@@ -66,7 +67,7 @@ def _integrate(
     return value
 
 
-def _section_added_mass(hull: HullGeometry, fins: FinGeometry, rho: float, x: float) -> float:
+def section_added_mass(hull: HullGeometry, fins: FinGeometry, rho: float, x: float) -> float:
     """Cross-flow added mass per unit length (strip theory; Prestero after Newman 1977 and
     Blevins 1979): pi rho R^2 for a circle, pi rho (a^2 - R^2 + R^4/a^2) for a circle with two
     fins of tip height a, used between the fins' leading and trailing edges."""
@@ -80,8 +81,27 @@ def _section_added_mass(hull: HullGeometry, fins: FinGeometry, rho: float, x: fl
 def _strip_added_mass_moment(hull: HullGeometry, fins: FinGeometry, rho: float, k: int) -> float:
     """Integral of x^k m_a(x) dx over the hull, fin section included."""
     kinks = (*hull.breakpoints_x(), fins.trailing_edge_x_m, fins.leading_edge_x_m)
-    return _integrate(lambda x: x**k * _section_added_mass(hull, fins, rho, x),
+    return _integrate(lambda x: x**k * section_added_mass(hull, fins, rho, x),
                       hull.tail_x_m, hull.nose_x_m, kinks)  # fmt: skip
+
+
+# Strip-theory stations for the layer: 24 over a 3.6 m hull are 0.15 m apart, so the midpoint
+# rule's relative error on a wave of length lambda is about (pi h / lambda)^2 / 6: 0.1 % at
+# 3 m, the shortest wave that still acts across the hull (about 10 diameters).
+HULL_STATIONS = 24
+
+
+def hull_stations(hull: HullGeometry, fins: FinGeometry, rho: float,
+                  count: int = HULL_STATIONS) -> np.ndarray:
+    """(count, 3) rows (x forward of the CB, rho A(x) dx, (rho A(x) + m_a(x)) dx) at the
+    midpoints of equal strips from the tail to the nose: the sectional displaced mass (the
+    Froude-Krylov part) and cross-flow added mass (Prestero's m_a, as for Y_vdot) that the
+    hydrodynamic layer weighs the water's acceleration with."""  # fmt: skip
+    h = hull.length_m / count
+    x = hull.tail_x_m + h * (np.arange(count) + 0.5)
+    area = np.pi * np.asarray(hull.radius(x)) ** 2
+    added = np.array([section_added_mass(hull, fins, rho, xi) for xi in x])
+    return np.column_stack([x, rho * area * h, (rho * area + added) * h])
 
 
 def lamb_k1(length_over_diameter: float) -> float:

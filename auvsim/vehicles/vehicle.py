@@ -17,6 +17,8 @@ import numpy as np
 from auvsim.errors import InputError, require_range
 from auvsim.physics.coefficients import CoefficientSet, load_coefficients
 from auvsim.vehicles.catalog import DEFAULT_VEHICLE, available_vehicles, models_root
+from auvsim.vehicles.estimation import hull_stations
+from auvsim.vehicles.geometry import load_geometry
 from auvsim.vehicles.provenance import check_generated, mjcf_path
 
 HULL_BODY = "hull"
@@ -161,6 +163,12 @@ class Vehicle:
         other = copy.copy(self)
         other.coefficients = coefficients
         return other
+
+    def stations(self) -> np.ndarray:
+        """The hull's strip-theory stations (estimation.hull_stations) at the coefficients'
+        water density."""
+        hull, fins = load_geometry(self.folder / "geometry.toml")
+        return hull_stations(hull, fins, self.coefficients.rho)
 
     def compile(self) -> mujoco.MjModel:
         """A fresh MjModel of this vehicle (each simulation gets its own)."""

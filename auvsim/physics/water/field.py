@@ -1,0 +1,189 @@
+"""The water: any sum of currents, profiles, shear, eddies, gridded fields and waves.
+
+`WaterSpec` lists the parts; `WaterField` packs them once into the two arrays the compiled
+kernel reads (`layer_kernel.water_point`) and evaluates them at a point: velocity, gradient
+and time derivative in NED, and the material acceleration Dv/Dt = dv/dt + (v . grad) v that
+a fluid particle (and the Froude-Krylov and added-mass forces) feels. A current with
+Gauss-Markov variation draws its random sequence block by block as the run goes, which only
+Python can do: it is evaluated by `currents.CurrentField` and passed to the kernel as a
+uniform velocity and acceleration; every other kind is evaluated inside the kernel.
+"""
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from auvsim.physics import layer_kernel as lk
+from auvsim.physics.currents import CurrentField, CurrentSpec
+from auvsim.physics.water import kinds as wk
+from auvsim.physics.water import waves as ww
+
+PARTS = (CurrentSpec, *wk.KINDS, *ww.WAVE_KINDS)
+
+
+@dataclass(frozen=True)
+class WaterSpec:
+    """The sum of its parts (each a CurrentSpec, a kind of `kinds` or a wave of `waves`)."""
+
+    parts: tuple = ()
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.parts, tuple):
+            raise TypeError(f"water parts must be a tuple, got {self.parts!r}")
+        for i, part in enumerate(self.parts):
+            if not isinstance(part, PARTS):
+                names = ", ".join(c.__name__ for c in PARTS)
+                raise TypeError(f"water parts[{i}] must be one of {names}, got {part!r}")
+
+    @classmethod
+    def of(cls, *parts: object) -> "WaterSpec":
+        """A WaterSpec of these parts; None parts and still currents are left out."""
+        kept = tuple(p for p in parts if p is not None
+                     and not (isinstance(p, CurrentSpec) and p.is_still))  # fmt: skip
+        return cls(kept)
+
+    @property
+    def is_still(self) -> bool:
+        return not self.parts
+
+    @property
+    def currents(self) -> tuple[CurrentSpec, ...]:
+        return tuple(p for p in self.parts if isinstance(p, CurrentSpec))
+
+    def __add__(self, other: "WaterSpec") -> "WaterSpec":
+        return WaterSpec(self.parts + other.parts)
+
+
+def _tide_row(tide: wk.Tide | None) -> list[float]:
+    if tide is None:
+        return []
+    return [tide.mean, tide.amplitude, 2 * math.pi / tide.period_s, math.radians(tide.phase_deg)]
+
+
+def _direction(deg: float) -> list[float]:
+    a = math.radians(deg)
+    return [math.cos(a), math.sin(a)]
+
+
+def _uniform_row(spec: CurrentSpec) -> list[float]:
+    field = CurrentField(spec)
+    rows = [x for start, before, after in field.segments for x in (start, *before, *after)]
+    return [spec.ramp_s, len(field.segments), *field.initial, *rows]
+
+
+def _pack_part(part: object) -> tuple[int, list[float]]:
+    """(kernel kind, its params) of one part (the layouts `layer_kernel` documents)."""
+    if isinstance(part, CurrentSpec):
+        return lk.UNIFORM, _uniform_row(part)
+    if isinstance(part, wk.PowerLawProfile):
+        return lk.POWER_LAW, [part.surface_speed_mps, *_direction(part.direction_deg),
+                              part.water_depth_m, part.exponent]  # fmt: skip
+    if isinstance(part, wk.LogProfile):
+        norm = math.log(part.reference_height_m / part.roughness_m)
+        return lk.LOG_PROFILE, [part.reference_speed_mps, *_direction(part.direction_deg),
+                                part.water_depth_m, part.roughness_m, norm]  # fmt: skip
+    if isinstance(part, wk.TabulatedProfile):
+        depth = [r[0] for r in part.rows]
+        north = [r[1] * math.cos(math.radians(r[2])) for r in part.rows]
+        east = [r[1] * math.sin(math.radians(r[2])) for r in part.rows]
+        return lk.TABLE, [len(depth), *depth, *north, *east]
+    if isinstance(part, wk.LinearShear):
+        return lk.SHEAR, [part.speed_mps, *_direction(part.direction_deg), part.north_m,
+                          part.east_m, part.rate_per_s]  # fmt: skip
+    if isinstance(part, wk.LambOseenEddy):
+        return lk.EDDY, [part.circulation_m2_s, part.core_radius_m, part.north_m, part.east_m,
+                         part.drift_north_mps, part.drift_east_mps]  # fmt: skip
+    if isinstance(part, wk.GriddedField):
+        axes = (part.time_s, part.depth_m, part.north_m, part.east_m)
+        return lk.GRID, [*(len(a) for a in axes), *(x for a in axes for x in a),
+                         *np.ravel(part.u_north), *np.ravel(part.u_east)]  # fmt: skip
+    rows = part.components_array()
+    return lk.WAVES, [len(rows), *rows.ravel()]
+
+
+class WaterField:
+    """A WaterSpec packed for the kernel. `update(t)` brings the Python-evaluated currents
+    (Gauss-Markov) to time t; `sample(position, t)` evaluates everything at one point."""
+
+    def __init__(self, spec: WaterSpec):
+        if not isinstance(spec, WaterSpec):
+            raise TypeError(f"spec must be a WaterSpec, got {spec!r}")
+        self.spec = spec
+        self.python_currents = [CurrentField(c) for c in spec.currents
+                                if c.gauss_markov is not None]  # fmt: skip
+        rows, params = [], []
+        for part in spec.parts:
+            if isinstance(part, CurrentSpec) and part.gauss_markov is not None:
+                continue
+            kind, values = _pack_part(part)
+            tide = _tide_row(getattr(part, "tide", None))
+            offset = len(params)
+            params += values
+            rows.append((kind, offset, len(params) if tide else -1))
+            params += tide
+        self.kinds = np.array(rows, dtype=np.int64).reshape(-1, 3)
+        self.params = np.array(params or [0.0], dtype=np.float64)
+        self.extra_velocity = np.zeros(3)  # the Python-evaluated currents' sum, NED
+        self.extra_acceleration = np.zeros(3)
+        self._out = np.zeros(lk.WATER_SAMPLE + 3)
+        self.update(0.0)
+
+    @property
+    def needs_python(self) -> bool:
+        """Some part must be evaluated in Python before each physics evaluation."""
+        return bool(self.python_currents)
+
+    @property
+    def is_steady(self) -> bool:
+        """The same water at all times (the kernel reads no time dependence)."""
+        kinds = set(self.kinds[:, 0].tolist())
+        tides = bool((self.kinds[:, 2] >= 0).any())
+        steady_currents = all(c.is_constant for c in self.spec.currents)
+        grid_steady = all(len(p.time_s) == 1 for p in self.spec.parts
+                          if isinstance(p, wk.GriddedField))  # fmt: skip
+        drifting = any(p.drift_north_mps or p.drift_east_mps for p in self.spec.parts
+                       if isinstance(p, wk.LambOseenEddy))  # fmt: skip
+        return (steady_currents and grid_steady and not tides and not drifting
+                and lk.WAVES not in kinds)  # fmt: skip
+
+    def update(self, t: float) -> None:
+        self.extra_velocity[:] = 0.0
+        self.extra_acceleration[:] = 0.0
+        for field in self.python_currents:
+            field.update(t)
+            self.extra_velocity += field.velocity_ned
+            self.extra_acceleration += field.acceleration_ned
+
+    def sample(self, position_ned: np.ndarray, t: float) -> "WaterSample":
+        """The water at a NED position and time t (updates the Python-evaluated parts)."""
+        self.update(t)
+        out = self._out
+        lk.water_sample(self.kinds, self.params, float(t), np.asarray(position_ned, float),
+                        self.extra_velocity, self.extra_acceleration, out)  # fmt: skip
+        return WaterSample(
+            velocity=out[0:3].copy(),
+            gradient=out[3:12].reshape(3, 3).copy(),
+            time_derivative=out[12:15].copy(),
+            acceleration=out[18:21].copy(),
+        )
+
+    def velocity(self, position_ned: np.ndarray, t: float) -> np.ndarray:
+        return self.sample(position_ned, t).velocity
+
+
+@dataclass(frozen=True)
+class WaterSample:
+    """The water at one point: velocity (NED, m/s), gradient G[i, j] = dv_i/dx_j without the
+    waves (1/s), dv/dt and the material acceleration Dv/Dt (m/s^2)."""
+
+    velocity: np.ndarray
+    gradient: np.ndarray
+    time_derivative: np.ndarray
+    acceleration: np.ndarray
+
+    @property
+    def rotation_rate(self) -> np.ndarray:
+        """Half the vorticity, the local rotation rate of the water (NED, rad/s)."""
+        g = self.gradient
+        return 0.5 * np.array([g[2, 1] - g[1, 2], g[0, 2] - g[2, 0], g[1, 0] - g[0, 1]])
