@@ -69,7 +69,7 @@ def spheroid_layer(water: WaterSpec, stations: int, dt: float = 0.005):
     total_mass = float(m.body_subtreemass[m.body("hull").id])
     buoyancy = total_mass * 9.81  # the water's density: neutrally buoyant
     layer = HydrodynamicLayer(m, d, coefficients, buoyancy, WaterField(water),
-                              stations=spheroid_stations(stations) if stations else None)  # fmt: skip
+                              stations=spheroid_stations(stations) if stations else None)
     return m, d, layer
 
 
