@@ -22,13 +22,14 @@ from auvsim.sim.state_kernel import (
 S = np.array([1.0, -1.0, -1.0])
 
 
-def oracle(qpos, qvel, water):
+def oracle(qpos, qvel, water, rotation):
     xmat = np.empty(9)
     mujoco.mju_quat2Mat(xmat, qpos[3:7])
     r = ned_rotation_from_mujoco(xmat)
     nu = np.concatenate([r.T @ (qvel[0:3] * S), qvel[3:6] * S])
     nu_r = nu.copy()
     nu_r[0:3] -= r.T @ water
+    nu_r[3:6] -= r.T @ rotation
     return qpos[0:3] * S, np.array(euler_from_rotation(r)), nu, nu_r
 
 
@@ -38,10 +39,10 @@ def test_state_matches_mujoco_and_numpy(seed):
     quat = rng.normal(size=4)
     qpos = np.concatenate([rng.normal(size=3) * 50, quat / np.linalg.norm(quat), [0.1, -0.2]])
     qvel = np.concatenate([rng.normal(size=6), [0.3, 0.4]])
-    water = rng.normal(size=3) * 0.5
+    water, rotation = rng.normal(size=3) * 0.5, rng.normal(size=3) * 0.01
     out = np.empty(STATE_SIZE)
-    sample_state(qpos, qvel, water, out)
-    position, attitude, nu, nu_r = oracle(qpos, qvel, water)
+    sample_state(qpos, qvel, water, rotation, out)
+    position, attitude, nu, nu_r = oracle(qpos, qvel, water, rotation)
     np.testing.assert_allclose(out[POSITION], position, rtol=0, atol=1e-12)
     np.testing.assert_allclose(out[ATTITUDE], attitude, rtol=0, atol=1e-12)
     np.testing.assert_allclose(out[NU], nu, rtol=0, atol=1e-12)
@@ -58,7 +59,7 @@ def test_a_non_finite_entry_anywhere_is_flagged(bad, where):
     qvel = np.zeros(8)
     (qpos if where == "qpos" else qvel)[-1] = bad  # the last entry: a hinge, not the body
     out = np.empty(STATE_SIZE)
-    sample_state(qpos, qvel, np.zeros(3), out)
+    sample_state(qpos, qvel, np.zeros(3), np.zeros(3), out)
     assert out[FINITE] == 0.0
 
 

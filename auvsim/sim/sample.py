@@ -20,3 +20,4 @@ class Sample(NamedTuple):
     stern_plane_rad: float
     # the packed state (auvsim.sim.state_kernel) that position_ned_m, nu and nu_r are views of
     state: np.ndarray | None = None
+    water_ned: np.ndarray | None = None  # the water's velocity at the CB, NED (None: still)

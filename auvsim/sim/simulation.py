@@ -14,11 +14,12 @@ import mujoco
 import numpy as np
 
 from auvsim.errors import InputError, SimulationDiverged, require_finite, require_range
-from auvsim.physics.currents import CurrentField, CurrentSpec
+from auvsim.physics.currents import CurrentSpec
 from auvsim.physics.frames import (
     mujoco_quat_from_euler,
 )
 from auvsim.physics.plugin import HydrodynamicLayer
+from auvsim.physics.water.field import WaterField, WaterSpec
 from auvsim.sim.sample import Sample
 from auvsim.sim.state_kernel import (
     ATTITUDE,
@@ -88,7 +89,7 @@ class Simulation:
     def __init__(
         self,
         vehicle: Vehicle,
-        current: CurrentSpec | None = None,
+        current: CurrentSpec | WaterSpec | None = None,
         dt_s: float = 0.01,
         integrator: str = "rk4",
         autopilots: Autopilots | None = None,
@@ -96,8 +97,8 @@ class Simulation:
     ):
         if not isinstance(vehicle, Vehicle):
             raise TypeError(f"vehicle must be a Vehicle (load_vehicle(name)), got {vehicle!r}")
-        if not isinstance(current, CurrentSpec | None):
-            raise TypeError(f"current must be a CurrentSpec or None, got {current!r}")
+        if not isinstance(current, CurrentSpec | WaterSpec | None):
+            raise TypeError(f"current must be a CurrentSpec, a WaterSpec or None, got {current!r}")
         require_range("dt_s", dt_s, 0.0, 0.1, low_open=True, unit="s")
         if integrator not in INTEGRATORS:
             raise InputError(
@@ -112,11 +113,14 @@ class Simulation:
         self.model.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_AUTORESET
         self.model.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_CONTACT
         self.data = mujoco.MjData(self.model)
-        self.current_spec = current or CurrentSpec()
-        field = None if self.current_spec.is_still else CurrentField(self.current_spec)
+        self.water_spec = current if isinstance(current, WaterSpec) else WaterSpec.of(current)
+        self.water = WaterField(self.water_spec)
+        # the stations only matter where the water's acceleration varies along the hull
+        stations = None if self.water.is_steady else vehicle.stations()
         self.layer = HydrodynamicLayer(
-            self.model, self.data, vehicle.coefficients, vehicle.spec.buoyancy_n, field, disturbance
-        )
+            self.model, self.data, vehicle.coefficients, vehicle.spec.buoyancy_n,
+            None if self.water_spec.is_still else self.water, disturbance, stations=stations,
+        )  # fmt: skip
         self.autopilots = autopilots or Autopilots()
         m = self.model
         # MjData's arrays, bound once: each attribute access builds a new numpy view
@@ -136,11 +140,7 @@ class Simulation:
         mujoco.mj_resetData(self.model, d)
         d.qpos[0:3] = [0.0, 0.0, -depth_m]
         d.qpos[3:7] = mujoco_quat_from_euler(0.0, 0.0, heading_rad)
-        field = self.layer.current
-        water = np.zeros(3)
-        if field is not None:
-            field.update(0.0)
-            water = field.velocity_ned.copy()
+        water = self.water.velocity(np.array([0.0, 0.0, depth_m]), 0.0)
         ground_ned = np.array([math.cos(heading_rad), math.sin(heading_rad), 0.0]) * speed + water
         d.qvel[0:3] = ground_ned * [1.0, -1.0, -1.0]
         mujoco.mj_forward(self.model, d)
@@ -150,19 +150,17 @@ class Simulation:
         # relative to the water now (the layer's nu_r is from its last evaluation, which the
         # first-order integrators make one step old); the attitude from qpos, not d.xmat, for
         # the same reason
-        field = self.layer.current
-        water = _STILL
-        if field is not None:
-            if not field.spec.is_constant:
-                field.update(float(d.time))
-            water = field.velocity_ned
         qpos = self._qpos
+        water, rotation = None, _STILL
+        if not self.water_spec.is_still:
+            w = self.water.sample(np.array([qpos[0], -qpos[1], -qpos[2]]), d.time)
+            water, rotation = w.velocity, w.rotation_rate
         state = np.empty(STATE_SIZE)
-        sample_state(qpos, self._qvel, water, state)
+        sample_state(qpos, self._qvel, _STILL if water is None else water, rotation, state)
         roll, pitch, heading = state[ATTITUDE].tolist()
         return Sample(
             d.time, state[POSITION], roll, pitch, heading, state[NU], state[NU_R],
-            float(qpos[self._rudder_q]), float(qpos[self._stern_q]), state,
+            float(qpos[self._rudder_q]), float(qpos[self._stern_q]), state, water,
         )  # fmt: skip
 
     # -- running -----------------------------------------------------------------------------
@@ -201,7 +199,7 @@ class Simulation:
                 f"duration_s / control_period_s = {n - 1} samples; at most {MAX_SAMPLES} are "
                 "recorded (about 1.2 GB): shorten duration_s or lengthen control_period_s"
             )
-        record = Recorder(n, self.record_meta(h), self.layer.current)
+        record = Recorder(n, self.record_meta(h))
         rudder_spec, stern_spec = self.vehicle.spec.rudder, self.vehicle.spec.stern_plane
         ap = self.autopilots
         speed_int = depth_int = 0.0

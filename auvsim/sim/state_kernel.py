@@ -20,9 +20,15 @@ SPEED, RATE, FINITE = 18, 19, 20
 
 
 @numba.njit(cache=True, fastmath=False)
-def sample_state(qpos: np.ndarray, qvel: np.ndarray, water_ned: np.ndarray, out: np.ndarray):
+def sample_state(
+    qpos: np.ndarray,
+    qvel: np.ndarray,
+    water_ned: np.ndarray,
+    water_rotation_ned: np.ndarray,
+    out: np.ndarray,
+):
     """Fill out (STATE_SIZE) from a free joint first in qpos/qvel (MuJoCo: world NWU, body
-    FLU) and the water's NED velocity at the vehicle."""
+    FLU), the water's NED velocity at the vehicle and its rotation rate (half its curl)."""
     w, x, y, z = qpos[3], qpos[4], qpos[5], qpos[6]
     # mju_quat2Mat's products, then the NED/FRD sign flip S R S with S = diag(1, -1, -1)
     q00, q01, q02, q03 = w * w, w * x, w * y, w * z
@@ -51,7 +57,10 @@ def sample_state(qpos: np.ndarray, qvel: np.ndarray, water_ned: np.ndarray, out:
     out[12] = out[6] - (r00 * cn + r10 * ce + r20 * cd)
     out[13] = out[7] - (r01 * cn + r11 * ce + r21 * cd)
     out[14] = out[8] - (r02 * cn + r12 * ce + r22 * cd)
-    out[15], out[16], out[17] = out[9], out[10], out[11]
+    cn, ce, cd = water_rotation_ned[0], water_rotation_ned[1], water_rotation_ned[2]
+    out[15] = out[9] - (r00 * cn + r10 * ce + r20 * cd)
+    out[16] = out[10] - (r01 * cn + r11 * ce + r21 * cd)
+    out[17] = out[11] - (r02 * cn + r12 * ce + r22 * cd)
     out[18] = math.sqrt(out[6] * out[6] + out[7] * out[7] + out[8] * out[8])
     out[19] = math.sqrt(out[9] * out[9] + out[10] * out[10] + out[11] * out[11])
     # a sum is finite exactly when every term is (short of overflow near 1e308)
