@@ -8,12 +8,13 @@ the hydrodynamic forces use the actual hinge angle.
 
 import math
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import mujoco
 import numpy as np
 
 from auvsim.currents import CurrentField, CurrentSpec
+from auvsim.depth_pitch import DepthPitchDesign, DepthPitchGains, scheduled_gains
 from auvsim.errors import InputError, SimulationDiverged, require_range
 from auvsim.frames import euler_from_rotation, mujoco_quat_from_euler, ned_rotation_from_mujoco
 from auvsim.plugin import HydrodynamicLayer
@@ -54,15 +55,17 @@ RudderCommand = float | Callable[[Sample], float] | tuple[Sequence[float], Seque
 @dataclass(frozen=True)
 class Autopilots:
     """Speed hold (PI on the surge speed through the water, plus drag feed-forward) and depth
-    hold (PI on depth giving a pitch set point, PD on pitch to the stern planes)."""
+    hold (PI on depth giving a pitch set point, PD on pitch to the stern planes).
+
+    The depth and pitch gains are designed for the vehicle on its sampled linear heave-pitch
+    model and scheduled with the run's speed (auvsim/depth_pitch.py); depth_pitch_gains, if
+    given, are used as they are instead, at every speed."""
 
     speed_kp_n_per_mps: float = 20.0
     speed_ki_n_per_m: float = 4.0
-    depth_kp_rad_per_m: float = 0.3
-    depth_ki_rad_per_ms: float = 0.02
     max_pitch_rad: float = math.radians(20.0)
-    pitch_kp: float = 2.0
-    pitch_kd_s: float = 1.0
+    depth_pitch: DepthPitchDesign = field(default_factory=DepthPitchDesign)
+    depth_pitch_gains: DepthPitchGains | None = None
 
 
 class Simulation:
@@ -164,6 +167,7 @@ class Simulation:
         depth_m: float = 10.0,
         heading_rad: float = 0.0,
         thrust_n: float | None = None,
+        stern_plane: RudderCommand | None = None,
         extra_signals: Callable[[], dict[str, float]] | None = None,
         progress: Callable[[float], None] | None = None,
     ) -> Trajectory:
@@ -171,6 +175,8 @@ class Simulation:
 
         speed_mps is the speed held through the water (the vehicle's nominal speed if None);
         with thrust_n given the propeller gives that constant thrust instead of holding speed.
+        stern_plane, if given, commands the stern planes like rudder does the rudder, in place
+        of the depth hold (open loop, e.g. to check the linear pitch model).
         """
         require_range("duration_s", duration_s, 0.0, 1e6, low_open=True, unit="s")
         h = require_range("control_period_s", control_period_s, 0.0, 10.0, low_open=True, unit="s")
@@ -180,14 +186,20 @@ class Simulation:
             raise InputError(f"control_period_s ({h}) must be a whole multiple of dt_s ({dt})")
         speed = self.vehicle.spec.nominal_speed_mps if speed_mps is None else speed_mps
         require_range("speed_mps", speed, 0.0, 20.0, low_open=True, unit="m/s")
-        rudder_fn = self._rudder_source(rudder)
+        rudder_spec, stern_spec = self.vehicle.spec.rudder, self.vehicle.spec.stern_plane
+        rudder_fn = self._surface_source(rudder, rudder_spec.limit_rad, "rudder")
+        stern_fn = (
+            None
+            if stern_plane is None
+            else self._surface_source(stern_plane, stern_spec.limit_rad, "stern-plane")
+        )
         max_thrust = self.vehicle.spec.max_thrust_n
         if thrust_n is not None:
             require_range("thrust_n", thrust_n, 0.0, max_thrust, unit="N")
         n = math.floor(duration_s / h + 1e-9) + 1
         record = Recorder(n, self, h)
-        rudder_spec, stern_spec = self.vehicle.spec.rudder, self.vehicle.spec.stern_plane
         ap = self.autopilots
+        gains = ap.depth_pitch_gains or scheduled_gains(self.vehicle, speed, h, ap.depth_pitch)
         speed_int = depth_int = 0.0
         ff = -self.vehicle.coefficients.get("X_u|u|") * speed * speed
         d, ctrl = self.data, self.data.ctrl
@@ -215,14 +227,20 @@ class Simulation:
                     ctrl[ith] = min(max(thrust, 0.0), max_thrust)
                 else:
                     ctrl[ith] = thrust_n
-                # depth hold
-                err_z = s.position_ned_m[2] - depth_m
-                pitch_sp = ap.depth_kp_rad_per_m * err_z + ap.depth_ki_rad_per_ms * depth_int
-                if abs(pitch_sp) < ap.max_pitch_rad:
-                    depth_int += err_z * h
-                pitch_sp = min(max(pitch_sp, -ap.max_pitch_rad), ap.max_pitch_rad)
-                stern_cmd = ap.pitch_kp * (s.pitch_rad - pitch_sp) + ap.pitch_kd_s * s.nu[4]
-                stern_cmd = min(max(stern_cmd, -stern_spec.limit_rad), stern_spec.limit_rad)
+                if stern_fn is None:  # depth hold
+                    err_z = s.position_ned_m[2] - depth_m
+                    pitch_sp = (
+                        gains.depth_kp_rad_per_m * err_z + gains.depth_ki_rad_per_ms * depth_int
+                    )
+                    if abs(pitch_sp) < ap.max_pitch_rad:
+                        depth_int += err_z * h
+                    pitch_sp = min(max(pitch_sp, -ap.max_pitch_rad), ap.max_pitch_rad)
+                    stern_cmd = (
+                        gains.pitch_kp * (s.pitch_rad - pitch_sp) + gains.pitch_kd_s * s.nu[4]
+                    )
+                    stern_cmd = min(max(stern_cmd, -stern_spec.limit_rad), stern_spec.limit_rad)
+                else:
+                    stern_cmd = stern_fn(s)
                 extras = extra_signals() if extra_signals is not None else None
                 record.store(k, k * h, s, command, float(ctrl[ith]), self.layer, extras)
                 if k == n - 1:
@@ -241,22 +259,24 @@ class Simulation:
                     progress(d.time)
         return record.trajectory
 
-    def _rudder_source(self, rudder: RudderCommand) -> Callable[[Sample], float]:
-        limit = self.vehicle.spec.rudder.limit_rad
-        if callable(rudder):
-            return rudder
-        if isinstance(rudder, tuple):
-            times, values = (np.asarray(a, dtype=float) for a in rudder)
+    @staticmethod
+    def _surface_source(
+        command: RudderCommand, limit: float, what: str
+    ) -> Callable[[Sample], float]:
+        if callable(command):
+            return command
+        if isinstance(command, tuple):
+            times, values = (np.asarray(a, dtype=float) for a in command)
             if times.ndim != 1 or times.shape != values.shape or len(times) < 1:
-                raise InputError("rudder profile must be two equal-length 1-D sequences")
+                raise InputError(f"{what} profile must be two equal-length 1-D sequences")
             if np.any(np.diff(times) <= 0) or not np.all(np.isfinite(values)):
-                raise InputError("rudder profile times must increase and values be finite")
+                raise InputError(f"{what} profile times must increase and values be finite")
             if np.any(np.abs(values) > limit):
                 raise InputError(
-                    f"rudder profile leaves the rudder range +-{math.degrees(limit):g} deg"
+                    f"{what} profile leaves the {what} range +-{math.degrees(limit):g} deg"
                 )
             return lambda s: float(np.interp(s.time_s, times, values))
-        value = require_range("rudder command (rad)", rudder, -limit, limit, unit="rad")
+        value = require_range(f"{what} command (rad)", command, -limit, limit, unit="rad")
         return lambda s: value
 
     def _check(self, s: Sample) -> None:

@@ -1,4 +1,4 @@
-"""Vehicles: their data files, the compiled MuJoCo model and the linear yaw model.
+"""Vehicles: their data files, the compiled MuJoCo model and the linear yaw and pitch models.
 
 A vehicle is a folder in models/ with vehicle.toml (mass, control surfaces, propeller),
 geometry.toml (hull and fins), hydrodynamics.toml (coefficients) and the MJCF generated from
@@ -142,6 +142,29 @@ class YawModel:
         return self.k0 / self.b0
 
 
+@dataclass(frozen=True, eq=False)
+class PitchModel:
+    """Linear heave-pitch model at speed U about straight and level flight.
+
+    x = [w, q, theta, z] (heave speed through the water, pitch rate, pitch, depth; FRD/NED,
+    SI), input the actual stern-plane angle: xdot = a x + b delta_s.
+    """
+
+    speed_mps: float
+    a: np.ndarray  # 4 x 4
+    b: np.ndarray  # 4
+
+    @property
+    def poles(self) -> np.ndarray:
+        """The heave-pitch poles (depth adds a pure integrator at 0)."""
+        return np.linalg.eigvals(self.a[:3, :3])
+
+    @property
+    def stable(self) -> bool:
+        """Whether the heave-pitch motion with fixed stern planes decays."""
+        return bool(np.all(self.poles.real < 0))
+
+
 class Vehicle:
     """A vehicle's data and its compiled MuJoCo model."""
 
@@ -216,6 +239,42 @@ class Vehicle:
             k1=float(m11 * b2 - m21 * b1),
             k0=float(a21 * b1 - a11 * b2),
         )
+
+    def pitch_model(self, speed_mps: float) -> PitchModel:
+        """Linear heave-pitch model, the vertical-plane counterpart of yaw_model.
+
+        (m - Z_wdot) wdot - (m x_G + Z_qdot) qdot = Z_uw U w + (Z_uq + m) U q + Z_uuds U^2 ds
+        -(m x_G + M_wdot) wdot + (Iy - M_qdot) qdot
+            = M_uw U w + (M_uq - m x_G) U q - W z_G theta + M_uuds U^2 ds
+        thetadot = q, zdot = w - U theta (Iy about the body origin, the CB). Buoyancy acts at
+        the CB, so only the weight W at the CG makes a pitch moment: -W z_G sin(theta).
+        """
+        require_range("speed_mps", speed_mps, 0.0, None, low_open=True, unit="m/s")
+        c = self.coefficients
+        mass, cg, inertia = self.mass_properties()
+        u = speed_mps
+        weight = -mass * float(self.model.opt.gravity[2])
+        iy = inertia[1, 1] + mass * (cg[0] ** 2 + cg[2] ** 2)  # about the body origin
+        m_mat = np.array(
+            [
+                [mass - c.get("Z_wdot"), -mass * cg[0] - c.get("Z_qdot")],
+                [-mass * cg[0] - c.get("M_wdot"), iy - c.get("M_qdot")],
+            ]
+        )
+        forces = np.array(  # columns w, q, theta
+            [
+                [c.get("Z_uw") * u, (c.get("Z_uq") + mass) * u, 0.0],
+                [c.get("M_uw") * u, (c.get("M_uq") - mass * cg[0]) * u, -weight * cg[2]],
+            ]
+        )
+        fin = np.array([c.get("Z_uuds"), c.get("M_uuds")]) * u * u
+        a = np.zeros((4, 4))
+        a[0:2, 0:3] = np.linalg.solve(m_mat, forces)
+        a[2, 1] = 1.0
+        a[3, 0], a[3, 2] = 1.0, -u
+        b = np.zeros(4)
+        b[0:2] = np.linalg.solve(m_mat, fin)
+        return PitchModel(speed_mps=float(u), a=a, b=b)
 
 
 def _is_in_subtree(m: mujoco.MjModel, body: int, root: int) -> bool:

@@ -1,0 +1,242 @@
+"""The depth and pitch autopilot: its design on the sampled linear heave-pitch model, its speed
+schedule and its stability margins (docs/physics.md, "Depth and pitch autopilot").
+
+The autopilot (run in `auvsim.simulation`) is a cascade evaluated once per control period h:
+depth PI -> pitch set point, PD on pitch and pitch rate -> stern-plane command, held over the
+period (zero-order hold), then slewed by the servo. While nothing saturates it is the state
+feedback
+
+    delta_cmd = kd q + kp theta - kp kz z - kp ki int(z)
+
+on the vehicle's linear heave-pitch model (`Vehicle.pitch_model`) with the stern-plane servo
+(critically damped, its stated bandwidth) in series. Everything here works on that loop sampled
+at h: x = [w, q, theta, z, delta, delta_dot, int z].
+"""
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.linalg import expm
+
+from auvsim.errors import InputError, require_range
+from auvsim.vehicle import Vehicle
+
+N_STATES = 7
+_Q, _THETA, _Z, _INT = 1, 2, 3, 6  # the states the autopilot feeds back
+
+
+@dataclass(frozen=True)
+class DepthPitchGains:
+    """Gains of the cascade (SI; errors are measured minus set point, depth positive down)."""
+
+    depth_kp_rad_per_m: float
+    depth_ki_rad_per_ms: float
+    pitch_kp: float
+    pitch_kd_s: float
+
+    def feedback_row(self) -> np.ndarray:
+        """K with delta_cmd = K x on the sampled loop's state."""
+        k = np.zeros(N_STATES)
+        k[_Q] = self.pitch_kd_s
+        k[_THETA] = self.pitch_kp
+        k[_Z] = -self.pitch_kp * self.depth_kp_rad_per_m
+        k[_INT] = -self.pitch_kp * self.depth_ki_rad_per_ms
+        return k
+
+    def scheduled(self, design_speed_mps: float, speed_mps: float) -> "DepthPitchGains":
+        """The gains at another speed: the pitch gains scale with (U0/U)^2, the inverse of the
+        stern planes' effectiveness, so the control moment per unit error stays the same; the
+        depth gains with U0/U, the inverse of the depth rate per unit pitch (zdot = -U theta),
+        so the depth loop's gain in m/s per m stays the same."""
+        s = design_speed_mps / speed_mps
+        return DepthPitchGains(
+            depth_kp_rad_per_m=self.depth_kp_rad_per_m * s,
+            depth_ki_rad_per_ms=self.depth_ki_rad_per_ms * s,
+            pitch_kp=self.pitch_kp * s * s,
+            pitch_kd_s=self.pitch_kd_s * s * s,
+        )
+
+
+@dataclass(frozen=True)
+class DepthPitchDesign:
+    """Closed-loop targets at the design speed (the vehicle's nominal speed), as continuous-time
+    pole pairs: the pitch pair at pitch_to_pendulum times the hull's own pitch-pendulum
+    frequency sqrt(W z_G / (Iy - M_qdot)), the depth pair depth_separation times slower."""
+
+    pitch_to_pendulum: float = 1.25
+    pitch_zeta: float = 0.7
+    depth_separation: float = 4.0
+    depth_zeta: float = 0.8
+
+
+@dataclass(frozen=True)
+class Margins:
+    """Stability margins of the sampled loop broken at the stern-plane command.
+
+    gain_up_db: how far the loop gain can rise before instability (inf: never);
+    gain_down_db: how far it can fall (-inf: to zero; finite when the open loop is unstable);
+    phase_deg: the smallest phase change that destabilises, at phase_crossover_rad_s;
+    disk: min |1 + L|, the distance of the Nyquist curve from -1."""
+
+    gain_up_db: float
+    gain_down_db: float
+    phase_deg: float
+    phase_crossover_rad_s: float
+    disk: float
+
+
+def sampled_loop(vehicle: Vehicle, speed_mps: float, h_s: float) -> tuple[np.ndarray, np.ndarray]:
+    """(Phi, Gamma) of x[k+1] = Phi x[k] + Gamma delta_cmd[k]: the pitch model with the servo
+    in series, zero-order hold over h, and the autopilot's depth integral (forward Euler, as the
+    autopilot sums it)."""
+    require_range("control period", h_s, 0.0, None, low_open=True, unit="s")
+    pm = vehicle.pitch_model(speed_mps)
+    ws = vehicle.spec.stern_plane.servo_bandwidth_rad_s
+    a = np.zeros((6, 6))
+    b = np.zeros(6)
+    a[0:4, 0:4] = pm.a
+    a[0:4, 4] = pm.b
+    a[4, 5] = 1.0
+    a[5, 4], a[5, 5] = -ws * ws, -2.0 * ws  # critically damped position servo
+    b[5] = ws * ws
+    aug = np.zeros((7, 7))
+    aug[0:6, 0:6] = a * h_s
+    aug[0:6, 6] = b * h_s
+    e = expm(aug)
+    phi = np.eye(N_STATES)
+    phi[0:6, 0:6] = e[0:6, 0:6]
+    phi[6, _Z] = h_s
+    gamma = np.zeros(N_STATES)
+    gamma[0:6] = e[0:6, 6]
+    return phi, gamma
+
+
+def closed_loop_poles(
+    vehicle: Vehicle, speed_mps: float, h_s: float, gains: DepthPitchGains
+) -> np.ndarray:
+    """The sampled closed loop's poles as continuous-time equivalents, log(z)/h (1/s)."""
+    phi, gamma = sampled_loop(vehicle, speed_mps, h_s)
+    z = np.linalg.eigvals(phi + np.outer(gamma, gains.feedback_row()))
+    return np.log(z.astype(complex)) / h_s
+
+
+def pendulum_frequency(vehicle: Vehicle) -> float:
+    """sqrt(W z_G / (Iy - M_qdot)): the hull's pitch oscillation from its CG below the CB alone."""
+    pm = vehicle.pitch_model(1.0)  # the restoring term does not depend on speed
+    stiffness = -pm.a[1, 2]  # W z_G / (Iy - M_qdot) with the heave coupling of the mass matrix
+    if stiffness <= 0.0:
+        raise InputError(f"{vehicle.name}: the CG is not below the CB; no pitch pendulum")
+    return math.sqrt(stiffness)
+
+
+def design(vehicle: Vehicle, h_s: float, targets: DepthPitchDesign) -> DepthPitchGains:
+    """Gains at the vehicle's nominal speed placing the two target pole pairs exactly on the
+    sampled loop (servo and zero-order hold included).
+
+    The autopilot feeds back four states with four gains, and for one input
+    det(zI - Phi - Gamma K) = det(zI - Phi) (1 - K (zI - Phi)^-1 Gamma), so each target pole z*
+    gives K (z*I - Phi)^-1 Gamma = 1: two linear equations (real and imaginary parts) in
+    (kd, kp, -kp kz, -kp ki). The other poles (heave, servo) fall where they fall; they are
+    checked to be stable."""
+    speed = vehicle.spec.nominal_speed_mps
+    phi, gamma = sampled_loop(vehicle, speed, h_s)
+    w_pitch = targets.pitch_to_pendulum * pendulum_frequency(vehicle)
+    pairs = [
+        (w_pitch, targets.pitch_zeta),
+        (w_pitch / targets.depth_separation, targets.depth_zeta),
+    ]
+    rows, rhs = [], []
+    for omega, zeta in pairs:
+        s = complex(-zeta * omega, omega * math.sqrt(1.0 - zeta * zeta))
+        v = np.linalg.solve(np.exp(s * h_s) * np.eye(N_STATES) - phi, gamma.astype(complex))
+        row = v[[_Q, _THETA, _Z, _INT]]
+        rows += [row.real, row.imag]
+        rhs += [1.0, 0.0]
+    kd, kp, k_z, k_int = np.linalg.solve(np.array(rows), np.array(rhs))
+    if kp <= 0.0 or kd < 0.0:
+        raise InputError(
+            f"{vehicle.name}: the targets need kp {kp:.3g}, kd {kd:.3g}; choose slower poles"
+        )
+    gains = DepthPitchGains(
+        depth_kp_rad_per_m=float(-k_z / kp),
+        depth_ki_rad_per_ms=float(-k_int / kp),
+        pitch_kp=float(kp),
+        pitch_kd_s=float(kd),
+    )
+    if np.max(closed_loop_poles(vehicle, speed, h_s, gains).real) >= 0.0:
+        raise InputError(f"{vehicle.name}: the placed design leaves an unstable pole")
+    return gains
+
+
+def scheduled_gains(
+    vehicle: Vehicle, speed_mps: float, h_s: float, targets: DepthPitchDesign
+) -> DepthPitchGains:
+    """The autopilot's gains at a speed: designed at the nominal speed, scheduled with U."""
+    require_range("speed_mps", speed_mps, 0.0, None, low_open=True, unit="m/s")
+    return design(vehicle, h_s, targets).scheduled(vehicle.spec.nominal_speed_mps, speed_mps)
+
+
+def loop_response(
+    vehicle: Vehicle, speed_mps: float, h_s: float, gains: DepthPitchGains, omega: np.ndarray
+) -> np.ndarray:
+    """L(e^{j omega h}) = -K (zI - Phi)^-1 Gamma: the loop broken at the stern-plane command
+    (closed loop 1 + L = 0)."""
+    phi, gamma = sampled_loop(vehicle, speed_mps, h_s)
+    k = gains.feedback_row()
+    z = np.exp(1j * np.asarray(omega) * h_s)
+    mats = z[:, None, None] * np.eye(N_STATES)[None] - phi[None]
+    x = np.linalg.solve(mats, np.broadcast_to(gamma.astype(complex), (len(z), N_STATES))[..., None])
+    return -(x[..., 0] @ k)
+
+
+def margins(
+    vehicle: Vehicle, speed_mps: float, h_s: float, gains: DepthPitchGains, points: int = 40000
+) -> Margins:
+    """Gain, phase and disk margins from L on a log grid up to the Nyquist frequency, each
+    crossing refined by bisection. The closed loop must be stable."""
+    if np.max(closed_loop_poles(vehicle, speed_mps, h_s, gains).real) >= 0.0:
+        raise InputError("margins of an unstable closed loop are not defined")
+    nyquist = math.pi / h_s
+    omega = np.geomspace(1e-5, nyquist, points)
+    loop = loop_response(vehicle, speed_mps, h_s, gains, omega)
+
+    def refine(f, lo: float, hi: float) -> float:
+        flo = f(lo)
+        for _ in range(60):
+            mid = 0.5 * (lo + hi)
+            fm = f(mid)
+            if (fm > 0) == (flo > 0):
+                lo, flo = mid, fm
+            else:
+                hi = mid
+        return 0.5 * (lo + hi)
+
+    def at(w: float) -> complex:
+        return complex(loop_response(vehicle, speed_mps, h_s, gains, np.array([w]))[0])
+
+    factors = []  # loop-gain factors that put a closed-loop pole on the unit circle
+    im = loop.imag
+    for i in np.nonzero(np.sign(im[:-1]) != np.sign(im[1:]))[0]:
+        w = refine(lambda x: at(x).imag, omega[i], omega[i + 1])
+        value = at(w)
+        if value.real < 0.0:
+            factors.append(-1.0 / value.real)
+    if loop[-1].real < 0.0:  # L is real at the Nyquist frequency
+        factors.append(-1.0 / loop[-1].real)
+    up = min((f for f in factors if f > 1.0), default=math.inf)
+    down = max((f for f in factors if f < 1.0), default=0.0)
+    phase, crossover = math.inf, math.nan
+    mag = np.abs(loop) - 1.0
+    for i in np.nonzero(np.sign(mag[:-1]) != np.sign(mag[1:]))[0]:
+        w = refine(lambda x: abs(at(x)) - 1.0, omega[i], omega[i + 1])
+        pm = 180.0 - abs(math.degrees(np.angle(at(w))))
+        if pm < phase:
+            phase, crossover = pm, w
+    return Margins(
+        gain_up_db=20.0 * math.log10(up) if math.isfinite(up) else math.inf,
+        gain_down_db=20.0 * math.log10(down) if down > 0.0 else -math.inf,
+        phase_deg=phase,
+        phase_crossover_rad_s=crossover,
+        disk=float(np.min(np.abs(1.0 + loop))),
+    )
