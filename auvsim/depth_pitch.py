@@ -45,16 +45,21 @@ class DepthPitchGains:
         return k
 
     def scheduled(self, design_speed_mps: float, speed_mps: float) -> "DepthPitchGains":
-        """The gains at another speed: the pitch gains scale with (U0/U)^2, the inverse of the
-        stern planes' effectiveness, so the control moment per unit error stays the same; the
-        depth gains with U0/U, the inverse of the depth rate per unit pitch (zdot = -U theta),
-        so the depth loop's gain in m/s per m stays the same."""
+        """The gains at another speed, every one scaled by U0/U.
+
+        The pitch gains: the stern planes' moment grows as U^2 and the hull's own linear
+        moments (damping, the destabilising Munk moment) as U, so with kp, kd ~ 1/U the control
+        moment keeps its proportion to the hydrodynamic ones. (U0/U)^2, which keeps the control
+        moment itself fixed, lets the Munk moment erode the gain-reduction margin at speed
+        (REMUS at 2 m/s, h = 0.25 s: 4.7 dB against 7.2 dB) and multiplies the gains by 9 at
+        0.5 m/s, where the CG below the CB already gives most of the stiffness. The depth
+        gains: zdot = -U theta, so theta per metre ~ 1/U keeps the depth loop's gain."""
         s = design_speed_mps / speed_mps
         return DepthPitchGains(
             depth_kp_rad_per_m=self.depth_kp_rad_per_m * s,
             depth_ki_rad_per_ms=self.depth_ki_rad_per_ms * s,
-            pitch_kp=self.pitch_kp * s * s,
-            pitch_kd_s=self.pitch_kd_s * s * s,
+            pitch_kp=self.pitch_kp * s,
+            pitch_kd_s=self.pitch_kd_s * s,
         )
 
 
@@ -172,7 +177,7 @@ def design(vehicle: Vehicle, h_s: float, targets: DepthPitchDesign) -> DepthPitc
 def scheduled_gains(
     vehicle: Vehicle, speed_mps: float, h_s: float, targets: DepthPitchDesign
 ) -> DepthPitchGains:
-    """The autopilot's gains at a speed: designed at the nominal speed, scheduled with U."""
+    """The autopilot's gains at a speed: designed at the nominal speed, scheduled by U0/U."""
     require_range("speed_mps", speed_mps, 0.0, None, low_open=True, unit="m/s")
     return design(vehicle, h_s, targets).scheduled(vehicle.spec.nominal_speed_mps, speed_mps)
 
@@ -183,43 +188,48 @@ def loop_response(
     """L(e^{j omega h}) = -K (zI - Phi)^-1 Gamma: the loop broken at the stern-plane command
     (closed loop 1 + L = 0)."""
     phi, gamma = sampled_loop(vehicle, speed_mps, h_s)
-    k = gains.feedback_row()
-    z = np.exp(1j * np.asarray(omega) * h_s)
+    return _loop(phi, gamma, gains.feedback_row(), h_s, np.asarray(omega, dtype=float))
+
+
+def _loop(phi: np.ndarray, gamma: np.ndarray, k: np.ndarray, h_s: float, omega: np.ndarray):
+    z = np.exp(1j * omega * h_s)
     mats = z[:, None, None] * np.eye(N_STATES)[None] - phi[None]
-    x = np.linalg.solve(mats, np.broadcast_to(gamma.astype(complex), (len(z), N_STATES))[..., None])
-    return -(x[..., 0] @ k)
+    rhs = np.broadcast_to(gamma.astype(complex), (len(z), N_STATES))[..., None]
+    return -(np.linalg.solve(mats, rhs)[..., 0] @ k)
+
+
+def _bisect(f, lo: float, hi: float) -> float:
+    """A sign change of f in [lo, hi], to machine precision."""
+    flo = f(lo)
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        fm = f(mid)
+        if (fm > 0.0) == (flo > 0.0):
+            lo, flo = mid, fm
+        else:
+            hi = mid
+    return 0.5 * (lo + hi)
 
 
 def margins(
-    vehicle: Vehicle, speed_mps: float, h_s: float, gains: DepthPitchGains, points: int = 40000
+    vehicle: Vehicle, speed_mps: float, h_s: float, gains: DepthPitchGains, points: int = 20000
 ) -> Margins:
-    """Gain, phase and disk margins from L on a log grid up to the Nyquist frequency, each
-    crossing refined by bisection. The closed loop must be stable."""
+    """Gain, phase and disk margins from L on a log grid from 1e-5 rad/s to the Nyquist
+    frequency, each crossing refined by bisection. The closed loop must be stable."""
     if np.max(closed_loop_poles(vehicle, speed_mps, h_s, gains).real) >= 0.0:
         raise InputError("margins of an unstable closed loop are not defined")
-    nyquist = math.pi / h_s
-    omega = np.geomspace(1e-5, nyquist, points)
-    loop = loop_response(vehicle, speed_mps, h_s, gains, omega)
-
-    def refine(f, lo: float, hi: float) -> float:
-        flo = f(lo)
-        for _ in range(60):
-            mid = 0.5 * (lo + hi)
-            fm = f(mid)
-            if (fm > 0) == (flo > 0):
-                lo, flo = mid, fm
-            else:
-                hi = mid
-        return 0.5 * (lo + hi)
+    phi, gamma = sampled_loop(vehicle, speed_mps, h_s)
+    k = gains.feedback_row()
+    omega = np.geomspace(1e-5, math.pi / h_s, points)
+    loop = _loop(phi, gamma, k, h_s, omega)
 
     def at(w: float) -> complex:
-        return complex(loop_response(vehicle, speed_mps, h_s, gains, np.array([w]))[0])
+        return complex(_loop(phi, gamma, k, h_s, np.array([w]))[0])
 
-    factors = []  # loop-gain factors that put a closed-loop pole on the unit circle
-    im = loop.imag
-    for i in np.nonzero(np.sign(im[:-1]) != np.sign(im[1:]))[0]:
-        w = refine(lambda x: at(x).imag, omega[i], omega[i + 1])
-        value = at(w)
+    # loop-gain factors that put a closed-loop pole on the unit circle: -1/L where L < 0
+    factors = []
+    for i in np.nonzero(np.sign(loop.imag[:-1]) != np.sign(loop.imag[1:]))[0]:
+        value = at(_bisect(lambda x: at(x).imag, omega[i], omega[i + 1]))
         if value.real < 0.0:
             factors.append(-1.0 / value.real)
     if loop[-1].real < 0.0:  # L is real at the Nyquist frequency
@@ -229,7 +239,7 @@ def margins(
     phase, crossover = math.inf, math.nan
     mag = np.abs(loop) - 1.0
     for i in np.nonzero(np.sign(mag[:-1]) != np.sign(mag[1:]))[0]:
-        w = refine(lambda x: abs(at(x)) - 1.0, omega[i], omega[i + 1])
+        w = _bisect(lambda x: abs(at(x)) - 1.0, omega[i], omega[i + 1])
         pm = 180.0 - abs(math.degrees(np.angle(at(w))))
         if pm < phase:
             phase, crossover = pm, w
