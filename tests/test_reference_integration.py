@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 
 from auvsim.currents import CurrentChange, CurrentSpec
-from auvsim.simulation import Simulation
+from auvsim.depth_pitch import DepthPitchGains
+from auvsim.simulation import Autopilots, Simulation
 from tests.helpers import heading_error_deg
 from tests.reference_6dof import Reference, quat_to_rot
 
@@ -26,8 +27,10 @@ def zigzag(sample) -> float:
     return math.radians(15.0) * (1.0 if (sample.time_s // 10.0) % 2 == 0 else -1.0)
 
 
-def mujoco_and_reference(vehicle, duration_s, dt_s, integrator, every=10, current=CURRENT):
-    sim = Simulation(vehicle, current, dt_s=dt_s, integrator=integrator)
+def mujoco_and_reference(
+    vehicle, duration_s, dt_s, integrator, every=10, current=CURRENT, autopilots=None
+):
+    sim = Simulation(vehicle, current, dt_s=dt_s, integrator=integrator, autopilots=autopilots)
     traj = sim.run(duration_s, zigzag, control_period_s=dt_s, thrust_n=THRUST_N)
     t = traj["t_s"]
     rudder = np.radians(traj["rudder_deg"])
@@ -81,8 +84,12 @@ def test_rk4_matches_independent_integration_in_a_changing_current(remus):
     ("integrator", "dt", "order"), [("implicitfast", 0.01, 1), ("rk4", 0.02, 4)]
 )
 def test_halving_the_time_step_shows_the_integrators_order(remus, integrator, dt, order):
+    # The stern planes' motion is part of the excitation, and the measured order depends on
+    # it: this test keeps the fixed depth/pitch gains it was written with (since issue #15 the
+    # default gains are designed per control period; with them RK4 measures 4.63 here).
+    fixed = Autopilots(depth_pitch_gains=DepthPitchGains(0.3, 0.02, 2.0, 1.0))
     errors = [
-        mujoco_and_reference(remus, 20.0, h, integrator, every=round(0.2 / h))[2]
+        mujoco_and_reference(remus, 20.0, h, integrator, every=round(0.2 / h), autopilots=fixed)[2]
         for h in (dt, dt / 2)
     ]
     observed = math.log2(errors[0] / errors[1])
