@@ -27,7 +27,7 @@ COEFFICIENT_KEYS = (
     "X_u|u|", "X_udot", "X_wq", "X_qq", "X_vr", "X_rr",
     "Y_v|v|", "Y_r|r|", "Y_uv", "Y_ur", "Y_vdot", "Y_rdot", "Y_wp", "Y_pq", "Y_uudr",
     "Z_w|w|", "Z_q|q|", "Z_uw", "Z_uq", "Z_wdot", "Z_qdot", "Z_vp", "Z_rp", "Z_uuds",
-    "K_p|p|", "K_pdot",
+    "K_p|p|", "K_up", "K_pdot",
     "M_w|w|", "M_q|q|", "M_uw", "M_uq", "M_wdot", "M_qdot", "M_vp", "M_rp", "M_uuds",
     "N_v|v|", "N_r|r|", "N_uv", "N_ur", "N_vdot", "N_rdot", "N_wp", "N_pq", "N_uudr",
 )  # fmt: skip
@@ -190,6 +190,16 @@ def roll_drag(hull: HullGeometry, fins: FinGeometry, rho: float) -> float:
     return -0.5 * rho * fins.crossflow_cd * fins.area_m2 / fins.span_m * (a**4 - r0**4)
 
 
+def roll_lift_damping(hull: HullGeometry, fins: FinGeometry, rho: float) -> float:
+    """K_up of the four fins' lift. Rolling at p, a fin strip at radius s meets the incidence
+    s p / u; with each pair's lift constant Y_uudr (the one behind every other fin derivative)
+    spread evenly over the span b from r0 to a, a pair gives -Y_uudr u p int s^2 ds / b, so for
+    both pairs -2 Y_uudr (a^3 - r0^3) / (3 b). Linear in p, unlike K_p|p|: at small roll rates
+    it is the roll damping (Prestero's set has none; docs/physics.md, the roll oscillation)."""
+    r0, a = float(hull.radius(fins.post_x_m)), fins.tip_radius_m(hull)
+    return -2.0 * fin_lift_constant(fins, rho) * (a**3 - r0**3) / (3.0 * fins.span_m)
+
+
 def _negated(parts: dict[str, float]) -> dict[str, float]:
     return {k: -v for k, v in parts.items()}
 
@@ -226,7 +236,8 @@ def coefficient_parts(
         "Z_wdot": {ADDED_MASS: zw}, "Z_qdot": {ADDED_MASS: zq},
         "Z_vp": {ADDED_MASS: yv}, "Z_rp": {ADDED_MASS: yr},
         "Z_uuds": {FIN: -lift},
-        "K_p|p|": {FIN: roll_drag(hull, fins, rho)}, "K_pdot": {ADDED_MASS: kp},
+        "K_p|p|": {FIN: roll_drag(hull, fins, rho)},
+        "K_up": {FIN: roll_lift_damping(hull, fins, rho)}, "K_pdot": {ADDED_MASS: kp},
         "M_w|w|": _negated(cf["N_v|v|"]), "M_q|q|": cf["N_r|r|"],
         "M_uw": {ADDED_MASS: -(zw - xu), BODY: -x_cp * yuvl, FIN: xf * lift},
         "M_uq": {ADDED_MASS: -zq, FIN: -xf * xf * lift},
