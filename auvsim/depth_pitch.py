@@ -67,7 +67,7 @@ class DepthPitchGains:
 class DepthPitchDesign:
     """Closed-loop targets at the design speed (the vehicle's nominal speed), as continuous-time
     pole pairs: the pitch pair at pitch_to_pendulum times the hull's own pitch-pendulum
-    frequency sqrt(W z_G / (Iy - M_qdot)), the depth pair depth_separation times slower."""
+    frequency (`pendulum_frequency`), the depth pair depth_separation times slower."""
 
     pitch_to_pendulum: float = 1.25
     pitch_zeta: float = 0.7
@@ -127,9 +127,11 @@ def closed_loop_poles(
 
 
 def pendulum_frequency(vehicle: Vehicle) -> float:
-    """sqrt(W z_G / (Iy - M_qdot)): the hull's pitch oscillation from its CG below the CB alone."""
+    """sqrt(W z_G / J): the hull's pitch oscillation from its CG below the CB alone, J the pitch
+    inertia with added mass, Iy - M_qdot, less what the heave coupling of the mass matrix takes
+    (Sailfish 0.384 rad/s; 0.382 with Iy - M_qdot alone)."""
     pm = vehicle.pitch_model(1.0)  # the restoring term does not depend on speed
-    stiffness = -pm.a[1, 2]  # W z_G / (Iy - M_qdot) with the heave coupling of the mass matrix
+    stiffness = -pm.a[1, 2]  # W z_G (M^-1)_qq
     if stiffness <= 0.0:
         raise InputError(f"{vehicle.name}: the CG is not below the CB; no pitch pendulum")
     return math.sqrt(stiffness)
@@ -191,7 +193,9 @@ def loop_response(
     return _loop(phi, gamma, gains.feedback_row(), h_s, np.asarray(omega, dtype=float))
 
 
-def _loop(phi: np.ndarray, gamma: np.ndarray, k: np.ndarray, h_s: float, omega: np.ndarray):
+def _loop(
+    phi: np.ndarray, gamma: np.ndarray, k: np.ndarray, h_s: float, omega: np.ndarray
+) -> np.ndarray:
     z = np.exp(1j * omega * h_s)
     mats = z[:, None, None] * np.eye(N_STATES)[None] - phi[None]
     rhs = np.broadcast_to(gamma.astype(complex), (len(z), N_STATES))[..., None]

@@ -42,7 +42,9 @@ def vehicles():
 
 
 # -- the linear model against the 6-DOF simulation ---------------------------------------------
-def stern_step(vehicle, speed: float, deg: float, duration: float = 8.0):
+def stern_step(
+    vehicle, speed: float, deg: float, duration: float = 8.0
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Heave, pitch rate, pitch, depth (SI) and the stern-plane angle of a stern-plane step,
     minus the same run at zero stern plane."""
     runs = [
@@ -129,7 +131,7 @@ def test_design_places_the_target_poles_at_the_nominal_speed(vehicles, name, h):
         assert np.min(np.abs(poles - target)) < 1e-9 * omega
 
 
-def loop_cases():
+def loop_cases() -> list[tuple[str, float, float]]:
     return [(n, u, h) for n in VEHICLES for h in PERIODS_S for u in SPEEDS_MPS]
 
 
@@ -198,7 +200,7 @@ def heading_change(vehicle, speed: float, h: float, autopilots: Autopilots | Non
     return sim.run(END_S, rudder, control_period_s=h, speed_mps=speed)
 
 
-def heading_cases():
+def heading_cases() -> list[tuple[str, float, float]]:
     return [(n, u, 0.1) for n in VEHICLES for u in SPEEDS_MPS] + [(n, 0.5, 0.25) for n in VEHICLES]
 
 
