@@ -25,7 +25,9 @@ from auvsim.vehicles.geometry import QUAD_EPSABS, QUAD_EPSREL, FinGeometry, Hull
 
 ADDED_MASS, BODY, FIN = "added_mass", "body", "fin"
 
-COEFFICIENT_KEYS = REQUIRED  # the estimator gives every coefficient the model needs
+# Every coefficient the model needs, and the fins' linear roll damping K_up, which Prestero's
+# published set lacks (roll_lift_damping)
+COEFFICIENT_KEYS = (*REQUIRED, "K_up")
 
 # Hoerner, Fluid-Dynamic Lift (1985): body-lift slope of a slender body, 0.003 per degree per
 # unit l/d (his figure for 6.7 <= l/d <= 10), centre of that lift at 0.65 l aft of the nose:
@@ -286,6 +288,16 @@ def roll_drag(hull: HullGeometry, fins: FinGeometry, rho: float) -> float:
     return -0.5 * rho * fins.crossflow_cd * fins.area_m2 / fins.span_m * (a**4 - r0**4)
 
 
+def roll_lift_damping(hull: HullGeometry, fins: FinGeometry, lift: float) -> float:
+    """K_up of the four fins' lift. Rolling at p, a fin strip at radius s meets the incidence
+    s p / u; with each pair's lift constant Y_uudr (`lift`, the one behind every other fin
+    derivative) spread evenly over the span b from r0 to a, a pair gives -Y_uudr u p int s^2 ds
+    / b, so for both pairs -2 Y_uudr (a^3 - r0^3) / (3 b). Linear in p, unlike K_p|p|: at small
+    roll rates it is the roll damping (Prestero's set has none; docs/physics.md)."""
+    r0, a = float(hull.radius(fins.post_x_m)), fins.tip_radius_m(hull)
+    return -2.0 * lift * (a**3 - r0**3) / (3.0 * fins.span_m)
+
+
 def _negated(parts: dict[str, float]) -> dict[str, float]:
     return {k: -v for k, v in parts.items()}
 
@@ -318,7 +330,8 @@ def coefficient_parts(
         body={"X_u|u|": axial_drag(hull, rho), **body_lift_parts(y_uvl, x_cp),
               **{key: p[BODY] for key, p in drag.items()}},
         fin={**fin_parts(lift, fins.post_x_m), **{key: p[FIN] for key, p in drag.items()},
-             "K_p|p|": roll_drag(hull, fins, rho)},
+             "K_p|p|": roll_drag(hull, fins, rho),
+             "K_up": roll_lift_damping(hull, fins, lift)},
     )  # fmt: skip
 
 
