@@ -2,15 +2,22 @@
 
 import argparse
 import math
+import os
 import sys
 import warnings
-import zipfile
 from pathlib import Path
 from typing import TYPE_CHECKING
 
 from auvsim import __version__, jsonio
 from auvsim.errors import AuvsimError, InputError
-from auvsim.outputs import check_destination, check_writable, result_set, safe_stem
+from auvsim.outputs import (
+    add_to_result,
+    check_destination,
+    check_new_file,
+    check_writable,
+    result_set,
+    single_writer,
+)
 from auvsim.progress import Progress
 from auvsim.vehicles.catalog import DEFAULT_VEHICLE, available_vehicles
 from auvsim.video.command import add_render_parser
@@ -298,7 +305,7 @@ def cmd_run(a: argparse.Namespace) -> int:
     if a.controller not in controllers.REGISTRY:
         raise InputError(f"--controller must be one of {', '.join(controllers.REGISTRY)}")
     scenario = load_scenario(a.scenario)
-    stem = safe_stem(f"{scenario.name}__{a.controller}", "scenario name")
+    stem = f"{scenario.name}__{a.controller}"
     out = a.out if a.out is not None else DEFAULT_RUN_FOLDER / stem
     check_destination(out, a.force)
     vehicle = load_vehicle(a.vehicle or scenario.vehicle or DEFAULT_VEHICLE)
@@ -372,15 +379,16 @@ def cmd_tune(a: argparse.Namespace) -> int:
     require_workers(a.workers)
     setup = TuningSetup(vehicle.name, a.profile, a.budget, a.initial, a.seed, a.scenario)
     out = tuned_file() if a.install else a.out
-    existing = load_tuned_output(out)
-    print(
-        f"tuning {', '.join(names)} on {vehicle.name}: {a.budget} evaluations each, "
-        f"{a.workers} worker(s)",
-        file=sys.stderr,
-    )
-    results = tune_all(setup, names, a.workers)
+    load_tuned_output(out)
     out.parent.mkdir(parents=True, exist_ok=True)
-    write_tuned(out, setup, results, existing)
+    with single_writer(out):  # a second tune of the same file would lose one's results
+        print(
+            f"tuning {', '.join(names)} on {vehicle.name}: {a.budget} evaluations each, "
+            f"{a.workers} worker(s)",
+            file=sys.stderr,
+        )
+        results = tune_all(setup, names, a.workers)
+        write_tuned(out, setup, results, load_tuned_output(out))
     for r in results:
         print(jsonio.dumps({k: r[k] for k in ("controller", "cost", "evaluations", "seconds")}))
     print(f"wrote {out}")
@@ -439,15 +447,14 @@ def cmd_plot(a: argparse.Namespace) -> int:
     out = a.out if a.out is not None else run.with_suffix(".png")
     if out.suffix.lower() not in PLOT_FORMATS:
         raise InputError(f"--out must end in one of {', '.join(PLOT_FORMATS)}, got {out}")
-    check_writable(out)
-    if out.exists() and not a.force:
-        raise InputError(f"--out {out} exists; pass --force to replace it")
-    try:
-        trajectory = load_npz(run)
-    except (OSError, ValueError, EOFError, zipfile.BadZipFile) as exc:
-        raise InputError(f"{run} is unreadable: {exc}") from None
+    check_new_file(out, a.force)
+    trajectory = load_npz(run)
     out.parent.mkdir(parents=True, exist_ok=True)
-    print(f"wrote {run_figure(trajectory, out, run.stem)}")
+    with single_writer(out):
+        check_new_file(out, a.force)
+        run_figure(trajectory, out, run.stem)
+    add_to_result(out)
+    print(f"wrote {out}")
     return 0
 
 
@@ -614,6 +621,9 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("auvsim: interrupted; no partial results were left", file=sys.stderr)
         return 130
+    except BrokenPipeError:  # `auvsim vehicle | head`: the reader left; say nothing more
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 141
 
 
 if __name__ == "__main__":

@@ -2,17 +2,19 @@
 
 A result set is a folder that auvsim writes as a whole. It is filled in a hidden sibling
 staging folder and renamed into place when complete, with a manifest (MANIFEST) that lists
-every file in it. A folder that holds files the manifest does not list was not written by
+every file in it with its size and modification time, and every folder. A folder holding
+anything the manifest does not list (or a listed file since changed) was not written by
 auvsim, and auvsim never deletes or replaces it; a previous auvsim result is replaced only when
 asked (force). A lock file beside the folder keeps a second writer out, and the staging left by
-a killed run is removed by the next run that takes the lock. Single files go through a
-temporary file and a rename.
+a killed run (marked as auvsim's) is removed by the next run that takes the lock. Single files
+go through a temporary file and a rename.
 """
 
 import contextlib
 import datetime
 import errno
 import fcntl
+import glob
 import json
 import os
 import re
@@ -26,11 +28,23 @@ from auvsim import __version__
 from auvsim.errors import InputError
 
 MANIFEST = ".auvsim-result.json"
-MAX_LISTED = 5  # foreign files named in an error
+STAGING_MARK = ".auvsim-staging"  # inside every staging folder: the cleanup deletes only those
+LOCK_TEXT = b"auvsim lock\n"
+MAX_LISTED = 5  # foreign entries named in an error
+
+NAME_LENGTH = 100  # a scenario's name, say; a run's files are <scenario>__<controller>
+RUN_STEM_LENGTH = 200
+FILE_STEM = re.compile(rf"[A-Za-z0-9_\-][A-Za-z0-9_.\-]{{0,{NAME_LENGTH - 1}}}")
+_STEM_RULE = (
+    "a file-name-safe string: 1 to {} characters, each a letter (A-Z, a-z), a digit, "
+    "'_', '-' or '.', not starting with '.'"
+)
+FILE_STEM_RULE = _STEM_RULE.format(NAME_LENGTH)
+_STEM_CHARS = re.compile(r"[A-Za-z0-9_\-][A-Za-z0-9_.\-]*")
 
 
 class OutputBusy(InputError):
-    """Another auvsim process is writing the same result folder."""
+    """Another auvsim process is writing the same result."""
 
 
 def publish(tmp: str | Path, path: Path) -> None:
@@ -59,45 +73,73 @@ def _umask() -> int:
     return umask
 
 
-FILE_STEM = re.compile(r"[A-Za-z0-9_\-][A-Za-z0-9_.\-]{0,99}")
-FILE_STEM_RULE = (
-    "a file-name-safe string: 1 to 100 characters, each a letter (A-Z, a-z), a digit, "
-    "'_', '-' or '.', not starting with '.'"
-)
-
-
-def safe_stem(name: object, what: str = "name") -> str:
-    """`name` if it stays inside its folder as a file name (FILE_STEM_RULE), else an
-    InputError naming `what`."""
-    if not (isinstance(name, str) and FILE_STEM.fullmatch(name)):
-        raise InputError(f"{what} must be {FILE_STEM_RULE}, got {name!r}")
+def safe_stem(name: object, what: str = "name", max_length: int = NAME_LENGTH) -> str:
+    """`name` if it stays inside its folder as a file name (the rule of FILE_STEM_RULE, up to
+    max_length characters), else an InputError naming `what`."""
+    ok = isinstance(name, str) and len(name) <= max_length and _STEM_CHARS.fullmatch(name)
+    if not ok:
+        raise InputError(f"{what} must be {_STEM_RULE.format(max_length)}, got {name!r}")
     return name
 
 
 # -- what a folder holds ---------------------------------------------------------------------
-def _files(folder: Path) -> set[str]:
-    return {
-        p.relative_to(folder).as_posix()
-        for p in folder.rglob("*")
-        if not p.is_dir() and p.name != MANIFEST
-    }
+def _entries(folder: Path) -> tuple[dict[str, dict[str, int]], list[str]]:
+    """Files (with size and mtime) and folders below `folder`, symlinks as files, none
+    followed; the top-level manifest left out."""
+    files, folders = {}, []
+    for root, dirs, names in os.walk(folder):
+        rel_root = Path(root).relative_to(folder)
+        for d in list(dirs):
+            if (Path(root) / d).is_symlink():
+                dirs.remove(d)
+                names.append(d)
+            else:
+                folders.append((rel_root / d).as_posix())
+        for n in names:
+            rel = (rel_root / n).as_posix()
+            if rel == MANIFEST:
+                continue
+            st = os.lstat(Path(root) / n)
+            files[rel] = {"size": st.st_size, "mtime_ns": st.st_mtime_ns}
+    return files, sorted(folders)
 
 
 def read_manifest(folder: Path) -> dict | None:
-    """The manifest of an auvsim result folder, or None if the folder has none."""
+    """The manifest of an auvsim result folder, or None if the folder has no valid one."""
     try:
         data = json.loads((folder / MANIFEST).read_text())
-    except (OSError, ValueError):
+    except (OSError, ValueError, UnicodeDecodeError):
         return None
-    ok = isinstance(data, dict) and data.get("written_by") == "auvsim"
-    return data if ok and isinstance(data.get("files"), list) else None
+    if not (isinstance(data, dict) and data.get("written_by") == "auvsim"):
+        return None
+    files, folders = data.get("files"), data.get("folders")
+    ok = (
+        isinstance(files, dict)
+        and all(isinstance(k, str) and isinstance(v, dict) for k, v in files.items())
+        and isinstance(folders, list)
+        and all(isinstance(f, str) for f in folders)
+    )
+    return data if ok else None
+
+
+def _foreign(folder: Path) -> list[str]:
+    """What in `folder` auvsim did not write (empty for its own unchanged result)."""
+    manifest = read_manifest(folder)
+    if manifest is None:  # no need to list a whole tree: the first names say enough
+        with os.scandir(folder) as it:
+            names = sorted(e.name for _, e in zip(range(MAX_LISTED + 1), it, strict=False))
+        return names or ["no manifest"]
+    files, folders = _entries(folder)
+    listed = manifest["files"]
+    changed = [p for p, st in files.items() if listed.get(p) != st]
+    return sorted(changed + [f + "/" for f in folders if f not in manifest["folders"]])
 
 
 def check_writable(path: Path, flag: str = "--out") -> Path:
     """Refuse a path that cannot be made: under a file, or where writing is not permitted."""
     path = Path(path)
     ancestor = path
-    while not ancestor.exists() and ancestor.parent != ancestor:
+    while not ancestor.exists() and not ancestor.is_symlink() and ancestor.parent != ancestor:
         ancestor = ancestor.parent
     if ancestor != path and not ancestor.is_dir():
         raise InputError(f"{flag} {path}: {ancestor} is a file, so nothing can be made under it")
@@ -107,22 +149,36 @@ def check_writable(path: Path, flag: str = "--out") -> Path:
     return path
 
 
+def check_new_file(path: Path, force: bool, flag: str = "--out") -> None:
+    """A single output file: refuse a folder or a link there, and an existing file unless
+    forced."""
+    check_writable(path, flag)
+    if path.is_symlink() or path.is_dir():
+        raise InputError(f"{flag} {path} is a folder or a link; give a file name")
+    if path.exists() and not force:
+        raise InputError(f"{flag} {path} exists; pass --force to replace it")
+
+
 def check_destination(out: Path, force: bool = False, flag: str = "--out") -> Path:
     """Refuse, before any work, a result folder auvsim could not write or must not replace."""
     out = Path(out)
+    if out.is_symlink():
+        raise InputError(f"{flag} {out} is a symbolic link; give the folder itself")
     if out.exists() and not out.is_dir():
         raise InputError(f"{flag} {out} is a file; give a folder (new, empty or auvsim's own)")
+    if out.exists() and Path.cwd().resolve().is_relative_to(out.resolve()):
+        raise InputError(f"{flag} {out} holds the working directory; give another folder")
     check_writable(out, flag)
     if out.is_dir() and any(out.iterdir()):
-        manifest = read_manifest(out)
-        foreign = sorted(_files(out) - set(manifest["files"] if manifest else ()))
-        if manifest is None or foreign:
+        foreign = _foreign(out)
+        if foreign:
             shown = ", ".join(foreign[:MAX_LISTED]) + (", ..." if len(foreign) > MAX_LISTED else "")
             raise InputError(
-                f"{flag} {out} holds files auvsim did not write ({shown or 'no manifest'}); "
-                "give a new or empty folder"
+                f"{flag} {out} holds files auvsim did not write ({shown}); give a new or empty "
+                "folder"
             )
         if not force:
+            manifest = read_manifest(out) or {}
             raise InputError(
                 f"{flag} {out} holds an earlier auvsim result ({manifest.get('command')}, "
                 f"{manifest.get('created_utc')}); pass --force to replace it, or give another "
@@ -133,50 +189,83 @@ def check_destination(out: Path, force: bool = False, flag: str = "--out") -> Pa
 
 # -- one writer at a time --------------------------------------------------------------------
 @contextlib.contextmanager
-def _lock(out: Path) -> Iterator[None]:
-    path = out.parent / f".{out.name}.lock"
-    while True:
-        fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o666 & ~_umask())
+def single_writer(target: Path, flag: str = "--out") -> Iterator[None]:
+    """Hold the lock of `target` (a result folder or a file) or refuse with OutputBusy. The
+    lock is a file of auvsim's beside the target; a file of that name that is not one is
+    refused, never overwritten, and a symbolic link is never followed."""
+    path = target.parent / f".{target.name}.auvsim-lock"
+    fd = _open_lock(path, flag)
+    try:
         try:
             fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except OSError as exc:
-            os.close(fd)
             if exc.errno not in (errno.EAGAIN, errno.EACCES):
                 raise
             raise OutputBusy(
-                f"another auvsim process is writing {out}; wait for it to finish or give "
-                "another folder"
+                f"another auvsim process is writing {target}; wait for it to finish or give "
+                "another name"
             ) from None
-        # the holder before us may have removed the file after we opened it: lock the live one
-        if _same_file(fd, path):
-            break
-        os.close(fd)
-    try:
-        os.ftruncate(fd, 0)
-        os.write(fd, f"{os.getpid()}\n".encode())
-        yield
+        if not _same_file(fd, path):  # the holder before us removed it: try the live one
+            os.close(fd)
+            fd = -1
+            with single_writer(target, flag):
+                yield
+            return
+        try:
+            yield
+        finally:
+            path.unlink(missing_ok=True)
     finally:
-        path.unlink(missing_ok=True)
+        if fd >= 0:
+            os.close(fd)
+
+
+def _open_lock(path: Path, flag: str) -> int:
+    flags = os.O_RDWR | os.O_NOFOLLOW
+    try:
+        fd = os.open(path, flags | os.O_CREAT | os.O_EXCL, 0o666 & ~_umask())
+        os.write(fd, LOCK_TEXT)
+        return fd
+    except FileExistsError:
+        pass
+    except OSError as exc:
+        raise InputError(f"{flag}: cannot make the lock file {path}: {exc.strerror}") from None
+    try:
+        fd = os.open(path, flags)
+    except OSError as exc:  # ELOOP: a symbolic link
+        raise InputError(f"{flag}: {path} exists and is not auvsim's lock file ({exc.strerror})"
+                         ) from None  # fmt: skip
+    if os.read(fd, len(LOCK_TEXT) + 1) != LOCK_TEXT:
         os.close(fd)
+        raise InputError(f"{flag}: {path} exists and is not auvsim's lock file; remove it")
+    return fd
 
 
 def _same_file(fd: int, path: Path) -> bool:
     try:
-        return os.stat(path).st_ino == os.fstat(fd).st_ino
+        return os.stat(path, follow_symlinks=False).st_ino == os.fstat(fd).st_ino
     except FileNotFoundError:
         return False
 
 
+def _ours(folder: Path) -> bool:
+    return folder.is_dir() and not folder.is_symlink() and (folder / STAGING_MARK).is_file()
+
+
 def _clean_stale(out: Path) -> None:
-    """Under the lock, any staging or replaced folder of `out` is a killed run's leftover. A
-    previous result caught between its two renames is put back."""
-    for old in sorted(out.parent.glob(f".{out.name}.old-*")):
+    """Under the lock, any marked staging or replaced folder of `out` is a killed run's
+    leftover. A previous result caught between its two renames is put back."""
+    name = glob.escape(out.name)
+    for old in sorted(out.parent.glob(f".{name}.auvsim-old-*")):
+        if not _ours(old):
+            continue
         previous = old / "result"
         if not out.exists() and read_manifest(previous) is not None:
             previous.rename(out)
         shutil.rmtree(old, ignore_errors=True)
-    for staging in out.parent.glob(f".{out.name}.staging-*"):
-        shutil.rmtree(staging, ignore_errors=True)
+    for staging in out.parent.glob(f".{name}.auvsim-staging-*"):
+        if _ours(staging):
+            shutil.rmtree(staging, ignore_errors=True)
 
 
 # -- a result set ----------------------------------------------------------------------------
@@ -186,39 +275,74 @@ def result_set(
 ) -> Iterator[Path]:
     """Yield an empty staging folder; on success it becomes `out`, with its manifest.
 
-    On any exception (Ctrl-C included) the staging folder is removed and `out` is untouched.
+    On any exception (Ctrl-C included) the staging folder is removed, `out` is untouched and
+    the parent folders made for it are removed again. If `out` gained foreign files while the
+    work ran, it is left as it is and the result is kept beside it, under a new name.
     """
-    out = Path(out).absolute()
+    if not isinstance(force, bool):
+        raise TypeError(f"force must be True or False, got {force!r}")
+    out = Path(os.path.abspath(out))
     check_destination(out, force, flag)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    with _lock(out):
-        _clean_stale(out)
-        check_destination(out, force, flag)  # again, now that no one else can write it
-        staging = Path(tempfile.mkdtemp(dir=out.parent, prefix=f".{out.name}.staging-"))
-        try:
-            yield staging
-            _write_manifest(staging, command)
-            os.chmod(staging, 0o777 & ~_umask())
-            _commit(staging, out)
-        except BaseException:
-            shutil.rmtree(staging, ignore_errors=True)
-            raise
+    made = _make_parents(out.parent)
+    try:
+        with single_writer(out, flag):
+            _clean_stale(out)
+            check_destination(out, force, flag)  # again, now that no one else can write it
+            staging = Path(tempfile.mkdtemp(dir=out.parent, prefix=f".{out.name}.auvsim-staging-"))
+            (staging / STAGING_MARK).touch()
+            try:
+                yield staging
+                (staging / STAGING_MARK).unlink()
+                _write_manifest(staging, command)
+                os.chmod(staging, 0o777 & ~_umask())
+                _commit(staging, out, force, flag)
+            except BaseException:
+                shutil.rmtree(staging, ignore_errors=True)
+                raise
+    except BaseException:
+        for folder in reversed(made):
+            with contextlib.suppress(OSError):
+                folder.rmdir()  # only if still empty
+        raise
+
+
+def _make_parents(folder: Path) -> list[Path]:
+    """Make `folder` and its missing parents; return those made, outermost first."""
+    missing = []
+    while not folder.exists():
+        missing.append(folder)
+        folder = folder.parent
+    for f in reversed(missing):
+        f.mkdir()
+    return list(reversed(missing))
 
 
 def _write_manifest(folder: Path, command: str) -> None:
+    files, folders = _entries(folder)
     manifest = {
         "written_by": "auvsim",
         "version": __version__,
         "command": command,
         "created_utc": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
-        "files": sorted(_files(folder)),
+        "files": files,
+        "folders": folders,
     }
     atomic_write(folder / MANIFEST, lambda f: json.dump(manifest, f, indent=2))
 
 
-def _commit(staging: Path, out: Path) -> None:
+def _commit(staging: Path, out: Path, force: bool, flag: str) -> None:
+    try:
+        check_destination(out, force, flag)
+    except InputError as exc:  # foreign files arrived while the work ran: touch nothing
+        stamp = datetime.datetime.now().strftime("%Y%m%d-%H%M%S")
+        kept = Path(tempfile.mkdtemp(dir=out.parent, prefix=f"{out.name}.new-{stamp}-"))
+        kept.rmdir()
+        staging.rename(kept)
+        raise InputError(f"{exc} (it changed while auvsim worked); the result is in {kept}"
+                         ) from None  # fmt: skip
     if out.is_dir() and any(out.iterdir()):
-        old = Path(tempfile.mkdtemp(dir=out.parent, prefix=f".{out.name}.old-"))
+        old = Path(tempfile.mkdtemp(dir=out.parent, prefix=f".{out.name}.auvsim-old-"))
+        (old / STAGING_MARK).touch()
         out.rename(old / "result")  # one rename; then the whole old folder goes
         staging.rename(out)
         shutil.rmtree(old)
@@ -226,3 +350,16 @@ def _commit(staging: Path, out: Path) -> None:
         if out.is_dir():
             out.rmdir()
         staging.rename(out)
+
+
+def add_to_result(path: Path) -> None:
+    """A file auvsim has just written into one of its result folders (a figure beside a
+    run, say) joins that folder's manifest, so the result can still be replaced whole."""
+    folder = path.parent
+    with single_writer(folder):
+        manifest = read_manifest(folder)
+        if manifest is None:
+            return
+        st = os.lstat(path)
+        manifest["files"][path.name] = {"size": st.st_size, "mtime_ns": st.st_mtime_ns}
+        atomic_write(folder / MANIFEST, lambda f: json.dump(manifest, f, indent=2))

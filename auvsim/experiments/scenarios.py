@@ -21,8 +21,17 @@ from auvsim.experiments.guidance import SineProfile, StepProfile
 from auvsim.physics import currents as cu
 from auvsim.physics.currents import CurrentChange, CurrentSpec, GaussMarkov
 from auvsim.physics.disturbances import COMPONENTS_RANGE, PEAK_PERIOD_RANGE_S, WaveYawMoment
-from auvsim.sim.simulation import control_substeps
+from auvsim.sim.simulation import (
+    MAX_DEPTH_M,
+    MAX_DT_S,
+    MAX_SAMPLES,
+    MIN_DEPTH_M,
+    MIN_DT_S,
+    control_substeps,
+)
 from auvsim.vehicles.vehicle import DEFAULT_VEHICLE, available_vehicles
+
+MAX_RANGE_M = 1e7  # waypoints within 10 000 km of the start: beyond, float precision suffers
 
 
 @dataclass(frozen=True)
@@ -155,9 +164,8 @@ TOP = sc.Table(
             doc="physics time step (RK4)",
             default=0.01,
             unit="s",
-            low=0,
-            high=0.1,
-            low_open=True,
+            low=MIN_DT_S,
+            high=MAX_DT_S,
         ),
         sc.Number(
             key="control_period_s",
@@ -178,7 +186,14 @@ TOP = sc.Table(
             high=20,
             low_open=True,
         ),
-        sc.Number(key="depth_m", doc="depth held", default=10.0, unit="m", low=0, high=10000),
+        sc.Number(
+            key="depth_m",
+            doc="depth held (no free surface is modelled: keep well below it)",
+            default=10.0,
+            unit="m",
+            low=MIN_DEPTH_M,
+            high=MAX_DEPTH_M,
+        ),
         _heading("initial_heading_deg", "heading at t = 0, clockwise from north"),
         sc.Subtable(
             key="reference",
@@ -243,7 +258,7 @@ REFERENCE = sc.Variants(
             "offset before.",
             (
                 sc.Number(key="amplitude_deg", doc="amplitude", unit="deg", low=0, high=180),
-                sc.Number(key="period_s", doc="period", unit="s", low=0, low_open=True),
+                sc.Number(key="period_s", doc="period", unit="s", low=0.1, high=1e6),
                 _heading("offset_deg", "mean heading"),
                 sc.Number(key="start_s", doc="when the sine starts", default=0.0, unit="s", low=0),
             ),
@@ -261,8 +276,8 @@ GUIDANCE = sc.Table(
             key="waypoints_ne_m",
             doc="the path, one [north_m, east_m] row per waypoint (from the start position)",
             columns=(
-                sc.Number(key="north_m", doc="", unit="m"),
-                sc.Number(key="east_m", doc="", unit="m"),
+                sc.Number(key="north_m", doc="", unit="m", low=-MAX_RANGE_M, high=MAX_RANGE_M),
+                sc.Number(key="east_m", doc="", unit="m", low=-MAX_RANGE_M, high=MAX_RANGE_M),
             ),
         ),
         sc.Number(key="lookahead_m", doc="lookahead distance", unit="m", low=0, low_open=True),
@@ -527,6 +542,17 @@ def _check_time_steps(source: str, dt_s: float, control_period_s: float) -> None
         control_substeps(control_period_s, dt_s)
     except InputError as exc:
         raise InputError(f"{source}: {exc}") from None
+
+
+@rule("")
+def _check_samples(source: str, duration_s: float, control_period_s: float) -> None:
+    """duration_s / control_period_s is at most MAX_SAMPLES (the record is kept in memory)."""
+    n = math.floor(duration_s / control_period_s + 1e-9)
+    if n > MAX_SAMPLES:
+        raise InputError(
+            f"{source}: duration_s / control_period_s = {n} samples; at most {MAX_SAMPLES} are "
+            "recorded: shorten duration_s or lengthen control_period_s"
+        )
 
 
 @rule("reference")

@@ -50,6 +50,8 @@ MAX_SAMPLES = 5_000_000
 # No free surface is modelled, so the hull must stay well below it (1 m is three Sailfish
 # diameters); the lower end is the deepest ocean.
 MIN_DEPTH_M, MAX_DEPTH_M = 1.0, 11_000.0
+# Physics steps from 0.1 ms (finer buys nothing at these speeds and sizes) to 0.1 s.
+MIN_DT_S, MAX_DT_S = 1e-4, 0.1
 _STILL = np.zeros(3)  # the water's velocity where there is no current
 MAX_SPEED_MPS = 50.0  # beyond this the state is taken as diverged
 MAX_RATE_RAD_S = 20.0
@@ -102,7 +104,7 @@ class Simulation:
             raise TypeError(f"vehicle must be a Vehicle (load_vehicle(name)), got {vehicle!r}")
         if not isinstance(current, CurrentSpec | WaterSpec | None):
             raise TypeError(f"current must be a CurrentSpec, a WaterSpec or None, got {current!r}")
-        require_range("dt_s", dt_s, 0.0, 0.1, low_open=True, unit="s")
+        require_range("dt_s", dt_s, MIN_DT_S, MAX_DT_S, unit="s")
         if integrator not in INTEGRATORS:
             raise InputError(
                 f"integrator must be one of {', '.join(INTEGRATORS)}, got {integrator!r}"

@@ -2,13 +2,15 @@
 
 import csv
 import math
+import zipfile
 from pathlib import Path
 from typing import TYPE_CHECKING
 
 import numpy as np
 
 from auvsim import jsonio
-from auvsim.outputs import atomic_write, result_set, safe_stem
+from auvsim.errors import InputError
+from auvsim.outputs import RUN_STEM_LENGTH, atomic_write, result_set, safe_stem
 from auvsim.sim.state_kernel import fill_row
 
 if TYPE_CHECKING:
@@ -91,14 +93,14 @@ class Trajectory:
         """Write <stem>.csv, <stem>.npz and <stem>.json as one result set in out_dir (see
         auvsim.outputs: a folder auvsim did not write is refused; its own earlier result is
         replaced only with force=True)."""
-        safe_stem(stem, "stem")
+        safe_stem(stem, "stem", RUN_STEM_LENGTH)
         with result_set(Path(out_dir), "Trajectory.save", force, flag="out_dir") as staging:
             names = [p.name for p in self.write_files(staging, stem)]
         return [Path(out_dir).absolute() / n for n in names]
 
     def write_files(self, folder: Path, stem: str) -> list[Path]:
         """Write <stem>.csv, .npz and .json into an existing folder, each file atomically."""
-        safe_stem(stem, "stem")
+        safe_stem(stem, "stem", RUN_STEM_LENGTH)
         names = list(self.columns)
         data = np.column_stack([self.columns[n] for n in names])
 
@@ -169,6 +171,17 @@ class Recorder:
 
 
 def load_npz(path: Path) -> Trajectory:
-    with np.load(path) as z:
-        columns = {k: z[k] for k in z.files}
+    """A trajectory written by Trajectory.save; anything else is refused by name."""
+    try:
+        with np.load(path, allow_pickle=False) as z:
+            columns = {k: z[k] for k in z.files}
+    except (OSError, ValueError, EOFError, zipfile.BadZipFile) as exc:
+        raise InputError(f"trajectory file {path} is unreadable: {exc}") from None
+    missing = [c for c in BASE_COLUMNS if c not in columns]
+    if missing:
+        raise InputError(f"trajectory file {path} lacks the columns {missing[:5]}")
+    n = len(columns["t_s"])
+    for name, values in columns.items():
+        if values.ndim != 1 or len(values) != n or values.dtype.kind not in "fiu":
+            raise InputError(f"trajectory file {path}: column {name} is not {n} numbers")
     return Trajectory(columns, {"source": str(path)})

@@ -2,11 +2,10 @@
 
 import argparse
 import json
-import zipfile
 from pathlib import Path
 
 from auvsim.errors import InputError
-from auvsim.outputs import check_writable
+from auvsim.outputs import add_to_result, check_new_file, single_writer
 from auvsim.vehicles.catalog import DEFAULT_VEHICLE
 from auvsim.video.defaults import DEFAULT_FPS, DEFAULT_HEIGHT_PX, DEFAULT_WIDTH_PX
 
@@ -51,17 +50,15 @@ def cmd_render(a: argparse.Namespace) -> int:
     if not a.trajectory.is_file():
         raise InputError(f"trajectory file not found: {a.trajectory}")
     out = a.out if a.out is not None else a.trajectory.with_suffix(".mp4")
-    check_writable(out)
-    if out.exists() and not a.force:
-        raise InputError(f"--out {out} exists; pass --force to replace it")
-    try:
-        trajectory = load_npz(a.trajectory)
-    except (OSError, ValueError, EOFError, zipfile.BadZipFile) as exc:
-        raise InputError(f"trajectory file {a.trajectory} is unreadable: {exc}") from None
+    check_new_file(out, a.force)
+    trajectory = load_npz(a.trajectory)
     vehicle = load_vehicle(a.vehicle or _recorded_vehicle(a.trajectory))
-    path = render_trajectory_video(vehicle, trajectory, out, camera=a.camera, width=a.width,
-                                   height=a.height, fps=a.fps, speed=a.speed)  # fmt: skip
-    print(f"wrote {path}")
+    with single_writer(out):
+        check_new_file(out, a.force)
+        render_trajectory_video(vehicle, trajectory, out, camera=a.camera, width=a.width,
+                                height=a.height, fps=a.fps, speed=a.speed)  # fmt: skip
+    add_to_result(out)
+    print(f"wrote {out}")
     return 0
 
 
