@@ -171,3 +171,18 @@ def test_a_bad_colour_is_named(tmp_path, rgba, message):
 def test_a_folder_without_vehicle_toml_is_named(tmp_path):
     with pytest.raises(InputError, match=r"has no vehicle\.toml"):
         load_vehicle(tmp_path)
+
+
+def test_a_vehicle_name_with_quotes_and_newlines_stays_readable(tmp_path):
+    import tomllib
+
+    from auvsim.vehicles.build_models import estimated_hydrodynamics
+
+    folder = tmp_path / "odd"
+    shutil.copytree(models_root() / "sailfish", folder)
+    name = 'my "boat" \\ \n two'
+    spec = (folder / "vehicle.toml").read_text()
+    (folder / "vehicle.toml").write_text(
+        spec.replace('name = "sailfish"', f"name = {json.dumps(name)}")
+    )
+    assert tomllib.loads(estimated_hydrodynamics(folder))["meta"]["vehicle"] == name
