@@ -387,3 +387,17 @@ def test_sampled_relative_velocity_is_the_states_own(remus, integrator):
         sampled = sim.sample().nu_r
         mujoco.mj_forward(sim.model, sim.data)  # the layer evaluated at this very state
         np.testing.assert_allclose(sampled, sim.layer.nu_r, rtol=0, atol=1e-12)
+
+
+def test_a_disturbance_failing_at_once_leaves_no_layer_installed(remus):
+    from auvsim.physics.plugin import DISPATCHER
+    from auvsim.sim.simulation import Simulation
+
+    def broken(t, wrench):
+        raise ZeroDivisionError("user code")
+
+    active = DISPATCHER.active
+    with pytest.raises(ZeroDivisionError):
+        Simulation(remus, disturbance=broken).run(1.0)
+    assert DISPATCHER.active == active
+    Simulation(remus).run(0.2)  # the process is not poisoned

@@ -246,7 +246,11 @@ class HydrodynamicLayer:
         self._bind()
         DISPATCHER.register(self)
         self.installed = True
-        mujoco.mj_forward(self.model, self.data)  # position-stage quantities include the layer
+        try:
+            mujoco.mj_forward(self.model, self.data)  # position-stage quantities include the layer
+        except BaseException:  # e.g. a disturbance that fails at once: leave nothing installed
+            self.remove()
+            raise
         return self
 
     def remove(self) -> None:
