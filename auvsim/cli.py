@@ -9,7 +9,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from auvsim import __version__, jsonio
-from auvsim.errors import AuvsimError, InputError
+from auvsim.errors import AuvsimError, InputError, require_range
 from auvsim.outputs import (
     add_to_result,
     check_destination,
@@ -215,6 +215,8 @@ def cmd_vehicle(a: argparse.Namespace) -> int:
         "yaw_models": [],
     }
     speeds = a.speed_mps or [1.5, 0.5]  # the paper's simulation and lake-trial speeds
+    for u in speeds:
+        require_range("--speed-mps", u, 0.0, 20.0, low_open=True, unit="m/s")
     for u in speeds:
         ym = vehicle.yaw_model(u)
         poles = ym.poles

@@ -1,6 +1,7 @@
 """Progress of long work on stderr: a bar on a terminal, a line every few seconds elsewhere
 (a log file or CI shows that the work moves, too)."""
 
+import math
 import os
 import sys
 import time
@@ -11,9 +12,10 @@ from typing import TextIO
 def _line_every_s() -> float:
     """Seconds between progress lines off a terminal: AUVSIM_PROGRESS_EVERY_S, else 10."""
     try:
-        return max(0.0, float(os.environ.get("AUVSIM_PROGRESS_EVERY_S", "10")))
+        value = float(os.environ.get("AUVSIM_PROGRESS_EVERY_S", "10"))
     except ValueError:
         return 10.0
+    return value if 0.0 <= value < math.inf else 10.0  # nan and negatives: the default
 
 
 LINE_EVERY_S = _line_every_s()

@@ -147,6 +147,26 @@ def test_python_api_arguments_are_checked_by_type(sailfish):
         run_scenario("heading_change", "pid")
 
 
+@pytest.mark.parametrize(
+    ("call", "error", "message"),
+    [
+        (lambda v: Simulation(v, autopilots="x"), TypeError, "autopilots must be"),
+        (lambda v: Simulation(v, integrator=[]), InputError, "integrator must be one of"),
+        (lambda v: Simulation(v).run(1.0, lambda s: "a"), InputError, "must be a finite number"),
+        (lambda v: Simulation(v).run(1.0, lambda s: None), InputError, "must be a finite number"),
+        (lambda v: Simulation(v).run(1.0, ([0.0, math.nan], [0.0, 0.0])), InputError,
+         "times must increase and values be finite"),
+        (lambda v: run_scenario(load_scenario("heading_change"), "pid", "remus100"), TypeError,
+         "vehicle must be a Vehicle"),
+        (lambda v: run_scenario(load_scenario("heading_change"), "pid", v, "x"), TypeError,
+         "params must be a dict"),
+    ],
+)  # fmt: skip
+def test_python_api_misuse_names_the_argument(sailfish, call, error, message):
+    with pytest.raises(error, match=message):
+        call(sailfish)
+
+
 def test_tune_writes_outside_the_package_by_default():
     assert DEFAULT_TUNED_OUT.parts[0] == "renders"
     assert tuned_file().parent.parent.name == "auvsim"  # --install's target is the package's

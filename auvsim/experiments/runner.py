@@ -97,6 +97,11 @@ def run_scenario(
     """
     if not isinstance(scenario, Scenario):
         raise TypeError(f"scenario must be a Scenario (load_scenario), got {scenario!r}")
+    for name, value in (("vehicle", vehicle), ("plant", plant)):
+        if not isinstance(value, Vehicle | None):
+            raise TypeError(f"{name} must be a Vehicle (load_vehicle(name)) or None, got {value!r}")
+    if not isinstance(params, dict | None):
+        raise TypeError(f"params must be a dict of parameter values or None, got {params!r}")
     vehicle = vehicle or load_vehicle(scenario.vehicle or DEFAULT_VEHICLE)
     plant = plant or vehicle
     ctrl = _controller(controller, vehicle, scenario, params)

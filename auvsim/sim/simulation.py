@@ -7,6 +7,7 @@ the hydrodynamic forces use the actual hinge angle.
 """
 
 import math
+import numbers
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
@@ -105,7 +106,9 @@ class Simulation:
         if not isinstance(current, CurrentSpec | WaterSpec | None):
             raise TypeError(f"current must be a CurrentSpec, a WaterSpec or None, got {current!r}")
         require_range("dt_s", dt_s, MIN_DT_S, MAX_DT_S, unit="s")
-        if integrator not in INTEGRATORS:
+        if not isinstance(autopilots, Autopilots | None):
+            raise TypeError(f"autopilots must be an Autopilots or None, got {autopilots!r}")
+        if not isinstance(integrator, str) or integrator not in INTEGRATORS:
             raise InputError(
                 f"integrator must be one of {', '.join(INTEGRATORS)}, got {integrator!r}"
             )
@@ -230,8 +233,11 @@ class Simulation:
                 s = self.sample()
                 self._check(s)
                 asked = rudder_fn(s)
-                if not math.isfinite(asked):
-                    raise InputError(f"rudder command at t = {s.time_s:.2f} s is {asked!r}")
+                if not (isinstance(asked, numbers.Real) and math.isfinite(asked)):
+                    raise InputError(
+                        f"rudder command at t = {s.time_s:.2f} s must be a finite number (rad), "
+                        f"got {asked!r}"
+                    )
                 # the servo saturates; the record keeps what was asked
                 command = min(max(asked, -rudder_spec.limit_rad), rudder_spec.limit_rad)
                 if thrust_n is None:  # speed hold
@@ -294,7 +300,8 @@ class Simulation:
             times, values = (np.asarray(a, dtype=float) for a in command)
             if times.ndim != 1 or times.shape != values.shape or len(times) < 1:
                 raise InputError(f"{what} profile must be two equal-length 1-D sequences")
-            if np.any(np.diff(times) <= 0) or not np.all(np.isfinite(values)):
+            finite = np.all(np.isfinite(times)) and np.all(np.isfinite(values))
+            if not finite or np.any(np.diff(times) <= 0):
                 raise InputError(f"{what} profile times must increase and values be finite")
             if np.any(np.abs(values) > limit):
                 raise InputError(
