@@ -31,10 +31,12 @@ class HeadingAutopilot:
         self.desired_heading_rad = desired_heading_rad
         self.measure = measure
         self._last = {"desired_heading_deg": math.nan, "measured_heading_deg": math.nan}
+        self._names: dict[str, str] = {}  # inner signal -> its column, made once
 
     def __call__(self, s: Sample) -> float:
         desired = self.desired_heading_rad(s)
-        heading, rate = (s.heading_rad, s.nu[5]) if self.measure is None else self.measure(s)
+        # a Python float: numpy scalars make every operation of the controller slower
+        heading, rate = (s.heading_rad, float(s.nu[5])) if self.measure is None else self.measure(s)
         command = self.controller.step(desired, heading, rate, s.rudder_rad)
         self._last["desired_heading_deg"] = math.degrees(desired)
         self._last["measured_heading_deg"] = math.degrees(heading)
@@ -42,4 +44,8 @@ class HeadingAutopilot:
 
     def signals(self) -> dict[str, float]:
         """Desired heading and the controller's inner signals, for the trajectory record."""
-        return {**self._last, **{f"ctrl_{k}": v for k, v in self.controller.signals.items()}}
+        out = dict(self._last)
+        for k, v in self.controller.signals.items():
+            name = self._names.get(k) or self._names.setdefault(k, f"ctrl_{k}")
+            out[name] = v
+        return out

@@ -184,7 +184,7 @@ def _heading_sensor(scenario: Scenario):
     sigma = math.radians(scenario.heading_noise_deg)
 
     def measure(s: Sample) -> tuple[float, float]:
-        return s.heading_rad + sigma * rng.standard_normal(), s.nu[5]
+        return s.heading_rad + sigma * float(rng.standard_normal()), float(s.nu[5])
 
     return measure
 
