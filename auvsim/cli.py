@@ -435,7 +435,7 @@ def cmd_list(a: argparse.Namespace) -> int:
 
 
 def cmd_plot(a: argparse.Namespace) -> int:
-    from auvsim.experiments.plots import PLOT_FORMATS, run_figure
+    from auvsim.experiments.plots import PLOT_FORMATS, RUN_FIGURE_COLUMNS, run_figure
     from auvsim.sim.trajectory import load_npz
 
     run = a.run
@@ -450,7 +450,7 @@ def cmd_plot(a: argparse.Namespace) -> int:
     if out.suffix.lower() not in PLOT_FORMATS:
         raise InputError(f"--out must end in one of {', '.join(PLOT_FORMATS)}, got {out}")
     check_new_file(out, a.force)
-    trajectory = load_npz(run)
+    trajectory = load_npz(run, RUN_FIGURE_COLUMNS)
     out.parent.mkdir(parents=True, exist_ok=True)
     with single_writer(out):
         check_new_file(out, a.force)

@@ -53,7 +53,7 @@ def test_paper_into_a_folder_with_foreign_files_is_refused_before_any_run(tmp_pa
 def test_paper_into_the_working_directory_is_refused(tmp_path, capsys, monkeypatch):
     (tmp_path / "mine.txt").write_text("x")
     monkeypatch.chdir(tmp_path)
-    refused(["paper", "--quick", "--no-video", "--out", "."], capsys, "did not write")
+    refused(["paper", "--quick", "--no-video", "--out", "."], capsys, "holds the working directory")
     assert (tmp_path / "mine.txt").read_text() == "x"
 
 

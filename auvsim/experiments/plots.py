@@ -148,6 +148,10 @@ def cross_track_figure(
 
 
 PLOT_FORMATS = (".png", ".svg", ".pdf")
+RUN_FIGURE_COLUMNS = (
+    "t_s", "heading_unwrapped_deg", "rudder_deg", "rudder_cmd_deg", "x_m", "y_m", "z_m",
+    "pitch_deg",
+)  # fmt: skip
 
 
 def run_figure(traj: Trajectory, path: Path, title: str = "") -> Path:

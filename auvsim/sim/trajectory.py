@@ -170,14 +170,15 @@ class Recorder:
                 c[name][k] = value
 
 
-def load_npz(path: Path) -> Trajectory:
-    """A trajectory written by Trajectory.save; anything else is refused by name."""
+def load_npz(path: Path, required: tuple[str, ...] = ("t_s",)) -> Trajectory:
+    """A trajectory written by Trajectory.save, with at least the `required` columns (each
+    reader names what it draws); anything else is refused by name."""
     try:
         with np.load(path, allow_pickle=False) as z:
             columns = {k: z[k] for k in z.files}
     except (OSError, ValueError, EOFError, zipfile.BadZipFile) as exc:
         raise InputError(f"trajectory file {path} is unreadable: {exc}") from None
-    missing = [c for c in BASE_COLUMNS if c not in columns]
+    missing = [c for c in required if c not in columns]
     if missing:
         raise InputError(f"trajectory file {path} lacks the columns {missing[:5]}")
     n = len(columns["t_s"])
