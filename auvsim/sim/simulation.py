@@ -60,6 +60,19 @@ class Autopilots:
     pitch_kd_s: float = 1.0
 
 
+@dataclass
+class Holds:
+    """The speed and depth holds of one run: set points, drag feed-forward and integrators."""
+
+    control_period_s: float
+    speed_mps: float
+    depth_m: float
+    thrust_n: float | None  # a constant thrust instead of the speed hold
+    ff: float  # drag feed-forward at the held speed (N)
+    speed_int: float = 0.0
+    depth_int: float = 0.0
+
+
 def control_substeps(control_period_s: float, dt_s: float) -> int:
     """Physics steps per control sample: the control period must be a whole multiple (1, 2,
     3, ...) of the physics step, since the run holds each command for whole steps."""
@@ -202,18 +215,11 @@ class Simulation:
                 "recorded (about 1.2 GB): shorten duration_s or lengthen control_period_s"
             )
         record = Recorder(n, self.record_meta(h), self.layer.current)
-        rudder_spec, stern_spec = self.vehicle.spec.rudder, self.vehicle.spec.stern_plane
-        ap = self.autopilots
-        speed_int = depth_int = 0.0
-        ff = -self.vehicle.coefficients.get("X_u|u|") * speed * speed
-        d, ctrl = self.data, self.data.ctrl
-        ir, isp, ith = (
-            self._act["rudder_servo"],
-            self._act["stern_plane_servo"],
-            self._act["thrust"],
-        )
+        limit = self.vehicle.spec.rudder.limit_rad
+        thrust_index = self._act["thrust"]
         with self.layer:
             self.reset(heading_rad, speed, depth_m)
+            holds = self.holds(h, speed, depth_m, thrust_n)
             for k in range(n):
                 s = self.sample()
                 self._check(s)
@@ -221,40 +227,83 @@ class Simulation:
                 if not math.isfinite(asked):
                     raise InputError(f"rudder command at t = {s.time_s:.2f} s is {asked!r}")
                 # the servo saturates; the record keeps what was asked
-                command = min(max(asked, -rudder_spec.limit_rad), rudder_spec.limit_rad)
-                if thrust_n is None:  # speed hold
-                    err_u = speed - s.nu_r[0]
-                    thrust = ff + ap.speed_kp_n_per_mps * err_u + ap.speed_ki_n_per_m * speed_int
-                    if 0.0 < thrust < max_thrust:
-                        speed_int += err_u * h  # conditional integration: no windup at limits
-                    ctrl[ith] = min(max(thrust, 0.0), max_thrust)
-                else:
-                    ctrl[ith] = thrust_n
-                # depth hold
-                err_z = s.position_ned_m[2] - depth_m
-                pitch_sp = ap.depth_kp_rad_per_m * err_z + ap.depth_ki_rad_per_ms * depth_int
-                if abs(pitch_sp) < ap.max_pitch_rad:
-                    depth_int += err_z * h
-                pitch_sp = min(max(pitch_sp, -ap.max_pitch_rad), ap.max_pitch_rad)
-                stern_cmd = ap.pitch_kp * (s.pitch_rad - pitch_sp) + ap.pitch_kd_s * s.nu[4]
-                stern_cmd = min(max(stern_cmd, -stern_spec.limit_rad), stern_spec.limit_rad)
+                command = min(max(asked, -limit), limit)
+                stern_cmd = self.hold(s, holds)
                 extras = extra_signals() if extra_signals is not None else None
-                record.store(k, k * h, s, asked, float(ctrl[ith]), self.layer, extras)
+                record.store(
+                    k, k * h, s, asked, float(self.data.ctrl[thrust_index]), self.layer, extras
+                )
                 if k == n - 1:
                     break
-                left = substeps
-                while left:
-                    ctrl[ir] = _toward(ctrl[ir], command, rudder_spec.rate_rad_s * dt)
-                    ctrl[isp] = _toward(ctrl[isp], stern_cmd, stern_spec.rate_rad_s * dt)
-                    if ctrl[ir] == command and ctrl[isp] == stern_cmd:
-                        # both servos at their set points: the rest of the period in one call
-                        mujoco.mj_step(self.model, d, left)
-                        break
-                    mujoco.mj_step(self.model, d)
-                    left -= 1
+                self.advance(command, stern_cmd, substeps)
                 if progress is not None:
-                    progress(d.time)
+                    progress(self.data.time)
         return record.trajectory
+
+    # -- one control period at a time (run's loop, also used by auvsim.envs) ----------------
+    def holds(
+        self, control_period_s: float, speed_mps: float, depth_m: float, thrust_n: float | None
+    ) -> "Holds":
+        """The speed and depth holds of a run that starts now (integrators at zero)."""
+        ff = -self.vehicle.coefficients.get("X_u|u|") * speed_mps * speed_mps
+        return Holds(control_period_s, speed_mps, depth_m, thrust_n, ff)
+
+    def hold(self, s: Sample, holds: "Holds") -> float:
+        """One control sample of the speed and depth holds: sets the thrust, advances their
+        integrators and returns the stern-plane command."""
+        ap, h = self.autopilots, holds.control_period_s
+        max_thrust = self.vehicle.spec.max_thrust_n
+        ctrl, ith = self.data.ctrl, self._act["thrust"]
+        if holds.thrust_n is None:  # speed hold
+            err_u = holds.speed_mps - s.nu_r[0]
+            thrust = (
+                holds.ff + ap.speed_kp_n_per_mps * err_u + ap.speed_ki_n_per_m * holds.speed_int
+            )
+            if 0.0 < thrust < max_thrust:
+                holds.speed_int += err_u * h  # conditional integration: no windup at limits
+            ctrl[ith] = min(max(thrust, 0.0), max_thrust)
+        else:
+            ctrl[ith] = holds.thrust_n
+        # depth hold
+        err_z = s.position_ned_m[2] - holds.depth_m
+        pitch_sp = ap.depth_kp_rad_per_m * err_z + ap.depth_ki_rad_per_ms * holds.depth_int
+        if abs(pitch_sp) < ap.max_pitch_rad:
+            holds.depth_int += err_z * h
+        pitch_sp = min(max(pitch_sp, -ap.max_pitch_rad), ap.max_pitch_rad)
+        stern_cmd = ap.pitch_kp * (s.pitch_rad - pitch_sp) + ap.pitch_kd_s * s.nu[4]
+        limit = self.vehicle.spec.stern_plane.limit_rad
+        return min(max(stern_cmd, -limit), limit)
+
+    def servo_schedule(self, command: float, stern_cmd: float, substeps: int) -> np.ndarray:
+        """The rudder and stern-plane servo set points (rad) for each physics step of one
+        control period, shape (substeps, 2): each slews toward its command at its rate."""
+        dt = self.model.opt.timestep
+        rudder_step = self.vehicle.spec.rudder.rate_rad_s * dt
+        stern_step = self.vehicle.spec.stern_plane.rate_rad_s * dt
+        ctrl = self.data.ctrl
+        r, p = ctrl[self._act["rudder_servo"]], ctrl[self._act["stern_plane_servo"]]
+        out = np.empty((substeps, 2))
+        for i in range(substeps):
+            r = _toward(r, command, rudder_step)
+            p = _toward(p, stern_cmd, stern_step)
+            out[i] = r, p
+            if r == command and p == stern_cmd:
+                out[i + 1 :] = r, p
+                break
+        return out
+
+    def advance(self, command: float, stern_cmd: float, substeps: int) -> None:
+        """Step the physics through one control period with the servos slewing toward the
+        rudder and stern-plane commands (the thrust as set by `hold`)."""
+        schedule = self.servo_schedule(command, stern_cmd, substeps)
+        ctrl, ir, isp = self.data.ctrl, self._act["rudder_servo"], self._act["stern_plane_servo"]
+        for i in range(substeps):
+            ctrl[ir], ctrl[isp] = schedule[i]
+            if schedule[i, 0] == command and schedule[i, 1] == stern_cmd:
+                # both servos at their set points: the rest of the period in one call
+                mujoco.mj_step(self.model, self.data, substeps - i)
+                return
+            mujoco.mj_step(self.model, self.data)
 
     def record_meta(self, control_period_s: float) -> dict:
         """What a trajectory of this simulation says about how it was made."""
