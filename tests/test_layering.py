@@ -7,10 +7,11 @@ Floors, lowest first (auvsim/*/__init__.py says the same in words):
   sim          auvsim.sim
   video        auvsim.video
   experiments  auvsim.experiments
+  envs         auvsim.envs
   cli          auvsim.cli
 A module may import its own floor and those below. `controllers` imports nothing of auvsim and
-no simulator (they must run on a vehicle's computer), and only experiments and the CLI may
-import controllers. Every import counts, also one inside a function: a lazy import hides no
+no simulator (they must run on a vehicle's computer), and only experiments, envs and the CLI
+may import controllers. Every import counts, also one inside a function: a lazy import hides no
 arrow from this test.
 """
 
@@ -21,7 +22,7 @@ import networkx as nx
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
-FLOORS = ("base", "physics", "vehicles", "sim", "video", "experiments", "cli")
+FLOORS = ("base", "physics", "vehicles", "sim", "video", "experiments", "envs", "cli")
 BASE_MODULES = {
     "auvsim",
     "auvsim.errors",
@@ -31,7 +32,7 @@ BASE_MODULES = {
     "auvsim.workers",
 }
 SIMULATOR_PACKAGES = {"mujoco", "dm_control", "auvsim"}
-MAY_IMPORT_CONTROLLERS = {"experiments", "cli"}
+MAY_IMPORT_CONTROLLERS = {"experiments", "envs", "cli"}
 
 
 def module_name(path: Path) -> str:
@@ -91,7 +92,7 @@ def violations(graph: nx.DiGraph, external: dict[str, set[str]]) -> list[str]:
             found.append(f"{a} ({fa}) imports {b} ({fb}), a floor above it")
         if b.startswith("controllers") and not a.startswith("controllers"):
             if fa not in MAY_IMPORT_CONTROLLERS:
-                found.append(f"{a} ({fa}) imports {b}; only experiments and the CLI may")
+                found.append(f"{a} ({fa}) imports {b}; only experiments, envs and the CLI may")
     for a, names in external.items():
         if a.startswith("controllers"):
             bad = {n for n in names if n.split(".")[0] in SIMULATOR_PACKAGES}
@@ -118,7 +119,7 @@ def test_every_module_lives_in_a_room():
     [
         ([("auvsim.physics.plugin", "auvsim.experiments.metrics")], {}, "a floor above it"),
         ([("auvsim.sim.a", "auvsim.sim.b"), ("auvsim.sim.b", "auvsim.sim.a")], {}, "circle"),
-        ([("auvsim.sim.simulation", "controllers.pid")], {}, "only experiments and the CLI"),
+        ([("auvsim.sim.simulation", "controllers.pid")], {}, "only experiments, envs and the CLI"),
         ([], {"controllers.pid": {"mujoco"}}, "free of the simulator"),
         ([("auvsim.stray", "auvsim.errors")], {}, "not a floor"),
     ],

@@ -101,8 +101,8 @@ def run_scenario(
     plant = plant or vehicle
     ctrl = _controller(controller, vehicle, scenario, params)
     controller_name = getattr(ctrl, "name", type(ctrl).__name__)
-    guidance, desired = _desired_heading(scenario)
-    measure = _heading_sensor(scenario)
+    guidance, desired = desired_heading(scenario)
+    measure = heading_sensor(scenario)
     autopilot = HeadingAutopilot(ctrl, desired, measure)
 
     def signals() -> dict[str, float]:
@@ -112,10 +112,7 @@ def run_scenario(
             out["los_integral_s"] = guidance.integral_s
         return out
 
-    speed = scenario.speed_mps or plant.spec.nominal_speed_mps
-    waves = scenario.waves.for_vehicle(plant, speed) if scenario.waves is not None else None
-    disturbance = waves.sampler() if waves is not None else None
-    sim = Simulation(plant, scenario.current, dt_s=scenario.dt_s, disturbance=disturbance)
+    sim = scenario_simulation(scenario, plant)
     traj = sim.run(
         scenario.duration_s,
         autopilot,
@@ -160,7 +157,19 @@ def _controller(
     )
 
 
-def _desired_heading(scenario: Scenario):
+def scenario_simulation(scenario: Scenario, plant: Vehicle) -> Simulation:
+    """The scenario's water (current, wave yaw moment) around the plant, at its time step."""
+    speed = scenario.speed_mps or plant.spec.nominal_speed_mps
+    waves = scenario.waves.for_vehicle(plant, speed) if scenario.waves is not None else None
+    disturbance = waves.sampler() if waves is not None else None
+    return Simulation(plant, scenario.current, dt_s=scenario.dt_s, disturbance=disturbance)
+
+
+def desired_heading(
+    scenario: Scenario,
+) -> tuple[LineOfSight | None, Callable[[Sample], float]]:
+    """The scenario's desired-heading source, called once a control sample: its LOS guidance
+    (returned too, for the cross-track error) or its reference profile."""
     if scenario.guidance is not None:
         g = scenario.guidance
         los = LineOfSight(
@@ -171,7 +180,7 @@ def _desired_heading(scenario: Scenario):
     return None, lambda s: math.radians(ref.heading_deg(s.time_s))
 
 
-def _heading_sensor(scenario: Scenario):
+def heading_sensor(scenario: Scenario) -> Callable[[Sample], tuple[float, float]] | None:
     """Heading with white Gaussian noise (seeded); the gyro's yaw rate is taken as exact."""
     if scenario.heading_noise_deg == 0.0:
         return None

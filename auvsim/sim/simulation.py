@@ -222,7 +222,7 @@ class Simulation:
             holds = self.holds(h, speed, depth_m, thrust_n)
             for k in range(n):
                 s = self.sample()
-                self._check(s)
+                self.check(s)
                 asked = rudder_fn(s)
                 if not math.isfinite(asked):
                     raise InputError(f"rudder command at t = {s.time_s:.2f} s is {asked!r}")
@@ -333,7 +333,8 @@ class Simulation:
         value = require_range("rudder command (rad)", rudder, -limit, limit, unit="rad")
         return lambda s: value
 
-    def _check(self, s: Sample) -> None:
+    def check(self, s: Sample) -> None:
+        """Raise SimulationDiverged if the state is non-finite or physically absurd."""
         nu = s.nu
         speed = math.sqrt(nu[0] * nu[0] + nu[1] * nu[1] + nu[2] * nu[2])
         rate = math.sqrt(nu[3] * nu[3] + nu[4] * nu[4] + nu[5] * nu[5])

@@ -1,0 +1,87 @@
+"""The tasks as Gymnasium environments (auvsim/Heading-v0, auvsim/PathFollowing-v0)."""
+
+from typing import Any
+
+import gymnasium
+import numpy as np
+
+from auvsim.envs.task import NOMINAL, Randomisation, RewardWeights, Task
+from auvsim.errors import InputError
+from auvsim.experiments.scenarios import Scenario
+from auvsim.vehicles.vehicle import Vehicle
+
+
+def flat_space(task: Task) -> gymnasium.spaces.Box:
+    """The observation as one vector, its parts in `Task.observation`'s order."""
+    bound = np.concatenate([np.full(n, b) for n, b in task.observation_layout().values()])
+    return gymnasium.spaces.Box(-bound, bound, dtype=np.float64)
+
+
+ACTION_SPACE = gymnasium.spaces.Box(-1.0, 1.0, (1,), np.float64)
+
+
+class AuvEnv(gymnasium.Env):
+    """One vehicle steering by its rudder through one scenario; one step a control period.
+
+    Action: the rudder command over the rudder's limit, in [-1, 1] (beyond it the servo
+    saturates). Observation, reward, termination and randomisation: docs/envs.md. `info`
+    carries what a heading controller reads (auvsim.envs.policies.ControllerPolicy).
+    """
+
+    metadata = {"render_modes": []}  # noqa: RUF012 (Gymnasium's convention)
+    kind = ""  # "heading" or "path": the scenario must be of this kind
+
+    def __init__(
+        self,
+        scenario: str | Scenario,
+        vehicle: str | Vehicle | None = None,
+        randomisation: Randomisation = NOMINAL,
+        reward: RewardWeights | None = None,
+        duration_s: float | None = None,
+        record: bool = False,
+    ):
+        self.task = Task(scenario, vehicle, randomisation, reward, duration_s, record)
+        if self.kind and self.task.kind != self.kind:
+            raise InputError(
+                f"scenario {self.task.scenario.name!r} is a {self.task.kind} scenario; "
+                f"this environment takes {self.kind} scenarios"
+            )
+        self.observation_space = flat_space(self.task)
+        self.action_space = ACTION_SPACE
+
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[np.ndarray, dict[str, Any]]:
+        super().reset(seed=seed)
+        self.task.reset(self.np_random)
+        return self._observation(), self._info()
+
+    def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
+        command, stern_cmd = self.task.begin_step(np.asarray(action, dtype=float).reshape(-1)[0])
+        self.task.advance(command, stern_cmd)
+        reward, terminated, truncated = self.task.end_step()
+        return self._observation(), reward, terminated, truncated, self._info()
+
+    def _observation(self) -> np.ndarray:
+        return np.concatenate(list(self.task.observation().values()))
+
+    def _info(self) -> dict[str, Any]:
+        return {"time_s": self.task.sample.time_s, **self.task.measurement()}
+
+
+class HeadingEnv(AuvEnv):
+    """auvsim/Heading-v0: a heading reference (steps or tracking); heading_change by default."""
+
+    kind = "heading"
+
+    def __init__(self, scenario: str | Scenario = "heading_change", **kwargs: Any):
+        super().__init__(scenario, **kwargs)
+
+
+class PathFollowingEnv(AuvEnv):
+    """auvsim/PathFollowing-v0: LOS path following; the right-angle path_tracking by default."""
+
+    kind = "path"
+
+    def __init__(self, scenario: str | Scenario = "path_tracking", **kwargs: Any):
+        super().__init__(scenario, **kwargs)

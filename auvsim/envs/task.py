@@ -1,0 +1,325 @@
+"""One episode of a scenario, one control period a step: the core that the Gymnasium, dm_env
+and vector environments wrap.
+
+An episode is the scenario's run (auvsim.experiments.runner.run_scenario) with the rudder
+source replaced by the caller: the same Simulation (physics, servos, speed and depth hold,
+through its stepping API), the same desired-heading source (reference profile or LOS guidance)
+and the same heading sensor. Randomisation draws the episode's water, start, plant and noise
+seeds from the episode's generator. docs/envs.md states observations, reward and termination.
+"""
+
+import math
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from auvsim.errors import InputError, SimulationDiverged, require_range
+from auvsim.experiments.robustness import PlantError
+from auvsim.experiments.runner import desired_heading, heading_sensor, scenario_simulation
+from auvsim.experiments.scenarios import Scenario, WaveSpec, load_scenario
+from auvsim.physics.currents import SEED_RANGE, CurrentSpec
+from auvsim.physics.frames import wrap_pi
+from auvsim.sim.simulation import MAX_RATE_RAD_S, MAX_SPEED_MPS, Simulation, control_substeps
+from auvsim.sim.trajectory import Recorder, Trajectory
+from auvsim.vehicles.vehicle import DEFAULT_VEHICLE, Vehicle, load_vehicle
+
+# Reward scales (docs/envs.md): a 10 deg heading error costs 1 a step; errors are clipped at
+# three scales so one bad start does not swamp the return.
+HEADING_ERROR_SCALE_RAD = math.radians(10.0)
+ERROR_CLIP = 3.0
+# A path run that strays this many lookaheads off its leg has lost the path: terminated.
+LOST_PATH_LOOKAHEADS = 10.0
+WAVE_PEAK_PERIOD_S = 5.0  # the lake scenarios' sea, for waves added by randomisation
+
+
+@dataclass(frozen=True)
+class RewardWeights:
+    """reward = -(e^2 + effort u^2 + rate du^2 + cross_track c^2), e the heading error over
+    HEADING_ERROR_SCALE_RAD and c the cross-track error over the lookahead (both clipped at
+    ERROR_CLIP), u the normalised rudder command, du its change since the last step."""
+
+    effort: float = 0.01
+    rate: float = 0.1
+    cross_track: float = 1.0
+
+
+@dataclass(frozen=True)
+class Randomisation:
+    """What each episode draws from its seed. Zero widths and reseed=False: the scenario as
+    written, with its own noise and wave seeds (`NOMINAL`)."""
+
+    # a steady uniform current of speed U(lo, hi), toward a direction U(0, 360) deg, replaces
+    # the scenario's current when hi > 0
+    current_speed_mps: tuple[float, float] = (0.0, 0.0)
+    # a wave yaw moment of this fraction U(lo, hi) of the full-rudder moment replaces the
+    # scenario's waves when hi > 0 (WaveSpec.rudder_moment_fraction)
+    wave_fraction: tuple[float, float] = (0.0, 0.0)
+    initial_heading_deg: float = 0.0  # +- this, added to the scenario's start heading
+    # +- this relative error on rudder effectiveness, yaw damping N_ur and N_uv, each drawn
+    # independently (as auvsim.experiments.robustness.PlantError)
+    plant: float = 0.0
+    reseed: bool = False  # new sensor-noise and wave-phase seeds each episode
+
+    def __post_init__(self) -> None:
+        for name in ("current_speed_mps", "wave_fraction"):
+            lo, hi = getattr(self, name)
+            require_range(f"{name} low", lo, 0.0, None)
+            require_range(f"{name} high", hi, lo, None)
+        require_range("initial_heading_deg", self.initial_heading_deg, 0.0, 180.0)
+        require_range("plant", self.plant, 0.0, 0.9)
+
+
+NOMINAL = Randomisation()
+# A stated moderate set for training: any steady current to 0.3 m/s, waves to 15 % of the
+# full-rudder moment, +-30 deg start, +-20 % plant coefficients, fresh noise.
+DOMAIN = Randomisation(
+    current_speed_mps=(0.0, 0.3),
+    wave_fraction=(0.0, 0.15),
+    initial_heading_deg=30.0,
+    plant=0.2,
+    reseed=True,
+)
+
+
+def _seed(rng: np.random.Generator) -> int:
+    return int(rng.integers(SEED_RANGE[0], SEED_RANGE[1], endpoint=True))
+
+
+def episode_setup(
+    scenario: Scenario, vehicle: Vehicle, randomisation: Randomisation, rng: np.random.Generator
+) -> tuple[Scenario, Vehicle]:
+    """The scenario and plant of one episode (draws in a fixed order: the same generator state,
+    the same episode)."""
+    r = randomisation
+    changes: dict[str, object] = {}
+    lo, hi = r.current_speed_mps
+    if hi > 0.0:
+        speed, direction = rng.uniform(lo, hi), rng.uniform(0.0, 360.0)
+        changes["current"] = CurrentSpec(float(speed), float(direction))
+    lo, hi = r.wave_fraction
+    if hi > 0.0:
+        changes["waves"] = WaveSpec(float(rng.uniform(lo, hi)), WAVE_PEAK_PERIOD_S, seed=_seed(rng))
+    if r.initial_heading_deg > 0.0:
+        offset = rng.uniform(-r.initial_heading_deg, r.initial_heading_deg)
+        changes["initial_heading_deg"] = scenario.initial_heading_deg + float(offset)
+    if r.reseed:
+        changes["noise_seed"] = _seed(rng)
+        waves = changes.get("waves", scenario.waves)
+        if waves is not None:
+            changes["waves"] = replace(waves, seed=_seed(rng))
+    plant = vehicle
+    if r.plant > 0.0:
+        factors = 1.0 + rng.uniform(-r.plant, r.plant, 3)
+        plant = PlantError(*(float(f) for f in factors)).plant(vehicle)
+    return replace(scenario, **changes), plant
+
+
+class Task:
+    """A scenario as an episodic control task; `kind` is "heading" or "path".
+
+    reset(rng) starts an episode; then each step is begin_step(action) -> stepping the physics
+    one control period (Simulation.advance, or the batch path of auvsim.envs.batch with
+    `schedule`) -> end_step(). `observation` and `measurement` describe the current sample.
+    """
+
+    def __init__(
+        self,
+        scenario: str | Scenario,
+        vehicle: str | Vehicle | None = None,
+        randomisation: Randomisation = NOMINAL,
+        reward: RewardWeights | None = None,
+        duration_s: float | None = None,
+        record: bool = False,
+    ):
+        self.scenario = scenario if isinstance(scenario, Scenario) else load_scenario(scenario)
+        name = vehicle if vehicle is not None else self.scenario.vehicle or DEFAULT_VEHICLE
+        self.vehicle = name if isinstance(name, Vehicle) else load_vehicle(name)
+        if not isinstance(randomisation, Randomisation):
+            raise TypeError(f"randomisation must be a Randomisation, got {randomisation!r}")
+        self.randomisation = randomisation
+        self.weights = reward or RewardWeights()
+        self.kind = "path" if self.scenario.guidance is not None else "heading"
+        self.control_period_s = self.scenario.control_period_s
+        self.substeps = control_substeps(self.control_period_s, self.scenario.dt_s)
+        duration = self.scenario.duration_s if duration_s is None else duration_s
+        require_range("duration_s", duration, 0.0, self.scenario.duration_s, low_open=True)
+        # as Simulation.run: samples 0 .. n-1, one step per control period between them
+        self.steps_per_episode = math.floor(duration / self.control_period_s + 1e-9)
+        if self.steps_per_episode < 1:
+            raise InputError(f"duration_s {duration} is shorter than one control period")
+        self.record = record
+        self.limit_rad = self.vehicle.spec.rudder.limit_rad
+        self.sim: Simulation | None = None
+        self.trajectory: Trajectory | None = None
+
+    # -- episode -----------------------------------------------------------------------------
+    def reset(self, rng: np.random.Generator) -> None:
+        scenario, plant = episode_setup(self.scenario, self.vehicle, self.randomisation, rng)
+        self.episode_scenario, self.plant = scenario, plant
+        self.guidance, self._desired = desired_heading(scenario)
+        self._measure = heading_sensor(scenario)
+        sim = scenario_simulation(scenario, plant)
+        self.sim = sim
+        speed = scenario.speed_mps or plant.spec.nominal_speed_mps
+        with sim.layer:
+            sim.reset(math.radians(scenario.initial_heading_deg), speed, scenario.depth_m)
+        self._holds = sim.holds(self.control_period_s, speed, scenario.depth_m, None)
+        self._recorder = (
+            Recorder(self.steps_per_episode + 1, sim.record_meta(self.control_period_s),
+                     sim.layer.current)
+            if self.record else None
+        )  # fmt: skip
+        self.k = 0
+        self.last_action = 0.0
+        self.diverged = False
+        self._read_sample()
+
+    def begin_step(self, action: float) -> tuple[float, float]:
+        """Take the normalised rudder command (1 = the rudder's limit) for this control period;
+        returns the servo commands (rudder, stern plane, rad) and sets the thrust (speed and
+        depth hold)."""
+        if self.sim is None or self.done:
+            raise RuntimeError("reset the task before stepping it")
+        asked = float(action) * self.limit_rad
+        if not math.isfinite(asked):
+            raise InputError(f"rudder action at t = {self.sample.time_s:.2f} s is {action!r}")
+        # beyond +-1 the servo saturates, as Simulation.run; the record keeps what was asked
+        u = min(max(float(action), -1.0), 1.0)
+        stern_cmd = self.sim.hold(self.sample, self._holds)
+        self._store(asked)
+        self._du = u - self.last_action
+        self.last_action = u
+        return min(max(asked, -self.limit_rad), self.limit_rad), stern_cmd
+
+    def advance(self, command: float, stern_cmd: float) -> None:
+        """The physics of one control period on this process's thread. The layer is installed
+        for the period only: MuJoCo's callback is global, and a Python one left installed
+        between calls would serve (and break) every other model the process compiles."""
+        with self.sim.layer:
+            self.sim.advance(command, stern_cmd, self.substeps)
+
+    def schedule(self, command: float, stern_cmd: float) -> np.ndarray:
+        """The servo set points of each physics step of the period, for the batch path."""
+        return self.sim.servo_schedule(command, stern_cmd, self.substeps)
+
+    def end_step(self) -> tuple[float, bool, bool]:
+        """After the period's physics: the new sample's reward, terminated, truncated."""
+        self.k += 1
+        self._read_sample()
+        if self.diverged:
+            return -self.worst_reward, True, False
+        lost = self._lost
+        return self.reward(), lost, self.k >= self.steps_per_episode and not lost
+
+    @property
+    def done(self) -> bool:
+        return self.diverged or self.k >= self.steps_per_episode or self._lost
+
+    @property
+    def _lost(self) -> bool:
+        g = self.guidance
+        return g is not None and abs(g.cross_track_m) > LOST_PATH_LOOKAHEADS * g.lookahead_m
+
+    # -- what the sample shows ---------------------------------------------------------------
+    def _read_sample(self) -> None:
+        s = self.sim.sample()
+        try:
+            self.sim.check(s)
+        except SimulationDiverged:
+            self.diverged = True
+        self.sample = s
+        # once a sample, as run_scenario: the LOS state and the noise draws advance here
+        self.desired_rad = self._desired(s)
+        self.measured_heading_rad, self.measured_rate_rad_s = (
+            (s.heading_rad, s.nu[5]) if self._measure is None else self._measure(s)
+        )
+
+    def _store(self, asked_rad: float) -> None:
+        if self._recorder is None:
+            return
+        s, sim = self.sample, self.sim
+        extras = {
+            "desired_heading_deg": math.degrees(self.desired_rad),
+            "measured_heading_deg": math.degrees(self.measured_heading_rad),
+        }
+        if self.guidance is not None:
+            extras["cross_track_m"] = self.guidance.cross_track_m
+            extras["los_integral_s"] = self.guidance.integral_s
+        thrust = float(sim.data.ctrl[sim.model.actuator("thrust").id])
+        self._recorder.store(self.k, self.k * self.control_period_s, s, asked_rad, thrust,
+                             sim.layer, extras)  # fmt: skip
+
+    def finish_record(self, action: float | None = None) -> Trajectory:
+        """The episode's trajectory; the last sample records `action` (as Simulation.run asks
+        its rudder source at the last sample without applying it), else the last command."""
+        if self._recorder is None:
+            raise RuntimeError("this task does not record (record=False)")
+        if self.k < len(self._recorder.trajectory):
+            self.sim.hold(self.sample, self._holds)  # the thrust of that sample, as recorded there
+            self._store((self.last_action if action is None else float(action)) * self.limit_rad)
+        traj = self._recorder.trajectory
+        if self.k + 1 < len(traj):  # ended early: keep the samples reached
+            traj.columns = {name: c[: self.k + 1] for name, c in traj.columns.items()}
+        return traj
+
+    def measurement(self) -> dict[str, float]:
+        """What a heading controller reads this sample (the controller protocol's inputs)."""
+        return {
+            "desired_heading_rad": self.desired_rad,
+            "heading_rad": self.measured_heading_rad,
+            "yaw_rate_rad_s": self.measured_rate_rad_s,
+            "rudder_rad": self.sample.rudder_rad,
+        }
+
+    def observation_layout(self) -> dict[str, tuple[int, float]]:
+        """The observation's parts in order: (size, bound); each value lies in +-bound."""
+        layout = {
+            "heading_error": (2, 1.0),
+            "yaw_rate": (1, MAX_RATE_RAD_S),
+            "rudder": (2, 1.0),
+            "speed": (1, MAX_SPEED_MPS),
+        }
+        return (
+            {**layout, "cross_track": (1, LOST_PATH_LOOKAHEADS)} if self.kind == "path" else layout
+        )
+
+    def observation(self) -> dict[str, np.ndarray]:
+        """Heading error (sin, cos; measured heading), yaw rate (rad/s), rudder (actual and
+        last command over the limit), speed through the water (m/s), and for paths the
+        cross-track error over the lookahead. Each is clipped to its bound (observation_layout)
+        and non-finite values (a diverged state) read 0."""
+        e = wrap_pi(self.desired_rad - self.measured_heading_rad)
+        s = self.sample
+        obs = {
+            "heading_error": np.array([math.sin(e), math.cos(e)]),
+            "yaw_rate": np.array([self.measured_rate_rad_s]),
+            "rudder": np.array([s.rudder_rad / self.limit_rad, self.last_action]),
+            "speed": np.array([s.nu_r[0]]),
+        }
+        if self.guidance is not None:
+            obs["cross_track"] = np.array([self.guidance.cross_track_m / self.guidance.lookahead_m])
+        layout = self.observation_layout()
+        return {
+            k: np.clip(
+                np.nan_to_num(v, nan=0.0, posinf=0.0, neginf=0.0), -layout[k][1], layout[k][1]
+            )
+            for k, v in obs.items()
+        }
+
+    def reward(self) -> float:
+        """The step's reward (RewardWeights) on the true heading, not the measured one."""
+        w = self.weights
+        e = wrap_pi(self.desired_rad - self.sample.heading_rad) / HEADING_ERROR_SCALE_RAD
+        e = min(abs(e), ERROR_CLIP)
+        cost = e * e + w.effort * self.last_action**2 + w.rate * self._du**2
+        if self.guidance is not None:
+            c = min(abs(self.guidance.cross_track_m) / self.guidance.lookahead_m, ERROR_CLIP)
+            cost += w.cross_track * c * c
+        return -cost
+
+    @property
+    def worst_reward(self) -> float:
+        """The largest cost a step can have; a diverged step costs it."""
+        w = self.weights
+        worst = ERROR_CLIP**2 + w.effort + 4.0 * w.rate
+        return worst + (w.cross_track * ERROR_CLIP**2 if self.kind == "path" else 0.0)
