@@ -13,8 +13,7 @@ from auvsim.vehicles.vehicle import Vehicle
 
 def flat_space(task: Task) -> gymnasium.spaces.Box:
     """The observation as one vector, its parts in `Task.observation`'s order."""
-    bound = np.concatenate([np.full(n, b) for n, b in task.observation_layout().values()])
-    return gymnasium.spaces.Box(-bound, bound, dtype=np.float64)
+    return gymnasium.spaces.Box(-task.bounds, task.bounds, dtype=np.float64)
 
 
 ACTION_SPACE = gymnasium.spaces.Box(-1.0, 1.0, (1,), np.float64)
@@ -63,7 +62,7 @@ class AuvEnv(gymnasium.Env):
         return self._observation(), reward, terminated, truncated, self._info()
 
     def _observation(self) -> np.ndarray:
-        return np.concatenate(list(self.task.observation().values()))
+        return self.task.observation_vector()
 
     def _info(self) -> dict[str, Any]:
         return {"time_s": self.task.sample.time_s, **self.task.measurement()}

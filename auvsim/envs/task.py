@@ -149,6 +149,8 @@ class Task:
             raise InputError(f"duration_s {duration} is shorter than one control period")
         self.record = record
         self.limit_rad = self.vehicle.spec.rudder.limit_rad
+        self.bounds = np.concatenate([np.full(n, b) for n, b in self.observation_layout().values()])
+        self._bound_list = self.bounds.tolist()
         self.sim: Simulation | None = None
         self.trajectory: Trajectory | None = None
 
@@ -283,28 +285,34 @@ class Task:
             {**layout, "cross_track": (1, LOST_PATH_LOOKAHEADS)} if self.kind == "path" else layout
         )
 
-    def observation(self) -> dict[str, np.ndarray]:
+    def observation_vector(self) -> np.ndarray:
         """Heading error (sin, cos; measured heading), yaw rate (rad/s), rudder (actual and
         last command over the limit), speed through the water (m/s), and for paths the
-        cross-track error over the lookahead. Each is clipped to its bound (observation_layout)
-        and non-finite values (a diverged state) read 0."""
+        cross-track error over the lookahead, in one vector. Each is clipped to its bound
+        (observation_layout) and non-finite values (a diverged state) read 0."""
         e = wrap_pi(self.desired_rad - self.measured_heading_rad)
         s = self.sample
-        obs = {
-            "heading_error": np.array([math.sin(e), math.cos(e)]),
-            "yaw_rate": np.array([self.measured_rate_rad_s]),
-            "rudder": np.array([s.rudder_rad / self.limit_rad, self.last_action]),
-            "speed": np.array([s.nu_r[0]]),
-        }
+        values = [
+            math.sin(e), math.cos(e), self.measured_rate_rad_s, s.rudder_rad / self.limit_rad,
+            self.last_action, s.nu_r[0],
+        ]  # fmt: skip
         if self.guidance is not None:
-            obs["cross_track"] = np.array([self.guidance.cross_track_m / self.guidance.lookahead_m])
-        layout = self.observation_layout()
-        return {
-            k: np.clip(
-                np.nan_to_num(v, nan=0.0, posinf=0.0, neginf=0.0), -layout[k][1], layout[k][1]
-            )
-            for k, v in obs.items()
-        }
+            values.append(self.guidance.cross_track_m / self.guidance.lookahead_m)
+        # scalar clipping: numpy's nan_to_num and clip cost more than the rest of a step here
+        return np.array(
+            [
+                min(max(v, -b), b) if math.isfinite(v) else 0.0
+                for v, b in zip(values, self._bound_list, strict=True)
+            ]
+        )
+
+    def observation(self) -> dict[str, np.ndarray]:
+        """observation_vector's parts by name (observation_layout)."""
+        vector, out, start = self.observation_vector(), {}, 0
+        for name, (size, _) in self.observation_layout().items():
+            out[name] = vector[start : start + size]
+            start += size
+        return out
 
     def reward(self) -> float:
         """The step's reward (RewardWeights) on the true heading, not the measured one."""

@@ -28,12 +28,13 @@ _lock = threading.Lock()
 _compiled: list = []  # [(cfunc, ctypes function pointer)] once built, [None] if unavailable
 
 
-def _mj_factor_m_address() -> int | None:
-    """Address of mj_factorM in the shared library the Python bindings load, or None."""
+def mujoco_function_address(name: str) -> int | None:
+    """Address of MuJoCo's C function `name` in the shared library the Python bindings load,
+    or None."""
     pattern = os.path.join(os.path.dirname(mujoco.__file__), "libmujoco*")
     for path in sorted(glob.glob(pattern)):
         try:
-            return ctypes.cast(ctypes.CDLL(path).mj_factorM, ctypes.c_void_p).value
+            return ctypes.cast(getattr(ctypes.CDLL(path), name), ctypes.c_void_p).value
         except (OSError, AttributeError):
             continue
     return None
@@ -45,7 +46,7 @@ def native_callback():
     None where MuJoCo's shared library cannot be found."""
     with _lock:
         if not _compiled:
-            factor_m = _mj_factor_m_address()
+            factor_m = mujoco_function_address("mj_factorM")
             if factor_m is None:
                 _compiled.append(None)
             else:
@@ -98,6 +99,12 @@ def register(data_address: int, args: tuple) -> bool:
         _TABLE[i, 1:] = row[1:]
         _TABLE[i, k.DATA] = data_address
     return True
+
+
+def registered(data_addresses: np.ndarray) -> np.ndarray:
+    """Whether each MjData address has a row (the compiled callback serves it)."""
+    with _lock:
+        return np.isin(data_addresses, _TABLE[:, k.DATA])
 
 
 def unregister(data_address: int) -> None:

@@ -1,0 +1,163 @@
+"""N vehicles as one Gymnasium VectorEnv, their physics stepped together in compiled code.
+
+Each sub-environment is a Task (its own MjModel, MjData, plant, water and seeds), so env i of
+a vector seeded s runs exactly the episodes of AuvEnv reset with seed s + i (Gymnasium's
+convention). Per control period the sensors, the speed and depth holds and the servo schedule
+run per vehicle in Python (the simulator's own code); the physics of every vehicle whose layer
+the compiled callback can serve (still water or a steady current, no wave callback) runs in
+one BatchStepper call on `nthread` threads; the others step one by one afterwards, on this
+thread, through their Python callback. Autoreset: Gymnasium's NEXT_STEP mode.
+"""
+
+from typing import Any
+
+import gymnasium
+import numpy as np
+from gymnasium.utils import seeding
+from gymnasium.vector import AutoresetMode
+from gymnasium.vector.utils import batch_space
+
+from auvsim.envs.batch import BatchStepper
+from auvsim.envs.gym_env import ACTION_SPACE, flat_space
+from auvsim.envs.task import NOMINAL, Randomisation, RewardWeights, Task
+from auvsim.experiments.scenarios import Scenario
+from auvsim.sim.simulation import Simulation
+from auvsim.vehicles.vehicle import Vehicle
+
+PIPELINE_CHUNKS_PER_THREAD = 4
+INFO_KEYS = ("time_s", "desired_heading_rad", "heading_rad", "yaw_rate_rad_s", "rudder_rad")
+
+
+class AuvVectorEnv(gymnasium.vector.VectorEnv):
+    """num_envs copies of one scenario's task (each with its own randomised episodes)."""
+
+    metadata = {"autoreset_mode": AutoresetMode.NEXT_STEP}  # noqa: RUF012 (Gymnasium's)
+
+    def __init__(
+        self,
+        num_envs: int,
+        scenario: str | Scenario = "heading_change",
+        vehicle: str | Vehicle | None = None,
+        randomisation: Randomisation = NOMINAL,
+        reward: RewardWeights | None = None,
+        duration_s: float | None = None,
+        nthread: int = 2,
+    ):
+        if num_envs < 1:
+            raise ValueError(f"num_envs must be >= 1, got {num_envs}")
+        first = Task(scenario, vehicle, randomisation, reward, duration_s)
+        # one scenario and vehicle, loaded once
+        self.tasks = [first] + [
+            Task(first.scenario, first.vehicle, randomisation, reward, duration_s)
+            for _ in range(num_envs - 1)
+        ]
+        self.num_envs = num_envs
+        self.single_observation_space = flat_space(first)
+        self.single_action_space = ACTION_SPACE
+        self.observation_space = batch_space(self.single_observation_space, num_envs)
+        self.action_space = batch_space(self.single_action_space, num_envs)
+        self._rngs: list[np.random.Generator | None] = [None] * num_envs
+        self._native = np.zeros(num_envs, dtype=bool)
+        self._autoreset = np.zeros(num_envs, dtype=bool)
+        self._stepper: BatchStepper | None = None
+        self._nthread = nthread
+
+    # -- Gymnasium's API ---------------------------------------------------------------------
+    def reset(
+        self, *, seed: int | list[int | None] | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[np.ndarray, dict[str, Any]]:
+        seeds = (
+            [None if seed is None else seed + i for i in range(self.num_envs)]
+            if not isinstance(seed, list)
+            else seed
+        )
+        if len(seeds) != self.num_envs:
+            raise ValueError(f"{len(seeds)} seeds for {self.num_envs} environments")
+        for i, s in enumerate(seeds):
+            self._reset_one(i, s)
+        self._autoreset[:] = False
+        return self._observations(), self._infos()
+
+    def step(
+        self, actions: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
+        actions = np.asarray(actions, dtype=float).reshape(self.num_envs, -1)[:, 0]
+        rewards = np.zeros(self.num_envs)
+        terminated = np.zeros(self.num_envs, dtype=bool)
+        truncated = np.zeros(self.num_envs, dtype=bool)
+        stepping = ~self._autoreset
+        for i in np.flatnonzero(self._autoreset):
+            self._reset_one(i, None)
+        # a pipeline: each chunk's physics runs on a pool thread while this thread prepares
+        # the next chunk, then reads the finished ones (the holds, sensors and rewards are
+        # Python; overlapping them with the compiled physics keeps both cores busy)
+        indices = np.flatnonzero(stepping & self._native)
+        chunk = max(1, -(-len(indices) // (PIPELINE_CHUNKS_PER_THREAD * max(self._nthread, 1))))
+        running = []
+        for start in range(0, len(indices), chunk):
+            part = indices[start : start + chunk]
+            schedules = [
+                self.tasks[i].schedule(*self.tasks[i].begin_step(actions[i])) for i in part
+            ]
+            sims = [self.tasks[i].sim for i in part]
+            stepper = self._batch_stepper(sims[0])
+            future = stepper.submit(
+                [s.model for s in sims], [s.data for s in sims], np.array(schedules)
+            )
+            running.append((part, future))
+        for part, future in running:
+            future.result()
+            for i in part:
+                rewards[i], terminated[i], truncated[i] = self.tasks[i].end_step()
+        # after the batch: while one of these is installed, MuJoCo's callback is Python's
+        for i in np.flatnonzero(stepping & ~self._native):
+            task = self.tasks[i]
+            task.advance(*task.begin_step(actions[i]))
+            rewards[i], terminated[i], truncated[i] = task.end_step()
+        self._autoreset = terminated | truncated
+        return self._observations(), rewards, terminated, truncated, self._infos()
+
+    def close_extras(self, **kwargs: Any) -> None:
+        for i in range(self.num_envs):
+            self._remove_layer(i)
+        if self._stepper is not None:
+            self._stepper.close()
+
+    # -- inside ------------------------------------------------------------------------------
+    def _reset_one(self, i: int, seed: int | None) -> None:
+        if seed is not None or self._rngs[i] is None:
+            self._rngs[i], _ = seeding.np_random(seed)
+        self._remove_layer(i)
+        self.tasks[i].reset(self._rngs[i])
+        self._native[i] = self._install_layer(i)
+
+    def _install_layer(self, i: int) -> bool:
+        """Keep the layer installed between steps if the compiled callback serves it (it is
+        safe for other models); a layer needing Python is installed per step by its Task."""
+        layer = self.tasks[i].sim.layer
+        layer.install()
+        if not layer.native:
+            layer.remove()
+        return layer.native
+
+    def _remove_layer(self, i: int) -> None:
+        sim = self.tasks[i].sim
+        if sim is not None and sim.layer.installed:
+            sim.layer.remove()
+
+    def _batch_stepper(self, sim: Simulation) -> BatchStepper:
+        if self._stepper is None:
+            columns = tuple(sim.model.actuator(n).id for n in ("rudder_servo", "stern_plane_servo"))
+            self._stepper = BatchStepper(columns, self._nthread)
+        return self._stepper
+
+    def _observations(self) -> np.ndarray:
+        return np.stack([t.observation_vector() for t in self.tasks])
+
+    def _infos(self) -> dict[str, Any]:
+        rows = [{"time_s": t.sample.time_s, **t.measurement()} for t in self.tasks]
+        infos: dict[str, Any] = {}
+        for key in INFO_KEYS:
+            infos[key] = np.array([r[key] for r in rows], dtype=float)
+            infos[f"_{key}"] = np.ones(self.num_envs, dtype=bool)
+        return infos

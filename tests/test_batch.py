@@ -1,0 +1,128 @@
+"""The batch path: the vector env's episodes are the single env's to the bit (batched compiled
+physics and the serial Python path alike, autoreset included), guarded rollout is a Python
+mj_step loop to the bit, and an MjData without a layer is refused, never simulated."""
+
+import mujoco
+import numpy as np
+import pytest
+
+from auvsim.envs.batch import BatchStepper, NoLayerError, rollout
+from auvsim.envs.gym_env import AuvEnv
+from auvsim.envs.task import DOMAIN, Randomisation, Task
+from auvsim.envs.vector import AuvVectorEnv
+
+WATER = Randomisation(current_speed_mps=(0.0, 0.3), initial_heading_deg=30.0, plant=0.2)
+
+
+def compare_with_singles(vector: AuvVectorEnv, scenario, randomisation, steps: int) -> None:
+    n = vector.num_envs
+    singles = [AuvEnv(scenario, randomisation=randomisation, duration_s=2.0) for _ in range(n)]
+    obs, info = vector.reset(seed=10)
+    assert np.array_equal(obs, np.stack([e.reset(seed=10 + i)[0] for i, e in enumerate(singles)]))
+    actions = np.random.default_rng(0).uniform(-1.2, 1.2, (steps, n, 1))
+    ended = np.zeros(n, dtype=bool)
+    for a in actions:
+        obs, rewards, terminated, truncated, info = vector.step(a)
+        for i, env in enumerate(singles):
+            if ended[i]:  # NEXT_STEP autoreset: this step only resets
+                expected, reward, done = env.reset()[0], 0.0, False
+            else:
+                expected, reward, term, trunc, _ = env.step(a[i])
+                done = term or trunc
+            assert np.array_equal(obs[i], expected) and rewards[i] == reward
+            assert terminated[i] or truncated[i] if done else not (terminated[i] or truncated[i])
+            ended[i] = done
+        assert info["heading_rad"].shape == (n,) and info["_heading_rad"].all()
+    assert ended.any() or vector.tasks[0].k > 0
+
+
+@pytest.mark.parametrize("nthread", [0, 2])
+def test_batched_vector_env_is_the_single_env_to_the_bit(nthread):
+    """Steady currents and plant errors: every layer compiled, the physics batched. 2 s
+    episodes of 20 steps, 45 steps: two autoresets."""
+    vector = AuvVectorEnv(5, "tracking", randomisation=WATER, duration_s=2.0, nthread=nthread)
+    compare_with_singles(vector, "tracking", WATER, 45)
+    assert vector._native.all()
+    vector.close()
+
+
+def test_vector_env_with_waves_steps_serially_and_identically():
+    """Waves need the Python callback: those vehicles step one by one, the same bits."""
+    vector = AuvVectorEnv(3, "path_tracking", randomisation=DOMAIN, duration_s=2.0)
+    compare_with_singles(vector, "path_tracking", DOMAIN, 12)
+    assert not vector._native.any()
+    vector.close()
+
+
+def layered_tasks(n: int) -> list[Task]:
+    tasks = [Task("tracking") for _ in range(n)]
+    for t in tasks:
+        t.reset(np.random.default_rng(0))
+        t.sim.layer.install()
+    return tasks
+
+
+def test_guarded_rollout_is_a_python_mj_step_loop_to_the_bit():
+    tasks = layered_tasks(2)
+    try:
+        m, d = tasks[0].sim.model, tasks[0].sim.data
+        spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
+        start = np.empty(mujoco.mj_stateSize(m, spec))
+        mujoco.mj_getState(m, d, start, spec)
+        d.ctrl[m.actuator("rudder_servo").id] = 0.1
+        control = np.tile(d.ctrl, (3, 50, 1))
+        states, _ = rollout(m, [t.sim.data for t in tasks], np.tile(start, (3, 1)), control)
+        mujoco.mj_setState(m, d, start, spec)
+        for _ in range(50):
+            mujoco.mj_step(m, d)
+        final = np.empty_like(start)
+        mujoco.mj_getState(m, d, final, spec)
+        assert all(np.array_equal(states[i, -1], final) for i in range(3))
+        assert not np.array_equal(final, start)
+    finally:
+        for t in tasks:
+            t.sim.layer.remove()
+
+
+def test_rollout_without_a_layer_is_refused():
+    """What the guard prevents: unguarded, a bare MjData sinks (it weighs more than the water
+    it displaces, which only the layer knows)."""
+    task = layered_tasks(1)[0]
+    m = task.sim.model
+    task.sim.layer.remove()
+    bare = mujoco.MjData(m)
+    spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
+    start = np.empty(mujoco.mj_stateSize(m, spec))
+    mujoco.mj_getState(m, task.sim.data, start, spec)
+    states, _ = mujoco.rollout.rollout(m, bare, start[None], nstep=200)
+    z0, z1 = start[1 + 2], states[0, -1, 1 + 2]  # time, then qpos (z up)
+    assert z1 < z0 - 0.1
+    with pytest.raises(NoLayerError, match=r"MjData \[0\] have no"):
+        rollout(m, [bare], start[None], nstep=10)
+
+
+def test_batch_stepper_refuses_unserved_data_and_a_python_callback():
+    tasks = layered_tasks(2)
+    sims = [t.sim for t in tasks]
+    models, data = [s.model for s in sims], [s.data for s in sims]
+    columns = (0, 1)
+    stepper = BatchStepper(columns, nthread=0)
+    schedules = np.zeros((2, 10, 2))
+    try:
+        stepper.step(models, data, schedules)  # served: steps
+        assert data[0].time == pytest.approx(0.1)
+        sims[1].layer.remove()
+        with pytest.raises(NoLayerError, match=r"MjData \[1\]"):
+            stepper.step(models, data, schedules)
+        sims[1].layer.install()
+        waves = Task("lake_40")
+        waves.reset(np.random.default_rng(0))
+        with waves.sim.layer:  # a layer needing Python: the callback is no longer compiled
+            with pytest.raises(NoLayerError, match="not the compiled one"):
+                stepper.step(models, data, schedules)
+        assert data[0].time == pytest.approx(0.1)  # refused steps did not run
+    finally:
+        for s in sims:
+            if s.layer.installed:
+                s.layer.remove()
+        stepper.close()
