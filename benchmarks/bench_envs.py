@@ -16,6 +16,7 @@ single env. Not a test: the numbers depend on the machine; the ratios are what t
 """
 
 import argparse
+import os
 import statistics
 import time
 
@@ -30,34 +31,55 @@ from auvsim.envs.vector import AuvVectorEnv
 SIZES = (1, 16, 64)
 
 
-def time_single(scenario: str, vehicle: str, periods: int) -> float:
+class Clock:
+    """Wall and process CPU time (all threads) of a block, as env-steps per second of each:
+    on a shared machine the CPU rate shows the work done whatever else runs."""
+
+    def __init__(self, env_steps: int):
+        self.env_steps = env_steps
+
+    def __enter__(self) -> "Clock":
+        self.wall, self.cpu = time.perf_counter(), time.process_time()
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.rates = (
+            self.env_steps / (time.perf_counter() - self.wall),
+            self.env_steps / (time.process_time() - self.cpu),
+        )
+
+
+def time_single(scenario: str, vehicle: str, periods: int) -> tuple[float, float]:
     env = AuvEnv(scenario, vehicle)
     actions = np.random.default_rng(0).uniform(-1.0, 1.0, (periods, 1))
     env.reset(seed=0)
-    start = time.perf_counter()
-    for a in actions:
-        env.step(a)
-    return periods / (time.perf_counter() - start)
+    with Clock(periods) as clock:
+        for a in actions:
+            env.step(a)
+    return clock.rates
 
 
-def time_vector(scenario: str, vehicle: str, n: int, periods: int, nthread: int) -> float:
+def time_vector(
+    scenario: str, vehicle: str, n: int, periods: int, nthread: int
+) -> tuple[float, float]:
     env = AuvVectorEnv(n, scenario, vehicle, nthread=nthread)
     actions = np.random.default_rng(0).uniform(-1.0, 1.0, (periods, n, 1))
     env.reset(seed=0)
     try:
-        start = time.perf_counter()
-        for a in actions:
-            env.step(a)
-        return n * periods / (time.perf_counter() - start)
+        with Clock(n * periods) as clock:
+            for a in actions:
+                env.step(a)
+        return clock.rates
     finally:
         env.close()
 
 
-def time_rollout(scenario: str, vehicle: str, n: int, periods: int, nthread: int) -> float:
+def time_rollout(
+    scenario: str, vehicle: str, n: int, periods: int, nthread: int
+) -> tuple[float, float]:
     tasks = [Task(scenario, vehicle) for _ in range(max(nthread, 1))]
     for t in tasks:
-        t.reset(np.random.default_rng(0))
-        t.sim.layer.install()
+        t.reset(np.random.default_rng(0))  # still water: the layer stays installed
     try:
         m = tasks[0].sim.model
         spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
@@ -66,12 +88,12 @@ def time_rollout(scenario: str, vehicle: str, n: int, periods: int, nthread: int
         control = np.tile(tasks[0].sim.data.ctrl, (n, 1, 1))
         nstep = periods * tasks[0].substeps
         data = [t.sim.data for t in tasks]
-        start = time.perf_counter()
-        rollout(m, data, np.tile(state, (n, 1)), control, nstep=nstep)
-        return n * periods / (time.perf_counter() - start)
+        with Clock(n * periods) as clock:
+            rollout(m, data, np.tile(state, (n, 1)), control, nstep=nstep)
+        return clock.rates
     finally:
         for t in tasks:
-            t.sim.layer.remove()
+            t.close()
 
 
 def main() -> None:
@@ -86,7 +108,7 @@ def main() -> None:
     # warm up: numba's compiled functions, thread pools
     time_vector(a.scenario, a.vehicle, 2, 2, a.nthread)
     time_rollout(a.scenario, a.vehicle, 2, 2, a.nthread)
-    runs: dict[str, list[float]] = {}
+    runs: dict[str, list[tuple[float, float]]] = {}
     for _ in range(a.repeats):
         runs.setdefault("single", []).append(time_single(a.scenario, a.vehicle, a.periods))
         for n in SIZES:
@@ -97,18 +119,30 @@ def main() -> None:
             runs.setdefault(f"rollout {n}", []).append(
                 time_rollout(a.scenario, a.vehicle, n, periods, a.nthread)
             )
-    med = {k: statistics.median(v) for k, v in runs.items()}
+    wall = {k: statistics.median(r[0] for r in v) for k, v in runs.items()}
+    cpu = {k: statistics.median(r[1] for r in v) for k, v in runs.items()}
     task = Task(a.scenario, a.vehicle)
     print(
         f"{a.scenario} on {a.vehicle}: one env step = {task.control_period_s} s = "
-        f"{task.substeps} physics steps; {a.nthread} threads; medians of {a.repeats}\n"
+        f"{task.substeps} physics steps; {a.nthread} threads; medians of {a.repeats}; "
+        f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores\n"
     )
-    print("| N | vector env-steps/s | bare rollout env-steps/s | vector / rollout | vector / single |")  # noqa: E501
-    print("| --- | --- | --- | --- | --- |")
+    print(
+        "| N | vector env-steps/s | bare rollout env-steps/s | vector / rollout | "
+        "vector / single | vector / rollout, per CPU second |"
+    )
+    print("| --- | --- | --- | --- | --- | --- |")
     for n in SIZES:
-        v, r = med[f"vector {n}"], med[f"rollout {n}"]
-        print(f"| {n} | {v:,.0f} | {r:,.0f} | {v / r:.2f} | {v / med['single']:.2f} |")
-    print(f"\nsingle AuvEnv, Python loop: {med['single']:,.0f} env-steps/s")
+        v, r = wall[f"vector {n}"], wall[f"rollout {n}"]
+        ratio_cpu = cpu[f"vector {n}"] / cpu[f"rollout {n}"]
+        print(
+            f"| {n} | {v:,.0f} | {r:,.0f} | {v / r:.2f} | {v / wall['single']:.2f} | "
+            f"{ratio_cpu:.2f} |"
+        )
+    print(
+        f"\nsingle AuvEnv, Python loop: {wall['single']:,.0f} env-steps/s "
+        f"({cpu['single']:,.0f} per CPU second)"
+    )
 
 
 if __name__ == "__main__":

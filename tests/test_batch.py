@@ -42,7 +42,7 @@ def test_batched_vector_env_is_the_single_env_to_the_bit(nthread):
     episodes of 20 steps, 45 steps: two autoresets."""
     vector = AuvVectorEnv(5, "tracking", randomisation=WATER, duration_s=2.0, nthread=nthread)
     compare_with_singles(vector, "tracking", WATER, 45)
-    assert vector._native.all()
+    assert all(t.persistent for t in vector.tasks)
     vector.close()
 
 
@@ -50,15 +50,14 @@ def test_vector_env_with_waves_steps_serially_and_identically():
     """Waves need the Python callback: those vehicles step one by one, the same bits."""
     vector = AuvVectorEnv(3, "path_tracking", randomisation=DOMAIN, duration_s=2.0)
     compare_with_singles(vector, "path_tracking", DOMAIN, 12)
-    assert not vector._native.any()
+    assert not any(t.persistent for t in vector.tasks)
     vector.close()
 
 
 def layered_tasks(n: int) -> list[Task]:
     tasks = [Task("tracking") for _ in range(n)]
     for t in tasks:
-        t.reset(np.random.default_rng(0))
-        t.sim.layer.install()
+        t.reset(np.random.default_rng(0))  # still water: the layer stays installed
     return tasks
 
 
@@ -81,7 +80,7 @@ def test_guarded_rollout_is_a_python_mj_step_loop_to_the_bit():
         assert not np.array_equal(final, start)
     finally:
         for t in tasks:
-            t.sim.layer.remove()
+            t.close()
 
 
 def test_rollout_without_a_layer_is_refused():

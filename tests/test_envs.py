@@ -180,3 +180,26 @@ def test_wrong_kind_of_scenario_is_refused():
         HeadingEnv("path_tracking")
     with pytest.raises(InputError, match="heading scenario"):
         PathFollowingEnv("tracking")
+
+
+def test_envs_leave_no_python_callback_installed_and_release_their_layers():
+    """A layer needing Python (waves) is installed for its periods only: one left installed
+    would break compiling any other model. A compiled one stays until close or collection."""
+    from auvsim.physics.plugin import DISPATCHER
+
+    before = DISPATCHER.active
+    waves = HeadingEnv("lake_40", duration_s=5.0)
+    waves.reset(seed=0)
+    waves.step(np.array([0.1]))
+    assert DISPATCHER.active == before
+    still = HeadingEnv("tracking", duration_s=5.0)  # compiles a model mid-episode
+    still.reset(seed=0)
+    assert DISPATCHER.active == before + 1
+    waves.step(np.array([0.1]))  # both served: the Python callback for the period
+    still.step(np.array([0.1]))
+    del still  # collected: its layer goes
+    assert DISPATCHER.active == before
+    other = HeadingEnv("tracking", duration_s=5.0)
+    other.reset(seed=0)
+    other.close()
+    assert DISPATCHER.active == before

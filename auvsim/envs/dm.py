@@ -57,5 +57,8 @@ class AuvDmEnv(dm_env.Environment):
     def action_spec(self) -> specs.BoundedArray:
         return specs.BoundedArray((1,), np.float64, -1.0, 1.0, "rudder")
 
+    def close(self) -> None:
+        self.task.close()
+
     def _observation(self) -> OrderedDict[str, np.ndarray]:
         return OrderedDict(self.task.observation())

@@ -61,6 +61,9 @@ class AuvEnv(gymnasium.Env):
         reward, terminated, truncated = self.task.end_step()
         return self._observation(), reward, terminated, truncated, self._info()
 
+    def close(self) -> None:
+        self.task.close()
+
     def _observation(self) -> np.ndarray:
         return self.task.observation_vector()
 

@@ -9,6 +9,7 @@ seeds from the episode's generator. docs/envs.md states observations, reward and
 """
 
 import math
+import weakref
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -19,6 +20,7 @@ from auvsim.experiments.runner import desired_heading, heading_sensor, scenario_
 from auvsim.experiments.scenarios import Scenario, WaveSpec, load_scenario
 from auvsim.physics.currents import SEED_RANGE, CurrentSpec
 from auvsim.physics.frames import wrap_pi
+from auvsim.physics.plugin import HydrodynamicLayer
 from auvsim.sim.simulation import MAX_RATE_RAD_S, MAX_SPEED_MPS, Simulation, control_substeps
 from auvsim.sim.trajectory import Recorder, Trajectory
 from auvsim.vehicles.vehicle import DEFAULT_VEHICLE, Vehicle, load_vehicle
@@ -114,6 +116,11 @@ def episode_setup(
     return replace(scenario, **changes), plant
 
 
+def _remove(layer: HydrodynamicLayer) -> None:
+    if layer.installed:
+        layer.remove()
+
+
 class Task:
     """A scenario as an episodic control task; `kind` is "heading" or "path".
 
@@ -152,6 +159,8 @@ class Task:
         self.bounds = np.concatenate([np.full(n, b) for n, b in self.observation_layout().values()])
         self._bound_list = self.bounds.tolist()
         self.sim: Simulation | None = None
+        self._close: weakref.finalize | None = None
+        self.persistent = False
         self.trajectory: Trajectory | None = None
 
     # -- episode -----------------------------------------------------------------------------
@@ -160,11 +169,20 @@ class Task:
         self.episode_scenario, self.plant = scenario, plant
         self.guidance, self._desired = desired_heading(scenario)
         self._measure = heading_sensor(scenario)
+        self.close()
         sim = scenario_simulation(scenario, plant)
         self.sim = sim
         speed = scenario.speed_mps or plant.spec.nominal_speed_mps
-        with sim.layer:
-            sim.reset(math.radians(scenario.initial_heading_deg), speed, scenario.depth_m)
+        # MuJoCo's callback is global: a Python one left installed between calls would serve
+        # (and break) every other model the process compiles, so a layer that needs Python
+        # is installed for each period only. A compiled one stays (installing costs about as
+        # much as the period's Python), removed by close() or when the task is collected.
+        sim.layer.install()
+        self._close = weakref.finalize(self, _remove, sim.layer)
+        sim.reset(math.radians(scenario.initial_heading_deg), speed, scenario.depth_m)
+        self.persistent = sim.layer.native
+        if not self.persistent:
+            self.close()
         self._holds = sim.holds(self.control_period_s, speed, scenario.depth_m, None)
         self._recorder = (
             Recorder(self.steps_per_episode + 1, sim.record_meta(self.control_period_s),
@@ -194,11 +212,17 @@ class Task:
         return min(max(asked, -self.limit_rad), self.limit_rad), stern_cmd
 
     def advance(self, command: float, stern_cmd: float) -> None:
-        """The physics of one control period on this process's thread. The layer is installed
-        for the period only: MuJoCo's callback is global, and a Python one left installed
-        between calls would serve (and break) every other model the process compiles."""
-        with self.sim.layer:
+        """The physics of one control period on this process's thread."""
+        if self.persistent:
             self.sim.advance(command, stern_cmd, self.substeps)
+        else:
+            with self.sim.layer:
+                self.sim.advance(command, stern_cmd, self.substeps)
+
+    def close(self) -> None:
+        """Remove the episode's layer if installed (a compiled one stays between steps)."""
+        if self._close is not None:
+            self._close()
 
     def schedule(self, command: float, stern_cmd: float) -> np.ndarray:
         """The servo set points of each physics step of the period, for the batch path."""

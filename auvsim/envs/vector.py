@@ -57,7 +57,6 @@ class AuvVectorEnv(gymnasium.vector.VectorEnv):
         self.observation_space = batch_space(self.single_observation_space, num_envs)
         self.action_space = batch_space(self.single_action_space, num_envs)
         self._rngs: list[np.random.Generator | None] = [None] * num_envs
-        self._native = np.zeros(num_envs, dtype=bool)
         self._autoreset = np.zeros(num_envs, dtype=bool)
         self._stepper: BatchStepper | None = None
         self._nthread = nthread
@@ -91,7 +90,8 @@ class AuvVectorEnv(gymnasium.vector.VectorEnv):
         # a pipeline: each chunk's physics runs on a pool thread while this thread prepares
         # the next chunk, then reads the finished ones (the holds, sensors and rewards are
         # Python; overlapping them with the compiled physics keeps both cores busy)
-        indices = np.flatnonzero(stepping & self._native)
+        native = np.array([t.persistent for t in self.tasks])
+        indices = np.flatnonzero(stepping & native)
         chunk = max(1, -(-len(indices) // (PIPELINE_CHUNKS_PER_THREAD * max(self._nthread, 1))))
         running = []
         for start in range(0, len(indices), chunk):
@@ -110,7 +110,7 @@ class AuvVectorEnv(gymnasium.vector.VectorEnv):
             for i in part:
                 rewards[i], terminated[i], truncated[i] = self.tasks[i].end_step()
         # after the batch: while one of these is installed, MuJoCo's callback is Python's
-        for i in np.flatnonzero(stepping & ~self._native):
+        for i in np.flatnonzero(stepping & ~native):
             task = self.tasks[i]
             task.advance(*task.begin_step(actions[i]))
             rewards[i], terminated[i], truncated[i] = task.end_step()
@@ -118,8 +118,8 @@ class AuvVectorEnv(gymnasium.vector.VectorEnv):
         return self._observations(), rewards, terminated, truncated, self._infos()
 
     def close_extras(self, **kwargs: Any) -> None:
-        for i in range(self.num_envs):
-            self._remove_layer(i)
+        for task in self.tasks:
+            task.close()
         if self._stepper is not None:
             self._stepper.close()
 
@@ -127,23 +127,7 @@ class AuvVectorEnv(gymnasium.vector.VectorEnv):
     def _reset_one(self, i: int, seed: int | None) -> None:
         if seed is not None or self._rngs[i] is None:
             self._rngs[i], _ = seeding.np_random(seed)
-        self._remove_layer(i)
         self.tasks[i].reset(self._rngs[i])
-        self._native[i] = self._install_layer(i)
-
-    def _install_layer(self, i: int) -> bool:
-        """Keep the layer installed between steps if the compiled callback serves it (it is
-        safe for other models); a layer needing Python is installed per step by its Task."""
-        layer = self.tasks[i].sim.layer
-        layer.install()
-        if not layer.native:
-            layer.remove()
-        return layer.native
-
-    def _remove_layer(self, i: int) -> None:
-        sim = self.tasks[i].sim
-        if sim is not None and sim.layer.installed:
-            sim.layer.remove()
 
     def _batch_stepper(self, sim: Simulation) -> BatchStepper:
         if self._stepper is None:

@@ -282,15 +282,15 @@ class Simulation:
         stern_step = self.vehicle.spec.stern_plane.rate_rad_s * dt
         ctrl = self.data.ctrl
         r, p = ctrl[self._act["rudder_servo"]], ctrl[self._act["stern_plane_servo"]]
-        out = np.empty((substeps, 2))
+        rows = []  # a list, one array at the end: a numpy row write costs more than a step
         for i in range(substeps):
             r = _toward(r, command, rudder_step)
             p = _toward(p, stern_cmd, stern_step)
-            out[i] = r, p
             if r == command and p == stern_cmd:
-                out[i + 1 :] = r, p
+                rows += [(r, p)] * (substeps - i)
                 break
-        return out
+            rows.append((r, p))
+        return np.array(rows, dtype=float)
 
     def advance(self, command: float, stern_cmd: float, substeps: int) -> None:
         """Step the physics through one control period with the servos slewing toward the
