@@ -161,7 +161,6 @@ class Task:
         self.sim: Simulation | None = None
         self._close: weakref.finalize | None = None
         self.persistent = False
-        self.trajectory: Trajectory | None = None
 
     # -- episode -----------------------------------------------------------------------------
     def reset(self, rng: np.random.Generator) -> None:

@@ -29,7 +29,7 @@ from auvsim.experiments.scenarios import load_scenario
 # Training episodes per profile: (scenario, episode length s); a start heading +-45 deg about
 # the scenario's makes the step sizes vary; plant +-20 %, a steady current, fresh noise seeds.
 # Trained without the lake's wave moment, evaluated with it: the wave callback needs Python
-# in every physics step, which made lake training about ten times slower.
+# in every physics step, which made lake training about three times slower.
 TRAINING = {
     "simulation": (("heading_change", 40.0), ("tracking", 100.0)),
     "lake": (("lake_40", 50.0), ("lake_15", 50.0)),
@@ -124,7 +124,7 @@ def table(results: dict[str, dict[str, dict[str, float]]]) -> str:
     lines = []
     for scenario, rows in results.items():
         kind = load_scenario(scenario).analysis.kind
-        keys = SHOWN[kind]
+        keys = [k for k in SHOWN[kind] if k in rows["ppo"]]  # rmse_deg: steady windows only
         lines += [f"\n{scenario}\n", "| policy | " + " | ".join(keys) + " |"]
         lines.append("| --- " * (len(keys) + 1) + "|")
         for name, metrics in rows.items():
