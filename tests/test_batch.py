@@ -36,11 +36,13 @@ def compare_with_singles(vector: AuvVectorEnv, scenario, randomisation, steps: i
     assert ended.any() or vector.tasks[0].k > 0
 
 
-@pytest.mark.parametrize("nthread", [0, 2])
-def test_batched_vector_env_is_the_single_env_to_the_bit(nthread):
-    """Steady currents and plant errors: every layer compiled, the physics batched. 2 s
-    episodes of 20 steps, 45 steps: two autoresets."""
-    vector = AuvVectorEnv(5, "tracking", randomisation=WATER, duration_s=2.0, nthread=nthread)
+@pytest.mark.parametrize(("num_envs", "nthread"), [(5, 0), (5, 2), (1, 2)])
+def test_batched_vector_env_is_the_single_env_to_the_bit(num_envs, nthread):
+    """Steady currents and plant errors: every layer compiled, the physics batched (one
+    vehicle: on the calling thread). 2 s episodes of 20 steps, 45 steps: two autoresets."""
+    vector = AuvVectorEnv(
+        num_envs, "tracking", randomisation=WATER, duration_s=2.0, nthread=nthread
+    )
     compare_with_singles(vector, "tracking", WATER, 45)
     assert all(t.persistent for t in vector.tasks)
     vector.close()

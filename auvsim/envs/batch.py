@@ -130,28 +130,26 @@ class BatchStepper:
         self.nthread = nthread
         self._pool = ThreadPoolExecutor(nthread) if nthread > 0 else None
 
+    def run(
+        self,
+        models: Sequence[mujoco.MjModel],
+        data: Sequence[mujoco.MjData],
+        schedules: np.ndarray,
+    ) -> None:
+        """One control period of these pairs on the calling thread: schedules[i, k] =
+        (rudder, stern plane) set points of physics step k of pair i. Refuses (NoLayerError)
+        if any MjData has no layer served natively."""
+        _step_chunk(*self._arguments(models, data, schedules))
+
     def submit(
         self,
         models: Sequence[mujoco.MjModel],
         data: Sequence[mujoco.MjData],
         schedules: np.ndarray,
     ) -> Future:
-        """Start one control period of these pairs on one pool thread: schedules[i, k] =
-        (rudder, stern plane) set points of physics step k of pair i. Refuses (NoLayerError)
-        if any MjData has no layer served natively. The caller must not change MuJoCo's
-        callback (install a layer needing Python) until the future is done."""
-        n = len(data)
-        if len(models) != n or schedules.shape != (n, schedules.shape[1], 2):
-            raise ValueError(f"one MjModel and one (substeps, 2) schedule per MjData ({n})")
-        datas = require_layers(data)
-        nu = int(models[0].nu)
-        if any(m.nu != nu for m in models):
-            raise ValueError("every model must have the same actuators")
-        args = (
-            np.array([m._address for m in models], dtype=np.int64), datas,
-            np.array([d.ctrl.ctypes.data for d in data], dtype=np.int64), nu,
-            np.ascontiguousarray(schedules, dtype=np.float64), self._columns, 0, n,
-        )  # fmt: skip
+        """As run, on one pool thread (the calling thread if nthread is 0). The caller must
+        not change MuJoCo's callback (install a layer needing Python) until it is done."""
+        args = self._arguments(models, data, schedules)
         if self._pool is None:
             done: Future = Future()
             done.set_result(_step_chunk(*args))
@@ -167,9 +165,31 @@ class BatchStepper:
         """One control period of every pair, split over the threads; returns when done."""
         bounds = np.linspace(0, len(data), max(1, min(self.nthread, len(data))) + 1)
         parts = [(int(a), int(b)) for a, b in itertools.pairwise(bounds.round())]
+        if len(parts) == 1:  # one pair: handing it to a thread costs more than it gives
+            self.run(models, data, schedules)
+            return
         futures = [self.submit(models[a:b], data[a:b], schedules[a:b]) for a, b in parts]
         for future in futures:
             future.result()
+
+    def _arguments(
+        self,
+        models: Sequence[mujoco.MjModel],
+        data: Sequence[mujoco.MjData],
+        schedules: np.ndarray,
+    ) -> tuple:
+        n = len(data)
+        if len(models) != n or schedules.shape != (n, schedules.shape[1], 2):
+            raise ValueError(f"one MjModel and one (substeps, 2) schedule per MjData ({n})")
+        datas = require_layers(data)
+        nu = int(models[0].nu)
+        if any(m.nu != nu for m in models):
+            raise ValueError("every model must have the same actuators")
+        return (
+            np.array([m._address for m in models], dtype=np.int64), datas,
+            np.array([d.ctrl.ctypes.data for d in data], dtype=np.int64), nu,
+            np.ascontiguousarray(schedules, dtype=np.float64), self._columns, 0, n,
+        )  # fmt: skip
 
     def close(self) -> None:
         if self._pool is not None:

@@ -24,7 +24,9 @@ from auvsim.experiments.scenarios import Scenario
 from auvsim.sim.simulation import Simulation
 from auvsim.vehicles.vehicle import Vehicle
 
-PIPELINE_CHUNKS_PER_THREAD = 4
+# one chunk a thread: each chunk costs the pool threads the GIL twice (start, finish), and
+# measured at N = 64, one a thread ran about 1.3x faster than four
+PIPELINE_CHUNKS_PER_THREAD = 1
 INFO_KEYS = ("time_s", "desired_heading_rad", "heading_rad", "yaw_rate_rad_s", "rudder_rad")
 
 
@@ -92,6 +94,13 @@ class AuvVectorEnv(gymnasium.vector.VectorEnv):
         # Python; overlapping them with the compiled physics keeps both cores busy)
         native = np.array([t.persistent for t in self.tasks])
         indices = np.flatnonzero(stepping & native)
+        if len(indices) == 1:  # nothing to overlap: the calling thread, no hand-over
+            i = indices[0]
+            schedule = self.tasks[i].schedule(*self.tasks[i].begin_step(actions[i]))
+            sim = self.tasks[i].sim
+            self._batch_stepper(sim).run([sim.model], [sim.data], schedule[None])
+            rewards[i], terminated[i], truncated[i] = self.tasks[i].end_step()
+            indices = indices[:0]
         chunk = max(1, -(-len(indices) // (PIPELINE_CHUNKS_PER_THREAD * max(self._nthread, 1))))
         running = []
         for start in range(0, len(indices), chunk):
