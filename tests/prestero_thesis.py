@@ -97,14 +97,8 @@ def his_body_lift() -> float:
 def formula_parts() -> dict[str, dict[str, float]]:
     """The parts his formulas give on his inputs. Of the cross-flow terms only the translation
     ones: his strip moments are not tabulated (nor, for the rotary terms, his forms)."""
-    drag = crossflow_parts(
-        StripIntegrals(IN["plan_area_m2"], 0.0, 0.0, 0.0),
-        IN["rho_kg_m3"],
-        IN["hull_cd"],
-        IN["fin_area_m2"],
-        IN["fin_cd"],
-        IN["x_fin_m"],
-    )
+    drag = crossflow_parts(StripIntegrals(IN["plan_area_m2"], 0.0, 0.0, 0.0), IN["rho_kg_m3"],
+                           IN["hull_cd"], IN["fin_area_m2"], IN["fin_cd"], IN["x_fin_m"])
     translation = {key: drag[key] for key in ("Y_v|v|", "Z_w|w|")}
     return assemble_parts(
         added_mass_parts(his_added_mass()),
@@ -135,9 +129,8 @@ def linearised_rows() -> list[tuple[str, float, float, float]]:
     The control terms Z_ds, M_ds are shown with the estimator's one-fin constant: his use
     twice it."""
     u, ours = LINEARISED["speed_mps"], ours_parts()
-    fin, body = (
-        fin_parts(his_fin_constant(), IN["x_fin_m"]),
-        body_lift_parts(his_body_lift(), IN["x_cp_m"]),
+    fin, body = fin_parts(his_fin_constant(), IN["x_fin_m"]), body_lift_parts(
+        his_body_lift(), IN["x_cp_m"]
     )
     return [
         ("Z_wf", LINEARISED["Z_wf"], fin["Z_uw"] * u, ours["Z_uw"][FIN] * u),
@@ -165,32 +158,24 @@ def main() -> None:
     formula = {k: sum(p.values()) for k, p in formula_parts().items() if p}
     ours = {k: sum(p.values()) for k, p in ours_parts().items()}
     published = PUBLISHED["coefficients"]
-    print(
-        "| coefficient | unit | his formula, his inputs | published | ours | ours vs formula "
-        "| published vs formula | why the published value differs |"
-    )
+    print("| coefficient | unit | his formula, his inputs | published | ours | ours vs formula "
+          "| published vs formula | why the published value differs |")
     print("| --- | --- | --- | --- | --- | --- | --- | --- |")
     for key in COEFFICIENT_KEYS:
         f = formula.get(key)
         dev_ours = None if f is None else _dev(ours[key], f)
         dev_pub = None if f is None else _dev(published[key], f)
         name = _cell(key)
-        print(
-            f"| `{name}` | {UNITS[key]} | {_fmt(f)} | {_fmt(published[key])} | "
-            f"{_fmt(ours[key])} | {_pct(dev_ours)} | {_pct(dev_pub)} | {_cell(WHY[key])} |"
-        )
+        print(f"| `{name}` | {UNITS[key]} | {_fmt(f)} | {_fmt(published[key])} | "
+              f"{_fmt(ours[key])} | {_pct(dev_ours)} | {_pct(dev_pub)} | {_cell(WHY[key])} |")
     print("\nParts, ours against his formula on his inputs (worst first):")
     for dev, key, kind in part_deviations()[:8]:
         print(f"  {key} {kind}: {100 * dev:+.2f} %")
-    print(
-        f"\nTables D.1/D.2 at U = {LINEARISED['speed_mps']} m/s "
-        "(Z_ds, M_ds count both fins of a pair: twice the one-fin form):"
-    )
+    print(f"\nTables D.1/D.2 at U = {LINEARISED['speed_mps']} m/s "
+          "(Z_ds, M_ds count both fins of a pair: twice the one-fin form):")
     for name, table, his, mine in linearised_rows():
-        print(
-            f"  {name}: table {table:.4g}; estimator form on his inputs {his:.4g} "
-            f"({_pct(_dev(his, table))}); ours {mine:.4g} ({_pct(_dev(mine, table))})"
-        )
+        print(f"  {name}: table {table:.4g}; estimator form on his inputs {his:.4g} "
+              f"({_pct(_dev(his, table))}); ours {mine:.4g} ({_pct(_dev(mine, table))})")
 
 
 if __name__ == "__main__":
