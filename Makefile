@@ -28,11 +28,12 @@ setup: $(MAIN_STAMP)
 setup-test: $(TEST_STAMP)
 
 ## The main job: every paper scenario for every controller -> renders/paper/report.md
+## (--force: it replaces its own earlier result; a folder with anything else is still refused)
 paper: setup
-	$(BIN)/auvsim paper
+	$(BIN)/auvsim paper --force
 
 paper-quick: setup
-	$(BIN)/auvsim paper --quick --no-video
+	$(BIN)/auvsim paper --quick --no-video --out renders/paper-quick --force
 
 ## Lint and the whole test suite (what CI runs)
 test: setup-test

@@ -176,16 +176,16 @@ class Task:
         # (and break) every other model the process compiles, so a layer that needs Python
         # is installed for each period only. A compiled one stays (installing costs about as
         # much as the period's Python), removed by close() or when the task is collected.
+        # the gains' design may compile the vehicle's model: before any callback is installed
+        self._holds = sim.holds(self.control_period_s, speed, scenario.depth_m, None)
         sim.layer.install()
         self._close = weakref.finalize(self, _remove, sim.layer)
         sim.reset(math.radians(scenario.initial_heading_deg), speed, scenario.depth_m)
         self.persistent = sim.layer.native
         if not self.persistent:
             self.close()
-        self._holds = sim.holds(self.control_period_s, speed, scenario.depth_m, None)
         self._recorder = (
-            Recorder(self.steps_per_episode + 1, sim.record_meta(self.control_period_s),
-                     sim.layer.current)
+            Recorder(self.steps_per_episode + 1, sim.record_meta(self.control_period_s))
             if self.record else None
         )  # fmt: skip
         self.k = 0

@@ -234,9 +234,11 @@ class Simulation:
         record = Recorder(n, self.record_meta(h))
         limit = self.vehicle.spec.rudder.limit_rad
         thrust_index = self._act["thrust"]
+        # before the layer goes in: designing the gains may compile the vehicle's model, which a
+        # Python passive callback would be called for
+        holds = self.holds(h, speed, depth_m, thrust_n)
         with self.layer:
             self.reset(heading_rad, speed, depth_m)
-            holds = self.holds(h, speed, depth_m, thrust_n)
             for k in range(n):
                 s = self.sample()
                 self.check(s)
