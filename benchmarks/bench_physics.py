@@ -105,7 +105,7 @@ def bench_apply(repeats: int, calls: int = 20_000) -> dict[str, float]:
         "apply (total)": lambda: layer.apply(m, d),
         # a constant current is evaluated once, so apply() skips this: shown for scale
         "current.update (time-varying currents only)": lambda: current.update(d.time),
-        "numba kernel apply_layer": lambda: apply_layer(*layer._args),
+        "numba kernel apply_layer": lambda: apply_layer(sim.data.time, *layer._args),
         "mj_factorM": lambda: mujoco.mj_factorM(m, d),
     }
     for f in parts.values():  # warm up
