@@ -377,7 +377,8 @@ def cmd_tune(a: argparse.Namespace) -> int:
     check_seed("--seed", a.seed)
     vehicle = load_vehicle(a.vehicle)
     require_workers(a.workers)
-    setup = TuningSetup(vehicle.name, a.profile, a.budget, a.initial, a.seed, a.scenario)
+    # the workers load the vehicle from its folder: a user's folder, not the shipped namesake
+    setup = TuningSetup(str(vehicle.folder), a.profile, a.budget, a.initial, a.seed, a.scenario)
     out = tuned_file() if a.install else a.out
     load_tuned_output(out)
     out.parent.mkdir(parents=True, exist_ok=True)

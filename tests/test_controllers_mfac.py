@@ -66,3 +66,8 @@ def test_mfac_closed_loop_tracks_a_first_order_data_model() -> None:
         y += g * (u_new - u)
         u = u_new
     assert y == pytest.approx(1.0, abs=1e-6)
+
+
+def test_reset_when_the_input_did_not_move_but_the_output_did() -> None:
+    # du = 0 leaves the update at 0.4; Eq. 34 still resets (|du| <= eps), whatever dy is
+    assert _estimator_at(0.4).update(0.3, 0.0) == 1.0

@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from auvsim.experiments.metrics import mae, rms, rmse, step_metrics
+from auvsim.experiments.metrics import mae, rms, rmse, step_metrics, wrap_deg
 
 
 def test_rms_rmse_mae_by_hand():
@@ -48,3 +48,40 @@ def test_step_metrics_downward_step_and_steady_error():
 def test_step_metrics_rejects_zero_step():
     with pytest.raises(ValueError, match="zero size"):
         step_metrics(np.arange(3.0), np.zeros(3), 1.0, 1.0, 0.0)
+
+
+def test_step_across_north_is_the_short_way_round():
+    """350 -> 10 deg is a 20 deg step: the heading peaks at 10.12 deg (0.12 deg overshoot)."""
+    t = np.arange(0.0, 30.0001, 0.1)
+    unwrapped = np.interp(t, [0.0, 10.0, 12.0, 20.0, 30.0], [350.0, 370.12, 370.0, 370.0, 370.0])
+    for y in (unwrapped, unwrapped % 360.0):  # recorded unwrapped or wrapped
+        m = step_metrics(t, y, 350.0, 10.0, 0.0, final_window_s=5.0)
+        assert m["overshoot_deg"] == pytest.approx(0.12, abs=1e-9)
+        # 10 % (2 deg) at 2/20.12 * 10 s, 90 % (18 deg) at 18/20.12 * 10 s
+        assert m["rising_time_s"] == pytest.approx(16.0 / 20.12 * 10.0, abs=1e-6)
+        # band 0.4 deg: y >= 369.6 from 19.6/20.12 * 10 = 9.74 s, first sample 9.8 s (the peak
+        # is 0.12 deg over, inside)
+        assert m["adjusting_time_s"] == pytest.approx(9.8, abs=1e-9)
+        assert m["sse_deg"] == pytest.approx(0.0, abs=1e-9)
+
+
+def test_step_across_south_has_no_steady_error_when_it_arrives():
+    """170 -> -170 deg is +20 deg; the heading reaches 190 = -170 deg and stays there."""
+    t = np.arange(0.0, 30.0001, 0.1)
+    y = np.interp(t, [0.0, 10.0, 30.0], [170.0, 190.0, 190.0])
+    m = step_metrics(t, wrap_deg(y), 170.0, -170.0, 0.0, final_window_s=5.0)
+    assert m["sse_deg"] == pytest.approx(0.0, abs=1e-9)
+    assert m["overshoot_deg"] == pytest.approx(0.0, abs=1e-9)
+    assert m["rising_time_s"] == pytest.approx(8.0, abs=1e-6)
+    # 1 deg short at the end: SSE 1, not 359
+    m = step_metrics(t, wrap_deg(y - 1.0), 170.0, -170.0, 0.0, final_window_s=5.0)
+    assert m["sse_deg"] == pytest.approx(1.0, abs=1e-9)
+
+
+def test_settling_band_is_two_percent_of_the_step_not_of_the_target():
+    """100 -> 110 deg: the band is 0.2 deg (2 % of 10), not 2.2 deg (2 % of 110). The heading
+    holds 111 deg (1 deg over) until 8 s, then 110: it settles at 8 s, not at the step's end."""
+    t = np.arange(0.0, 20.0001, 0.25)
+    y = np.interp(t, [0.0, 4.0, 8.0, 8.25, 20.0], [100.0, 111.0, 111.0, 110.0, 110.0])
+    m = step_metrics(t, y, 100.0, 110.0, 0.0)
+    assert m["adjusting_time_s"] == pytest.approx(8.25)

@@ -130,3 +130,26 @@ def test_robustness_section_holds_the_worst_cases(quick_report):
         assert float(cells[3]) == pytest.approx(max(m["sse_deg"] for m in runs), rel=1e-3, abs=1e-3)
         unsettled = sum(1 for m in runs if m["adjusting_time_s"] is None)
         assert int(cells[4]) == unsettled
+
+
+def test_rms_is_ranked_by_closeness_to_the_desired_rms():
+    """Table 5 ranks RMS by closeness to 6.2204 deg. A run whose PID is below the desired RMS
+    by 0.0150 and the others above it by 0.0099, 0.0090 and 0.0079 keeps the paper's ordering
+    (the paper: 0.0138 > 0.0099 > 0.0090 > 0.0079), though its raw RMS puts PID lowest."""
+    from types import SimpleNamespace
+
+    from auvsim.experiments.paper import table_markdown
+
+    spec = paper_tables()["table5"]
+    ours = {"pid": 6.2054, "mfac": 6.2303, "adrc-mfac": 6.2294, "fuzzy-adrc-mfac": 6.2283}
+    results = {
+        (spec["scenario"], c): SimpleNamespace(
+            metrics={"rms_deg": v, "desired_rms_deg": 6.2204, "rmse_deg": 0.1, "mae_deg": 0.1}
+        )
+        for c, v in ours.items()
+    }
+    _, verdicts = table_markdown("table5", spec, {}, results)
+    assert verdicts["rms_deg"] is True
+    del spec["desired_rms"]
+    _, verdicts = table_markdown("table5", spec, {}, results)
+    assert verdicts["rms_deg"] is False

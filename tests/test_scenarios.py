@@ -566,3 +566,13 @@ def test_shipped_scenarios_by_name_only():
         InputError, match=re.escape("no scenario file or shipped scenario '../paper_tables'")
     ):
         load_scenario("../paper_tables")
+
+
+def test_scenario_defaults_are_the_documented_ones():
+    """docs/experiments.md: physics dt 0.01 s, depth 10 m; LOS switches legs 5 m early."""
+    s = parse_scenario(minimal(), "t.toml")
+    assert (s.dt_s, s.depth_m, s.control_period_s) == (0.01, 10.0, 0.1)
+    data = {**minimal(), "guidance": {"waypoints_ne_m": [[0, 0], [60, 0]], "lookahead_m": 8.0}}
+    del data["reference"]
+    data["analysis"] = {"kind": "path"}
+    assert parse_scenario(data, "t.toml").guidance.acceptance_m == 5.0

@@ -53,3 +53,64 @@ def test_an_extending_controller_is_tuned_over_what_it_adds():
     )
     assert sorted(r["tuned_over"]) == ["a_max", "a_min", "k_a", "k_e", "k_ec"]
     assert {k: r["parameters"][k] for k in base} == base
+
+
+def test_tuned_file_quotes_every_name(tmp_path):
+    """A scenario file name with a quote, a backslash or a dot must read back unchanged."""
+    setup = TuningSetup("sailfish", scenario='my "odd" \\ tun.ing.toml', budget=3, initial=2)
+    result = {"controller": "pid", "parameters": {"kp": 1.5}, "cost": 0.25}
+    path = write_tuned(tmp_path / "tuned.toml", setup, [result], {})
+    data = tomllib.loads(path.read_text())
+    assert data["meta"]["sailfish"]["simulation"]["scenario"] == 'my "odd" \\ tun.ing.toml'
+    assert data["sailfish"]["simulation"]["pid"] == {"kp": 1.5}
+
+
+SHORT_STEP = """\
+name = "short_step"
+duration_s = 6.0
+control_period_s = 0.25
+speed_mps = 0.5
+[reference]
+kind = "steps"
+steps = [[0.0, 10.0]]
+[analysis]
+kind = "step"
+target_deg = 10.0
+"""
+
+
+def test_tune_a_vehicle_folder_tunes_that_folder_and_keys_it_by_its_name(tmp_path):
+    """A copy of the Sailfish renamed `slowfin`, with its rudder limit cut to 2 deg: the tuning
+    must run that vehicle (a rudder that weak cannot make the shipped Sailfish's costs) and
+    write its results under `slowfin`."""
+    import shutil
+
+    from auvsim.cli import main
+    from auvsim.experiments.scenarios import load_scenario
+    from auvsim.experiments.tuning import tuning_cost
+    from auvsim.vehicles import build_models
+    from auvsim.vehicles.vehicle import load_vehicle
+
+    folder = tmp_path / "slowfin"
+    shutil.copytree(load_vehicle("sailfish").folder, folder)
+    toml = (folder / "vehicle.toml").read_text()
+    toml = toml.replace('name = "sailfish"', 'name = "slowfin"').replace(
+        "limit_deg = 30.0", "limit_deg = 2.0", 1
+    )
+    (folder / "vehicle.toml").write_text(toml)
+    (folder / "sailfish.xml").unlink()
+    assert build_models.main(["--vehicle-dir", str(folder)]) == 0
+    scenario = tmp_path / "short_step.toml"
+    scenario.write_text(SHORT_STEP)
+    out = tmp_path / "tuned.toml"
+    args = ["tune", "--vehicle", str(folder), "--controller", "pid", "--budget", "3"]
+    args += ["--initial", "2", "--workers", "1", "--scenario", str(scenario), "--out", str(out)]
+    assert main(args) == 0
+    data = tomllib.loads(out.read_text())
+    assert "sailfish" not in data and "sailfish" not in data["meta"]
+    params = data["slowfin"]["simulation"]["pid"]
+    short = load_scenario(str(scenario))
+    on_folder = tuning_cost(short, load_vehicle(folder), "pid", params)
+    on_shipped = tuning_cost(short, load_vehicle("sailfish"), "pid", params)
+    assert on_folder != on_shipped  # the two vehicles are told apart by this cost
+    assert data["meta"]["slowfin"]["simulation"]["cost"]["pid"] == pytest.approx(on_folder)

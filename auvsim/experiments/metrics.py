@@ -7,9 +7,17 @@ definitions are used for every controller alike (docs/experiments.md):
 - adjusting time: from the step to the last entry into the band target +- 2 % of the step
   size, or +- band_deg if given (s);
 - steady-state error: mean |error| over a final window (deg).
+Headings are angles: the step is the short way round (wrap(target - start), so 350 -> 10 deg is
+a 20 deg step) and every error is wrapped to (-180, 180] deg, so a heading recorded wrapped or
+unwrapped gives the same metrics.
 """
 
 import numpy as np
+
+
+def wrap_deg(x: "np.ndarray | float") -> "np.ndarray | float":
+    """Angle(s) in deg wrapped to [-180, 180)."""
+    return (np.asarray(x, dtype=float) + 180.0) % 360.0 - 180.0
 
 
 def rms(y: np.ndarray) -> float:
@@ -40,11 +48,12 @@ def step_metrics(
 ) -> dict[str, float]:
     """Overshoot, rising time, adjusting time and steady-state error of one step response."""
     t, y = np.asarray(t, dtype=float), np.asarray(y, dtype=float)
-    size = target - start_value
+    size = float(wrap_deg(target - start_value))
     if size == 0:
         raise ValueError("step_metrics: the step has zero size")
     after = t >= step_time_s
-    ta, progress = t[after] - step_time_s, (y[after] - start_value) / size
+    error = wrap_deg(target - y)  # short-way error to the target, deg
+    ta, progress = t[after] - step_time_s, 1.0 - error[after] / size
     overshoot = max(0.0, float(np.max(progress)) - 1.0) * abs(size)
 
     def first_crossing(level: float) -> float:
@@ -60,7 +69,7 @@ def step_metrics(
 
     rising = first_crossing(0.9) - first_crossing(0.1)
     band = band_deg if band_deg is not None else band_fraction * abs(size)
-    outside = np.nonzero(np.abs(y[after] - target) > band)[0]
+    outside = np.nonzero(np.abs(error[after]) > band)[0]
     if len(outside) == 0:
         adjusting = 0.0
     elif outside[-1] == len(ta) - 1:
@@ -68,7 +77,7 @@ def step_metrics(
     else:
         adjusting = float(ta[outside[-1] + 1])
     final = t >= t[-1] - final_window_s
-    sse = float(np.mean(np.abs(target - y[final])))
+    sse = float(np.mean(np.abs(error[final])))
     return {
         "overshoot_deg": overshoot,
         "rising_time_s": rising,

@@ -137,6 +137,19 @@ def ordering_holds(
     return strict == agree, agree, strict
 
 
+def rms_closeness(
+    paper_desired: float,
+    paper_vals: dict[str, float],
+    ours: dict[str, dict[str, float]],
+    our_vals: dict[str, float],
+) -> tuple[dict[str, float], dict[str, float]]:
+    """The paper ranks RMS by closeness to the desired heading's RMS (section 5): the distances
+    |RMS - desired RMS|, the paper's against its desired RMS, ours against our run's."""
+    paper_d = {c: abs(v - paper_desired) for c, v in paper_vals.items()}
+    our_d = {c: abs(v - ours[c]["desired_rms_deg"]) for c, v in our_vals.items()}
+    return paper_d, our_d
+
+
 def table_markdown(key: str, spec: dict, labels: dict, results: dict) -> tuple[str, dict]:
     columns = spec["columns"]
     ours = {
@@ -166,6 +179,8 @@ def table_markdown(key: str, spec: dict, labels: dict, results: dict) -> tuple[s
     for i, col in enumerate(columns):
         paper_vals = {c: float(spec[c][i]) for c in controllers.REGISTRY if c in spec}
         our_vals = {c: ours[c][col] for c in paper_vals if c in ours}
+        if col == "rms_deg" and "desired_rms" in spec:
+            paper_vals, our_vals = rms_closeness(spec["desired_rms"], paper_vals, ours, our_vals)
         if any(v is None or math.isnan(v) for v in our_vals.values()):
             verdicts[col] = None
             lines.append(f"- {col}: not comparable (a value is n/a)")

@@ -216,6 +216,7 @@ def compute_metrics(
             steady = (t >= a.steady_window_s[0] - 1e-9) & (t <= a.steady_window_s[1] + 1e-9)
             out["sse_deg"] = mae(desired[steady], actual[steady])
             out["rms_deg"] = rms(actual[steady])
+            out["desired_rms_deg"] = rms(desired[steady])
             out["rmse_deg"] = rmse(desired[steady], actual[steady])
     elif a.kind == "tracking":
         out["rms_deg"] = rms(actual[window])

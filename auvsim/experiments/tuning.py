@@ -16,6 +16,7 @@ Procedure (docs/experiments.md):
   controller.
 """
 
+import json
 import math
 import sys
 import time
@@ -48,7 +49,7 @@ EXTENDS = {"fuzzy-adrc-mfac": "adrc-mfac"}
 
 @dataclass(frozen=True)
 class TuningSetup:
-    vehicle: str
+    vehicle: str  # a vehicle name or folder (the workers load it; results are keyed by name)
     profile: str = "simulation"
     budget: int = 160
     initial: int = 64
@@ -177,7 +178,7 @@ def tune_all(setup: TuningSetup, names: list[str], workers: int = 2) -> list[dic
         bases = []
         for n in later:
             base = done.get(EXTENDS[n]) or tuned_parameters(
-                setup.vehicle, EXTENDS[n], setup.profile
+                load_vehicle(setup.vehicle).name, EXTENDS[n], setup.profile
             )
             if not base:
                 raise InputError(f"tune {EXTENDS[n]} before {n}, which extends it")
@@ -185,6 +186,11 @@ def tune_all(setup: TuningSetup, names: list[str], workers: int = 2) -> list[dic
         jobs = [(setup, n, b) for n, b in zip(later, bases, strict=True)]
         results += list(pool.map(_tune_one, jobs))
     return results
+
+
+def q(text: str) -> str:
+    """A TOML basic string: JSON's string escapes are TOML's, so any name reads back."""
+    return json.dumps(str(text))
 
 
 TUNED_HEADER = (
@@ -195,13 +201,14 @@ TUNED_HEADER = (
 def write_tuned(path: Path, setup: TuningSetup, results: list[dict], existing: dict) -> Path:
     """Merge results for setup.vehicle and setup.profile into the tuned-parameters file (TOML),
     atomically."""
+    vehicle_name = load_vehicle(setup.vehicle).name
     data = {k: v for k, v in existing.items() if k != "meta"}
-    profile = data.setdefault(setup.vehicle, {}).setdefault(setup.profile, {})
+    profile = data.setdefault(vehicle_name, {}).setdefault(setup.profile, {})
     for r in results:
         profile[r["controller"]] = r["parameters"]
     meta = {v: dict(m) for v, m in existing.get("meta", {}).items()}
-    old = meta.setdefault(setup.vehicle, {}).get(setup.profile, {})
-    meta[setup.vehicle][setup.profile] = {
+    old = meta.setdefault(vehicle_name, {}).get(setup.profile, {})
+    meta[vehicle_name][setup.profile] = {
         "scenario": setup.scenario_name,
         "budget": setup.budget,
         "initial": setup.initial,
@@ -214,10 +221,10 @@ def write_tuned(path: Path, setup: TuningSetup, results: list[dict], existing: d
     ]
     for vehicle, profiles in meta.items():
         for name, m in profiles.items():
-            costs = ", ".join(f'"{c}" = {v!r}' for c, v in m["cost"].items())
-            lines += ["", f"[meta.{vehicle}.{name}]"]
+            costs = ", ".join(f"{q(c)} = {v!r}" for c, v in m["cost"].items())
+            lines += ["", f"[meta.{q(vehicle)}.{q(name)}]"]
             lines += [
-                f'scenario = "{m["scenario"]}"',
+                f"scenario = {q(m['scenario'])}",
                 f"budget = {m['budget']}",
                 f"initial = {m['initial']}",
                 f"seed = {m['seed']}",
@@ -226,7 +233,7 @@ def write_tuned(path: Path, setup: TuningSetup, results: list[dict], existing: d
     for vehicle, profiles in data.items():
         for name, per_controller in profiles.items():
             for controller, params in per_controller.items():
-                lines += ["", f'[{vehicle}.{name}."{controller}"]']
-                lines += [f"{k} = {float(v)!r}" for k, v in sorted(params.items())]
+                lines += ["", f"[{q(vehicle)}.{q(name)}.{q(controller)}]"]
+                lines += [f"{q(k)} = {float(v)!r}" for k, v in sorted(params.items())]
     text = "\n".join(lines) + "\n"
     return atomic_write(path, lambda f: f.write(text))
