@@ -1,4 +1,5 @@
-"""PID heading controller with derivative on the measured yaw rate and back-calculation."""
+"""PID heading controller: derivative on the measured yaw rate, anti-windup by conditional
+integration on the applied rudder."""
 
 from __future__ import annotations
 
