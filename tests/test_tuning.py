@@ -58,7 +58,8 @@ def test_an_extending_controller_is_tuned_over_what_it_adds():
 def test_tuned_file_quotes_every_name(tmp_path):
     """A scenario file name with a quote, a backslash or a dot must read back unchanged."""
     setup = TuningSetup("sailfish", scenario='my "odd" \\ tun.ing.toml', budget=3, initial=2)
-    result = {"controller": "pid", "parameters": {"kp": 1.5}, "cost": 0.25}
+    result = {"controller": "pid", "parameters": {"kp": 1.5}, "cost": 0.25, "radius": 0.5}
+    result["clean_step"] = {"at_limit_second_half": 0.0, "rudder_std_last_quarter_deg": 0.1}
     path = write_tuned(tmp_path / "tuned.toml", setup, [result], {})
     data = tomllib.loads(path.read_text())
     assert data["meta"]["sailfish"]["simulation"]["scenario"] == 'my "odd" \\ tun.ing.toml'

@@ -3,17 +3,28 @@
 Procedure (docs/experiments.md):
 - scenario: `tuning` (30 deg heading change, then a current switched on), at the vehicle's
   nominal speed;
-- cost J = ITAE / T^2 + overshoot + 0.01 * rudder travel per second, with ITAE the integral of
-  t |psi_d - psi| dt in deg s^2 over the run of length T, overshoot in deg, rudder travel in
-  deg; a run that diverges or fails costs 1e6;
-- search space: each controller's own tuning ranges (controllers.tuning_ranges), log-scaled
-  where a range spans a decade or more and starts above zero, cubic where it starts at zero;
+- stability screen, for every controller alike: the spectral radius of the controller in
+  closed loop with the vehicle's linear sway-yaw model at the scenario's speed and control
+  period (stability.py); a loop with radius >= 1 is not simulated and costs
+  UNSTABLE_COST + radius;
+- cost J = ITAE / T^2 + overshoot + 0.01 * rudder travel per second + 10 * the share of the
+  run's second half with the rudder within 0.5 deg of its limit (a limit cycle pays for the
+  time it spends there; holding a heading in the waves does not go there), with ITAE the
+  integral of t |psi_d - psi| dt in deg s^2 over the run of length T, overshoot in deg, rudder
+  travel in deg; a run that diverges or fails costs 1e6;
+- search space: each controller's own tuning ranges (controllers.tuning_ranges), except b0:
+  the vehicle's own rudder gain g = |K1/B2| of its linear yaw model at the scenario's speed,
+  from g / B0_FACTOR to g * B0_FACTOR; log-scaled where a range spans a decade or more and
+  starts above zero, cubic where it starts at zero;
 - one tuning per vehicle and profile: "simulation" (scenario `tuning`, 1.5 m/s, h = 0.1 s)
   and "lake" (scenario `tuning_lake`, 0.5 m/s, h = 0.25 s, sea-state stand-in); a scenario
   names the profile whose parameters it uses;
-- optimiser: a scrambled Sobol sample of `initial` points (seeded), then bounded Nelder-Mead
-  from the best point until the budget of evaluations is spent; the same budget for every
-  controller.
+- optimiser: a scrambled Sobol sample of `initial` points (seeded), then CMA-ES (the `cma`
+  package, seeded) from the best of them until the budget of evaluations is spent; the same
+  budget for every controller. Screened-out points count against the budget.
+- the result is checked on a clean step (the tuning scenario without waves and heading noise):
+  its share of the second half at the rudder limit and its rudder standard deviation over the
+  last quarter are reported with the cost.
 """
 
 import json
@@ -21,23 +32,30 @@ import math
 import sys
 import time
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
+import cma
 import numpy as np
-from scipy.optimize import minimize
 from scipy.stats import qmc
 
 import controllers
 from auvsim.errors import AuvsimError, InputError
-from auvsim.experiments.runner import run_scenario, unwrapped_desired_deg
-from auvsim.experiments.scenarios import load_scenario
+from auvsim.experiments.autopilot import rudder_sign
+from auvsim.experiments.runner import RunResult, run_scenario, unwrapped_desired_deg
+from auvsim.experiments.scenarios import Scenario, load_scenario
+from auvsim.experiments.stability import LinearPlant, closed_loop_radius, rudder_gain, yaw_plant
 from auvsim.outputs import atomic_write
-from auvsim.vehicles.vehicle import load_vehicle
+from auvsim.vehicles.vehicle import Vehicle, load_vehicle
 from auvsim.workers import process_pool
 
 FAILED_COST = 1e6
+UNSTABLE_COST = 1e3  # plus the radius: worse than any run, better than a failed one
 RUDDER_WEIGHT_PER_DEG_S = 0.01
+LIMIT_WEIGHT = 10.0  # per unit share of the second half at the rudder limit
+LIMIT_MARGIN_DEG = 0.5  # "at the limit": within this of it (as the run metric)
+B0_FACTOR = 10.0  # b0 searched over the vehicle's rudder gain / and * this
+CMA_SIGMA0 = 0.25  # initial step of CMA-ES in the unit cube
 
 
 PROFILE_SCENARIOS = {"simulation": "tuning", "lake": "tuning_lake"}
@@ -90,8 +108,54 @@ class SearchSpace:
         return {n: float(v) for n, v in zip(self.names, values, strict=True)}
 
 
-def tuning_cost(scenario, vehicle, name: str, params: dict[str, float]) -> float:
+def b0_range(vehicle: Vehicle, scenario: Scenario) -> tuple[float, float]:
+    """The ESO's b0 searched around the vehicle's own rudder gain at the scenario's speed: a
+    b0 many times the true gain makes the ADRC family's loop unstable (docs/experiments.md)."""
+    speed = scenario.speed_mps or vehicle.spec.nominal_speed_mps
+    g = rudder_gain(vehicle.yaw_model(speed))
+    return g / B0_FACTOR, g * B0_FACTOR
+
+
+def screen_plant(vehicle: Vehicle, scenario: Scenario) -> LinearPlant:
+    speed = scenario.speed_mps or vehicle.spec.nominal_speed_mps
+    return yaw_plant(vehicle.yaw_model(speed), scenario.control_period_s)
+
+
+def spectral_radius(
+    plant: LinearPlant, vehicle: Vehicle, scenario: Scenario, name: str, params: dict[str, float]
+) -> float:
+    controller = controllers.make(
+        name,
+        sample_time_s=scenario.control_period_s,
+        rudder_limit_rad=vehicle.spec.rudder.limit_rad,
+        rudder_sign=rudder_sign(vehicle),
+        **params,
+    )
+    return closed_loop_radius(controller, plant)
+
+
+def second_half_at_limit(result: RunResult, vehicle: Vehicle) -> float:
+    """Share of the run's second half (the turn is over) with the rudder at its limit."""
+    traj = result.trajectory
+    t, rudder = traj["t_s"], np.abs(traj["rudder_deg"])
+    late = t >= 0.5 * (t[0] + t[-1])
+    limit = math.degrees(vehicle.spec.rudder.limit_rad) - LIMIT_MARGIN_DEG
+    return float(np.mean(rudder[late] >= limit))
+
+
+def tuning_cost(
+    scenario: Scenario,
+    vehicle: Vehicle,
+    name: str,
+    params: dict[str, float],
+    plant: LinearPlant | None = None,
+) -> float:
+    """J of one parameter set; with a plant, screened first (radius >= 1: not simulated)."""
     try:
+        if plant is not None:
+            radius = spectral_radius(plant, vehicle, scenario, name, params)
+            if not radius < 1.0:
+                return UNSTABLE_COST + min(radius, 1e3)
         result = run_scenario(scenario, name, vehicle, params)
     except (AuvsimError, ValueError, FloatingPointError):
         return FAILED_COST
@@ -101,8 +165,28 @@ def tuning_cost(scenario, vehicle, name: str, params: dict[str, float]) -> float
     duration = t[-1] - t[0]
     itae = float(np.trapezoid(t * error, t)) / duration**2
     travel = result.metrics["rudder_travel_deg"] / duration
-    cost = itae + result.metrics["overshoot_deg"] + RUDDER_WEIGHT_PER_DEG_S * travel
+    cost = (
+        itae
+        + result.metrics["overshoot_deg"]
+        + RUDDER_WEIGHT_PER_DEG_S * travel
+        + LIMIT_WEIGHT * second_half_at_limit(result, vehicle)
+    )
     return cost if math.isfinite(cost) else FAILED_COST
+
+
+def clean_step_check(
+    scenario: Scenario, vehicle: Vehicle, name: str, params: dict[str, float]
+) -> dict[str, float]:
+    """The tuning scenario without waves and heading noise: a cycle shows as time at the
+    rudder limit in the second half and as rudder spread over the last quarter."""
+    clean = replace(scenario, waves=None, heading_noise_deg=0.0)
+    result = run_scenario(clean, name, vehicle, params)
+    t, rudder = result.trajectory["t_s"], result.trajectory["rudder_deg"]
+    last = t >= t[0] + 0.75 * (t[-1] - t[0])
+    return {
+        "at_limit_second_half": second_half_at_limit(result, vehicle),
+        "rudder_std_last_quarter_deg": float(np.std(rudder[last])),
+    }
 
 
 def tune_controller(
@@ -117,40 +201,54 @@ def tune_controller(
         )
     vehicle = load_vehicle(setup.vehicle)
     scenario = load_scenario(setup.scenario_name)
-    ranges = controllers.tuning_ranges(name)
+    plant = screen_plant(vehicle, scenario)
+    ranges = dict(controllers.tuning_ranges(name))
+    if "b0" in ranges:
+        ranges["b0"] = b0_range(vehicle, scenario)
     fixed = dict(base_parameters or {})
     space = SearchSpace({k: v for k, v in ranges.items() if k not in fixed})
     history: list[float] = []
+    best: dict = {"cost": math.inf, "x": None}
 
     def cost(x: np.ndarray) -> float:
-        if len(history) >= setup.budget:
-            return FAILED_COST  # Nelder-Mead may ask once more than maxfev
-        value = tuning_cost(scenario, vehicle, name, {**fixed, **space.params(x)})
+        x = np.clip(x, 0.0, 1.0)
+        value = tuning_cost(scenario, vehicle, name, {**fixed, **space.params(x)}, plant)
         history.append(value)
+        if value < best["cost"]:
+            best.update(cost=value, x=x)
         if progress is not None:
-            progress(name, len(history), min(history))
+            progress(name, len(history), best["cost"])
         return value
 
     start = time.perf_counter()
     sobol = qmc.Sobol(len(space.names), scramble=True, seed=setup.seed)
-    points = sobol.random(setup.initial)
-    costs = [cost(x) for x in points]
-    best = points[int(np.argmin(costs))]
-    polish = minimize(
-        cost,
-        best,
-        method="Nelder-Mead",
-        bounds=[(0.0, 1.0)] * len(space.names),
-        options={"maxfev": setup.budget - setup.initial, "xatol": 1e-4, "fatol": 1e-6},
+    for x in sobol.random(setup.initial):
+        cost(x)
+    es = cma.CMAEvolutionStrategy(
+        best["x"],
+        CMA_SIGMA0,
+        {
+            "bounds": [0.0, 1.0],
+            "seed": setup.seed + 1,  # cma takes seed 0 as "random"
+            "verbose": -9,
+        },
     )
-    x_best = polish.x if polish.fun <= min(costs) else best
+    while len(history) < setup.budget:
+        # the last generation may be cut short by the budget; what it evaluated still counts
+        xs = es.ask()[: setup.budget - len(history)]
+        values = [cost(np.asarray(x)) for x in xs]
+        if len(values) == es.popsize:
+            es.tell(xs, values)
+    parameters = {**fixed, **space.params(best["x"])}
     return {
         "controller": name,
-        "parameters": {**fixed, **space.params(x_best)},
+        "parameters": parameters,
         "tuned_over": space.names,
-        "cost": float(min(min(costs), polish.fun)),
+        "cost": float(best["cost"]),
         "evaluations": len(history),
         "seconds": time.perf_counter() - start,
+        "radius": spectral_radius(plant, vehicle, scenario, name, parameters),
+        "clean_step": clean_step_check(scenario, vehicle, name, parameters),
     }
 
 
@@ -214,6 +312,15 @@ def write_tuned(path: Path, setup: TuningSetup, results: list[dict], existing: d
         "initial": setup.initial,
         "seed": setup.seed,
         "cost": {**old.get("cost", {}), **{r["controller"]: r["cost"] for r in results}},
+        "radius": {**old.get("radius", {}), **{r["controller"]: r["radius"] for r in results}},
+        "clean_step_at_limit": {
+            **old.get("clean_step_at_limit", {}),
+            **{r["controller"]: r["clean_step"]["at_limit_second_half"] for r in results},
+        },
+        "clean_step_rudder_std_deg": {
+            **old.get("clean_step_rudder_std_deg", {}),
+            **{r["controller"]: r["clean_step"]["rudder_std_last_quarter_deg"] for r in results},
+        },
     }
     lines = [
         TUNED_HEADER,
@@ -221,15 +328,17 @@ def write_tuned(path: Path, setup: TuningSetup, results: list[dict], existing: d
     ]
     for vehicle, profiles in meta.items():
         for name, m in profiles.items():
-            costs = ", ".join(f"{q(c)} = {v!r}" for c, v in m["cost"].items())
             lines += ["", f"[meta.{q(vehicle)}.{q(name)}]"]
             lines += [
                 f"scenario = {q(m['scenario'])}",
                 f"budget = {m['budget']}",
                 f"initial = {m['initial']}",
                 f"seed = {m['seed']}",
-                f"cost = {{ {costs} }}",
             ]
+            for key in ("cost", "radius", "clean_step_at_limit", "clean_step_rudder_std_deg"):
+                if key in m:
+                    cells = ", ".join(f"{q(c)} = {float(v)!r}" for c, v in m[key].items())
+                    lines.append(f"{key} = {{ {cells} }}")
     for vehicle, profiles in data.items():
         for name, per_controller in profiles.items():
             for controller, params in per_controller.items():
