@@ -115,3 +115,74 @@ def test_tune_a_vehicle_folder_tunes_that_folder_and_keys_it_by_its_name(tmp_pat
     on_shipped = tuning_cost(short, load_vehicle("sailfish"), "pid", params)
     assert on_folder != on_shipped  # the two vehicles are told apart by this cost
     assert data["meta"]["slowfin"]["simulation"]["cost"]["pid"] == pytest.approx(on_folder)
+
+
+# the lake set the first tuner found for ADRC+MFAC on the Sailfish (issue #14): b0 = 3.53,
+# about 91 times the hull's rudder gain at 0.5 m/s; it limit-cycles in every lake run
+CYCLING_ADRC_MFAC = {
+    "b0": 3.526501837025627,
+    "eso_w0": 2.979595567001722,
+    "eta": 0.10492482720345735,
+    "lambda_": 0.016205120196595552,
+    "lead_s": 9.999864102302238,
+    "mu": 5.658886382003792,
+    "phi1": 0.1253995217515664,
+    "rho": 0.5142541387219097,
+    "td_h0_factor": 3.142065886972775,
+    "td_r": 0.047719486357782066,
+}
+# found by hand inside the tuning ranges, b0 half the hull's rudder gain: no cycle
+HAND_ADRC_MFAC = {
+    "b0": 0.01945,
+    "eso_w0": 1.0,
+    "lead_s": 5.0,
+    "phi1": 0.1,
+    "lambda_": 0.1,
+    "rho": 0.806,
+    "eta": 0.01,
+    "mu": 1.0,
+    "td_r": 0.005,
+    "td_h0_factor": 1.0,
+}
+
+
+def test_b0_is_searched_around_the_vehicles_own_rudder_gain():
+    from auvsim.experiments.scenarios import load_scenario
+    from auvsim.experiments.tuning import B0_FACTOR, b0_range
+    from auvsim.vehicles.vehicle import load_vehicle
+
+    vehicle = load_vehicle("sailfish")
+    model = vehicle.yaw_model(0.5)
+    gain = abs(model.k1 / model.b2)  # yaw acceleration per rad of rudder, 0.0389 1/s^2
+    low, high = b0_range(vehicle, load_scenario("tuning_lake"))
+    assert (low, high) == pytest.approx((gain / B0_FACTOR, gain * B0_FACTOR))
+    assert low < HAND_ADRC_MFAC["b0"] < high < CYCLING_ADRC_MFAC["b0"]
+
+
+def test_the_cost_ranks_a_cycling_set_below_a_clean_one():
+    """The cycling set is screened out (its linear closed loop has a radius above 1) and costs
+    more than any simulated run; the hand-found set passes the screen and is simulated."""
+    from auvsim.experiments.scenarios import load_scenario
+    from auvsim.experiments.tuning import UNSTABLE_COST, screen_plant, tuning_cost
+    from auvsim.vehicles.vehicle import load_vehicle
+
+    vehicle, scenario = load_vehicle("sailfish"), load_scenario("tuning_lake")
+    plant = screen_plant(vehicle, scenario)
+    cycling = tuning_cost(scenario, vehicle, "adrc-mfac", CYCLING_ADRC_MFAC, plant)
+    clean = tuning_cost(scenario, vehicle, "adrc-mfac", HAND_ADRC_MFAC, plant)
+    assert cycling > UNSTABLE_COST + 1.0  # radius > 1
+    assert clean < 5.0
+
+
+def test_time_at_the_rudder_limit_is_counted_over_the_second_half_only():
+    """Samples 0..10 s every 0.5 s (21); the second half is t >= 5 s (11 samples); the rudder is
+    at 30 deg (limit 30, margin 0.5) for t <= 2 s (the turn) and for t >= 8.5 s (4 samples)."""
+    from types import SimpleNamespace
+
+    from auvsim.experiments.tuning import second_half_at_limit
+    from auvsim.vehicles.vehicle import load_vehicle
+
+    t = np.arange(0.0, 10.001, 0.5)
+    rudder = np.where((t <= 2.0) | (t >= 8.5), -29.6, 3.0)
+    result = SimpleNamespace(trajectory={"t_s": t, "rudder_deg": rudder})
+    assert second_half_at_limit(result, load_vehicle("sailfish")) == pytest.approx(4 / 11)
