@@ -483,7 +483,6 @@ def make_figures(out: Path, vehicle_name: str, results: list[RunResult]) -> None
     by_scenario: dict[str, dict] = {}
     for r in results:
         by_scenario.setdefault(r.scenario, {})[r.controller] = r.trajectory
-    paper_four = ("pid", "mfac", "adrc-mfac", "fuzzy-adrc-mfac")
     names = {
         "heading_change": ("fig12_13", "heading changes, no current (Figs. 12-13)", 40),
         "heading_change_current": ("fig14_15", "heading changes with current (Figs. 14-15)", 40),
@@ -495,12 +494,14 @@ def make_figures(out: Path, vehicle_name: str, results: list[RunResult]) -> None
         "path_tracking": ("fig37_38", "path tracking: heading (Figs. 37-38)", None),
     }
     for scenario, (stem, title, zoom) in names.items():
+        # every controller, plain ADRC too (the paper shows four)
         runs = {
-            c: by_scenario[scenario][c] for c in paper_four if c in by_scenario.get(scenario, {})
+            c: by_scenario[scenario][c] for c in CONTROLLERS if c in by_scenario.get(scenario, {})
         }
         if not runs:
             continue
-        plots.heading_figure(runs, figures / f"{stem}_{scenario}.png", title)
+        tracking = scenario.startswith("tracking") or scenario == "path_tracking"
+        plots.heading_figure(runs, figures / f"{stem}_{scenario}.png", title, None, tracking)
         if zoom:
             plots.heading_figure(
                 runs,

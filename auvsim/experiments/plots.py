@@ -29,6 +29,15 @@ LABELS = {
     "adrc-mfac": "ADRC+MFAC",
     "fuzzy-adrc-mfac": "Fuzzy+ADRC+MFAC",
 }
+# Line styles (and a marker) as well as colours, so the curves stay apart in grey print and
+# where they overlap.
+STYLES = {
+    "pid": {"ls": "-"},
+    "mfac": {"ls": "--"},
+    "adrc": {"ls": ":"},
+    "adrc-mfac": {"ls": "-."},
+    "fuzzy-adrc-mfac": {"ls": "-", "marker": "o", "markevery": 0.05, "ms": 3},
+}
 
 
 def _save(fig, path: Path) -> Path:
@@ -38,35 +47,69 @@ def _save(fig, path: Path) -> Path:
     return path
 
 
-def heading_figure(
-    runs: dict[str, Trajectory], path: Path, title: str, window_s: tuple[float, float] | None = None
-) -> Path:
-    """Heading against time per controller with the desired heading, and the rudder below."""
-    fig, (ax, axr) = plt.subplots(
-        2, 1, figsize=(8, 6), sharex=True, gridspec_kw={"height_ratios": [3, 1.4]}
+def _window_limits(series: list[tuple[np.ndarray, np.ndarray]], window_s) -> tuple[float, float]:
+    """y-limits of the samples in the time window [start, end), padded by 5 % (at least 0.5):
+    a window ending at the next step does not take that step in."""
+    inside = [y[(t >= window_s[0]) & (t < window_s[1])] for t, y in series]
+    values = np.concatenate([v for v in inside if len(v)] or [np.zeros(1)])
+    low, high = float(np.min(values)), float(np.max(values))
+    pad = max(0.05 * (high - low), 0.5)
+    return low - pad, high + pad
+
+
+def heading_axes(
+    runs: dict[str, Trajectory],
+    title: str,
+    window_s: tuple[float, float] | None = None,
+    error_panel: bool = False,
+):
+    """Heading against time per controller with the desired heading, the tracking error (if
+    asked) and the rudder below; a window scales the heading axis to what it shows."""
+    ratios = [3, 1.4, 1.4] if error_panel else [3, 1.4]
+    fig, axes = plt.subplots(
+        len(ratios), 1, figsize=(8, 2.2 * len(ratios) + 1.6), sharex=True,
+        gridspec_kw={"height_ratios": ratios},
     )
+    ax, axr = axes[0], axes[-1]
     first = next(iter(runs.values()))
     t = first["t_s"]
-    ax.plot(t, unwrapped_desired_deg(first), "k--", lw=1.2, label="desired")
+    desired = unwrapped_desired_deg(first)
+    ax.plot(t, desired, "k--", lw=1.2, label="desired")
+    series = [(t, desired)]
     for name, traj in runs.items():
-        ax.plot(
-            traj["t_s"],
-            traj["heading_unwrapped_deg"],
-            color=COLORS[name],
-            lw=1.2,
-            label=LABELS[name],
-        )
-        axr.plot(traj["t_s"], traj["rudder_deg"], color=COLORS[name], lw=0.9)
+        style = {"color": COLORS[name], **STYLES[name]}
+        heading = traj["heading_unwrapped_deg"]
+        ax.plot(traj["t_s"], heading, lw=1.2, label=LABELS[name], **style)
+        series.append((traj["t_s"], heading))
+        if error_panel:
+            error = unwrapped_desired_deg(traj) - heading
+            axes[1].plot(traj["t_s"], error, lw=0.9, **style)
+        axr.plot(traj["t_s"], traj["rudder_deg"], lw=0.9, **style)
     if window_s is not None:
         ax.set_xlim(*window_s)
+        ax.set_ylim(*_window_limits(series, window_s))
     ax.set_ylabel("heading (deg)")
+    if error_panel:
+        axes[1].set_ylabel("error (deg)")
+        axes[1].axhline(0.0, color="k", lw=0.5)
     axr.set_ylabel("rudder (deg)")
     axr.set_xlabel("time (s)")
     ax.set_title(title)
     ax.legend(fontsize=8, ncol=3)
-    ax.grid(alpha=0.3)
-    axr.grid(alpha=0.3)
-    return _save(fig, path)
+    for a in axes:
+        a.grid(alpha=0.3)
+    return fig
+
+
+def heading_figure(
+    runs: dict[str, Trajectory],
+    path: Path,
+    title: str,
+    window_s: tuple[float, float] | None = None,
+    error_panel: bool = False,
+) -> Path:
+    """heading_axes saved as a PNG."""
+    return _save(heading_axes(runs, title, window_s, error_panel), path)
 
 
 def td_figure(traj: Trajectory, path: Path) -> Path:
