@@ -153,3 +153,20 @@ def test_rms_is_ranked_by_closeness_to_the_desired_rms():
     del spec["desired_rms"]
     _, verdicts = table_markdown("table5", spec, {}, results)
     assert verdicts["rms_deg"] is False
+
+
+def test_tuning_section_shows_the_screen_and_the_clean_step_per_profile():
+    from auvsim.experiments.paper import tuning_section
+
+    meta = {
+        "lake": {
+            "cost": {"pid": 0.5},
+            "radius": {"pid": 0.9999987},
+            "clean_step_at_limit": {"pid": 0.25},
+            "clean_step_rudder_std_deg": {"pid": 0.125},
+        },
+        "simulation": {"cost": {"pid": 0.1}},
+    }
+    text = tuning_section(meta)
+    assert "| PID | 0.999999 | 0.25 | 0.125 |" in text  # stable, not printed as 1
+    assert "Profile simulation" not in text  # no screen recorded for it

@@ -278,6 +278,28 @@ def tuning_section(meta: dict) -> str:
     for c in CONTROLLERS:
         cells = [_fmt(meta[p]["cost"].get(c, float("nan"))) for p in profiles]
         lines.append(f"| {plots.LABELS[c]} | " + " | ".join(cells) + " |")
+    checked = [p for p in profiles if "radius" in meta[p]]
+    for p in checked:
+        m = meta[p]
+        lines += [
+            "",
+            f"Profile {p}: spectral radius of the linearised closed loop (the tuner's stability "
+            "screen, < 1 is stable) and, on a clean step (no waves, no noise), the share of the "
+            "second half at the rudder limit and the rudder's standard deviation over the last "
+            "quarter (a limit cycle shows in both):",
+            "",
+            "| method | radius | clean step: time at limit | clean step: rudder std deg |",
+            "|---|---|---|---|",
+        ]
+        for c in CONTROLLERS:
+            radius = m["radius"].get(c)
+            # six decimals: a slow integral mode sits at 0.99999x, which .4g prints as 1
+            cells = ["n/a" if radius is None else f"{radius:.6f}"]
+            cells += [
+                _fmt(m.get(key, {}).get(c, float("nan")))
+                for key in ("clean_step_at_limit", "clean_step_rudder_std_deg")
+            ]
+            lines.append(f"| {plots.LABELS[c]} | " + " | ".join(cells) + " |")
     lines += [
         "",
         "Fuzzy+ADRC+MFAC is tuned over its five fuzzy parameters on top of ADRC+MFAC's tuned "
