@@ -186,3 +186,27 @@ def test_time_at_the_rudder_limit_is_counted_over_the_second_half_only():
     rudder = np.where((t <= 2.0) | (t >= 8.5), -29.6, 3.0)
     result = SimpleNamespace(trajectory={"t_s": t, "rudder_deg": rudder})
     assert second_half_at_limit(result, load_vehicle("sailfish")) == pytest.approx(4 / 11)
+
+
+def test_the_search_draws_b0_from_the_vehicles_range_and_spends_the_budget(tmp_path, monkeypatch):
+    """Every point the optimiser asks for has b0 within g / 10 .. 10 g, and exactly the budget
+    is spent (a stand-in cost: the search, not the simulation, is under test)."""
+    from auvsim.experiments import tuning
+    from auvsim.experiments.scenarios import load_scenario
+    from auvsim.vehicles.vehicle import load_vehicle
+
+    scenario = tmp_path / "short_step.toml"
+    scenario.write_text(SHORT_STEP)
+    asked: list[float] = []
+
+    def stand_in(scenario, vehicle, name, params, plant=None) -> float:
+        asked.append(params["b0"])
+        return (math.log(params["b0"]) + 3.0) ** 2
+
+    monkeypatch.setattr(tuning, "tuning_cost", stand_in)
+    setup = TuningSetup("sailfish", budget=40, initial=8, scenario=str(scenario))
+    result = tune_controller(setup, "adrc")
+    low, high = tuning.b0_range(load_vehicle("sailfish"), load_scenario(str(scenario)))
+    assert len(asked) == 40 == result["evaluations"]
+    assert all(low <= b <= high for b in asked)
+    assert min(asked) < 0.1 * high and max(asked) > 10 * low  # spread over the range
