@@ -391,7 +391,8 @@ def cmd_tune(a: argparse.Namespace) -> int:
         results = tune_all(setup, names, a.workers)
         write_tuned(out, setup, results, load_tuned_output(out))
     for r in results:
-        keys = ("controller", "cost", "evaluations", "seconds", "radius", "clean_step")
+        keys = ("controller", "cost", "evaluations", "screened_out", "seconds", "radius")
+        keys += ("clean_step",)
         print(jsonio.dumps({k: r[k] for k in keys}))
     print(f"wrote {out}")
     return 0

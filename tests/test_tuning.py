@@ -210,3 +210,24 @@ def test_the_search_draws_b0_from_the_vehicles_range_and_spends_the_budget(tmp_p
     assert len(asked) == 40 == result["evaluations"]
     assert all(low <= b <= high for b in asked)
     assert min(asked) < 0.1 * high and max(asked) > 10 * low  # spread over the range
+
+
+def test_screened_out_points_do_not_count_against_the_budget(tmp_path, monkeypatch):
+    """A stand-in cost screens out every b0 above 0.02: the budget (20) is spent on simulated
+    points only, and every point asked for is counted, simulated or screened out."""
+    from auvsim.experiments import tuning
+
+    scenario = tmp_path / "short_step.toml"
+    scenario.write_text(SHORT_STEP)
+    asked: list[float] = []
+
+    def stand_in(scenario, vehicle, name, params, plant=None) -> float:
+        asked.append(params["b0"])
+        return tuning.UNSTABLE_COST + 1.5 if params["b0"] > 0.02 else params["b0"]
+
+    monkeypatch.setattr(tuning, "tuning_cost", stand_in)
+    setup = TuningSetup("sailfish", budget=20, initial=8, scenario=str(scenario))
+    result = tune_controller(setup, "adrc")
+    simulated = [b for b in asked if b <= 0.02]
+    assert len(simulated) == 20 == result["evaluations"]
+    assert result["screened_out"] == len(asked) - 20 > 0

@@ -21,7 +21,8 @@ Procedure (docs/experiments.md):
   names the profile whose parameters it uses;
 - optimiser: a scrambled Sobol sample of `initial` points (seeded), then CMA-ES (the `cma`
   package, seeded) from the best of them until the budget of evaluations is spent; the same
-  budget for every controller. Screened-out points count against the budget.
+  budget of simulated runs for every controller; screened-out points are not simulated and do
+  not count, up to SCREENED_CAP times the budget of points in all.
 - the result is checked on a clean step (the tuning scenario without waves and heading noise):
   its share of the second half at the rudder limit and its rudder standard deviation over the
   last quarter are reported with the cost.
@@ -56,6 +57,9 @@ LIMIT_WEIGHT = 10.0  # per unit share of the second half at the rudder limit
 LIMIT_MARGIN_DEG = 0.5  # "at the limit": within this of it (as the run metric)
 B0_FACTOR = 10.0  # b0 searched over the vehicle's rudder gain / and * this
 CMA_SIGMA0 = 0.25  # initial step of CMA-ES in the unit cube
+# The budget counts simulated runs; a screened-out point costs no simulation (milliseconds), so
+# it does not count, up to this many times the budget in all (points asked for).
+SCREENED_CAP = 20
 
 
 PROFILE_SCENARIOS = {"simulation": "tuning", "lake": "tuning_lake"}
@@ -208,22 +212,28 @@ def tune_controller(
     fixed = dict(base_parameters or {})
     space = SearchSpace({k: v for k, v in ranges.items() if k not in fixed})
     history: list[float] = []
+    simulated: list[float] = []
     best: dict = {"cost": math.inf, "x": None}
+
+    def spent() -> bool:
+        return len(simulated) >= setup.budget or len(history) >= SCREENED_CAP * setup.budget
 
     def cost(x: np.ndarray) -> float:
         x = np.clip(x, 0.0, 1.0)
         value = tuning_cost(scenario, vehicle, name, {**fixed, **space.params(x)}, plant)
         history.append(value)
+        if not UNSTABLE_COST <= value < FAILED_COST:
+            simulated.append(value)
+            if progress is not None:
+                progress(name, len(simulated), min(best["cost"], value))
         if value < best["cost"]:
             best.update(cost=value, x=x)
-        if progress is not None:
-            progress(name, len(history), best["cost"])
         return value
 
     start = time.perf_counter()
     sobol = qmc.Sobol(len(space.names), scramble=True, seed=setup.seed)
     for x in sobol.random(setup.initial):
-        cost(x)
+        cost(x)  # `initial` points, whether simulated or screened out
     es = cma.CMAEvolutionStrategy(
         best["x"],
         CMA_SIGMA0,
@@ -233,10 +243,14 @@ def tune_controller(
             "verbose": -9,
         },
     )
-    while len(history) < setup.budget:
+    while not spent():
         # the last generation may be cut short by the budget; what it evaluated still counts
-        xs = es.ask()[: setup.budget - len(history)]
-        values = [cost(np.asarray(x)) for x in xs]
+        values: list[float] = []
+        xs = es.ask()
+        for x in xs:
+            values.append(cost(np.asarray(x)))
+            if spent():
+                break
         if len(values) == es.popsize:
             es.tell(xs, values)
     parameters = {**fixed, **space.params(best["x"])}
@@ -245,7 +259,8 @@ def tune_controller(
         "parameters": parameters,
         "tuned_over": space.names,
         "cost": float(best["cost"]),
-        "evaluations": len(history),
+        "evaluations": len(simulated),
+        "screened_out": len(history) - len(simulated),
         "seconds": time.perf_counter() - start,
         "radius": spectral_radius(plant, vehicle, scenario, name, parameters),
         "clean_step": clean_step_check(scenario, vehicle, name, parameters),
