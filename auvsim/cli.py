@@ -379,7 +379,8 @@ def cmd_tune(a: argparse.Namespace) -> int:
     check_seed("--seed", a.seed)
     vehicle = load_vehicle(a.vehicle)
     require_workers(a.workers)
-    setup = TuningSetup(vehicle.name, a.profile, a.budget, a.initial, a.seed, a.scenario)
+    # the workers load the vehicle from its folder: a user's folder, not the shipped namesake
+    setup = TuningSetup(str(vehicle.folder), a.profile, a.budget, a.initial, a.seed, a.scenario)
     out = tuned_file() if a.install else a.out
     load_tuned_output(out)
     out.parent.mkdir(parents=True, exist_ok=True)
@@ -392,7 +393,9 @@ def cmd_tune(a: argparse.Namespace) -> int:
         results = tune_all(setup, names, a.workers)
         write_tuned(out, setup, results, load_tuned_output(out))
     for r in results:
-        print(jsonio.dumps({k: r[k] for k in ("controller", "cost", "evaluations", "seconds")}))
+        keys = ("controller", "cost", "evaluations", "screened_out", "seconds", "radius")
+        keys += ("clean_step",)
+        print(jsonio.dumps({k: r[k] for k in keys}))
     print(f"wrote {out}")
     return 0
 

@@ -53,3 +53,181 @@ def test_an_extending_controller_is_tuned_over_what_it_adds():
     )
     assert sorted(r["tuned_over"]) == ["a_max", "a_min", "k_a", "k_e", "k_ec"]
     assert {k: r["parameters"][k] for k in base} == base
+
+
+def test_tuned_file_quotes_every_name(tmp_path):
+    """A scenario file name with a quote, a backslash or a dot must read back unchanged."""
+    setup = TuningSetup("sailfish", scenario='my "odd" \\ tun.ing.toml', budget=3, initial=2)
+    result = {"controller": "pid", "parameters": {"kp": 1.5}, "cost": 0.25, "radius": 0.5}
+    result["clean_step"] = {"at_limit_second_half": 0.0, "rudder_std_last_quarter_deg": 0.1}
+    path = write_tuned(tmp_path / "tuned.toml", setup, [result], {})
+    data = tomllib.loads(path.read_text())
+    assert data["meta"]["sailfish"]["simulation"]["scenario"] == 'my "odd" \\ tun.ing.toml'
+    assert data["sailfish"]["simulation"]["pid"] == {"kp": 1.5}
+
+
+SHORT_STEP = """\
+name = "short_step"
+duration_s = 6.0
+control_period_s = 0.25
+speed_mps = 0.5
+[reference]
+kind = "steps"
+steps = [[0.0, 10.0]]
+[analysis]
+kind = "step"
+target_deg = 10.0
+"""
+
+
+def test_tune_a_vehicle_folder_tunes_that_folder_and_keys_it_by_its_name(tmp_path):
+    """A copy of the Sailfish renamed `slowfin`, with its rudder limit cut to 2 deg: the tuning
+    must run that vehicle (a rudder that weak cannot make the shipped Sailfish's costs) and
+    write its results under `slowfin`."""
+    import shutil
+
+    from auvsim.cli import main
+    from auvsim.experiments.scenarios import load_scenario
+    from auvsim.experiments.tuning import tuning_cost
+    from auvsim.vehicles import build_models
+    from auvsim.vehicles.vehicle import load_vehicle
+
+    folder = tmp_path / "slowfin"
+    shutil.copytree(load_vehicle("sailfish").folder, folder)
+    toml = (folder / "vehicle.toml").read_text()
+    toml = toml.replace('name = "sailfish"', 'name = "slowfin"').replace(
+        "limit_deg = 30.0", "limit_deg = 2.0", 1
+    )
+    (folder / "vehicle.toml").write_text(toml)
+    (folder / "sailfish.xml").unlink()
+    assert build_models.main(["--vehicle-dir", str(folder)]) == 0
+    scenario = tmp_path / "short_step.toml"
+    scenario.write_text(SHORT_STEP)
+    out = tmp_path / "tuned.toml"
+    args = ["tune", "--vehicle", str(folder), "--controller", "pid", "--budget", "3"]
+    args += ["--initial", "2", "--workers", "1", "--scenario", str(scenario), "--out", str(out)]
+    assert main(args) == 0
+    data = tomllib.loads(out.read_text())
+    assert "sailfish" not in data and "sailfish" not in data["meta"]
+    params = data["slowfin"]["simulation"]["pid"]
+    short = load_scenario(str(scenario))
+    on_folder = tuning_cost(short, load_vehicle(folder), "pid", params)
+    on_shipped = tuning_cost(short, load_vehicle("sailfish"), "pid", params)
+    assert on_folder != on_shipped  # the two vehicles are told apart by this cost
+    assert data["meta"]["slowfin"]["simulation"]["cost"]["pid"] == pytest.approx(on_folder)
+
+
+# the lake set the first tuner found for ADRC+MFAC on the Sailfish (issue #14): b0 = 3.53,
+# about 91 times the hull's rudder gain at 0.5 m/s; it limit-cycles in every lake run
+CYCLING_ADRC_MFAC = {
+    "b0": 3.526501837025627,
+    "eso_w0": 2.979595567001722,
+    "eta": 0.10492482720345735,
+    "lambda_": 0.016205120196595552,
+    "lead_s": 9.999864102302238,
+    "mu": 5.658886382003792,
+    "phi1": 0.1253995217515664,
+    "rho": 0.5142541387219097,
+    "td_h0_factor": 3.142065886972775,
+    "td_r": 0.047719486357782066,
+}
+# found by hand inside the tuning ranges, b0 half the hull's rudder gain: no cycle
+HAND_ADRC_MFAC = {
+    "b0": 0.01945,
+    "eso_w0": 1.0,
+    "lead_s": 5.0,
+    "phi1": 0.1,
+    "lambda_": 0.1,
+    "rho": 0.806,
+    "eta": 0.01,
+    "mu": 1.0,
+    "td_r": 0.005,
+    "td_h0_factor": 1.0,
+}
+
+
+def test_b0_is_searched_around_the_vehicles_own_rudder_gain():
+    from auvsim.experiments.scenarios import load_scenario
+    from auvsim.experiments.tuning import B0_FACTOR, b0_range
+    from auvsim.vehicles.vehicle import load_vehicle
+
+    vehicle = load_vehicle("sailfish")
+    model = vehicle.yaw_model(0.5)
+    gain = abs(model.k1 / model.b2)  # yaw acceleration per rad of rudder, 0.0389 1/s^2
+    low, high = b0_range(vehicle, load_scenario("tuning_lake"))
+    assert (low, high) == pytest.approx((gain / B0_FACTOR, gain * B0_FACTOR))
+    assert low < HAND_ADRC_MFAC["b0"] < high < CYCLING_ADRC_MFAC["b0"]
+
+
+def test_the_cost_ranks_a_cycling_set_below_a_clean_one():
+    """The cycling set is screened out (its linear closed loop has a radius above 1) and costs
+    more than any simulated run; the hand-found set passes the screen and is simulated."""
+    from auvsim.experiments.scenarios import load_scenario
+    from auvsim.experiments.tuning import UNSTABLE_COST, screen_plant, tuning_cost
+    from auvsim.vehicles.vehicle import load_vehicle
+
+    vehicle, scenario = load_vehicle("sailfish"), load_scenario("tuning_lake")
+    plant = screen_plant(vehicle, scenario)
+    cycling = tuning_cost(scenario, vehicle, "adrc-mfac", CYCLING_ADRC_MFAC, plant)
+    clean = tuning_cost(scenario, vehicle, "adrc-mfac", HAND_ADRC_MFAC, plant)
+    assert cycling > UNSTABLE_COST + 1.0  # radius > 1
+    assert clean < 5.0
+
+
+def test_time_at_the_rudder_limit_is_counted_over_the_second_half_only():
+    """Samples 0..10 s every 0.5 s (21); the second half is t >= 5 s (11 samples); the rudder is
+    at 30 deg (limit 30, margin 0.5) for t <= 2 s (the turn) and for t >= 8.5 s (4 samples)."""
+    from types import SimpleNamespace
+
+    from auvsim.experiments.tuning import second_half_at_limit
+    from auvsim.vehicles.vehicle import load_vehicle
+
+    t = np.arange(0.0, 10.001, 0.5)
+    rudder = np.where((t <= 2.0) | (t >= 8.5), -29.6, 3.0)
+    result = SimpleNamespace(trajectory={"t_s": t, "rudder_deg": rudder})
+    assert second_half_at_limit(result, load_vehicle("sailfish")) == pytest.approx(4 / 11)
+
+
+def test_the_search_draws_b0_from_the_vehicles_range_and_spends_the_budget(tmp_path, monkeypatch):
+    """Every point the optimiser asks for has b0 within g / 10 .. 10 g, and exactly the budget
+    is spent (a stand-in cost: the search, not the simulation, is under test)."""
+    from auvsim.experiments import tuning
+    from auvsim.experiments.scenarios import load_scenario
+    from auvsim.vehicles.vehicle import load_vehicle
+
+    scenario = tmp_path / "short_step.toml"
+    scenario.write_text(SHORT_STEP)
+    asked: list[float] = []
+
+    def stand_in(scenario, vehicle, name, params, plant=None) -> float:
+        asked.append(params["b0"])
+        return (math.log(params["b0"]) + 3.0) ** 2
+
+    monkeypatch.setattr(tuning, "tuning_cost", stand_in)
+    setup = TuningSetup("sailfish", budget=40, initial=8, scenario=str(scenario))
+    result = tune_controller(setup, "adrc")
+    low, high = tuning.b0_range(load_vehicle("sailfish"), load_scenario(str(scenario)))
+    assert len(asked) == 40 == result["evaluations"]
+    assert all(low <= b <= high for b in asked)
+    assert min(asked) < 0.1 * high and max(asked) > 10 * low  # spread over the range
+
+
+def test_screened_out_points_do_not_count_against_the_budget(tmp_path, monkeypatch):
+    """A stand-in cost screens out every b0 above 0.02: the budget (20) is spent on simulated
+    points only, and every point asked for is counted, simulated or screened out."""
+    from auvsim.experiments import tuning
+
+    scenario = tmp_path / "short_step.toml"
+    scenario.write_text(SHORT_STEP)
+    asked: list[float] = []
+
+    def stand_in(scenario, vehicle, name, params, plant=None) -> float:
+        asked.append(params["b0"])
+        return tuning.UNSTABLE_COST + 1.5 if params["b0"] > 0.02 else params["b0"]
+
+    monkeypatch.setattr(tuning, "tuning_cost", stand_in)
+    setup = TuningSetup("sailfish", budget=20, initial=8, scenario=str(scenario))
+    result = tune_controller(setup, "adrc")
+    simulated = [b for b in asked if b <= 0.02]
+    assert len(simulated) == 20 == result["evaluations"]
+    assert result["screened_out"] == len(asked) - 20 > 0

@@ -137,6 +137,19 @@ def ordering_holds(
     return strict == agree, agree, strict
 
 
+def rms_closeness(
+    paper_desired: float,
+    paper_vals: dict[str, float],
+    ours: dict[str, dict[str, float]],
+    our_vals: dict[str, float],
+) -> tuple[dict[str, float], dict[str, float]]:
+    """The paper ranks RMS by closeness to the desired heading's RMS (section 5): the distances
+    |RMS - desired RMS|, the paper's against its desired RMS, ours against our run's."""
+    paper_d = {c: abs(v - paper_desired) for c, v in paper_vals.items()}
+    our_d = {c: abs(v - ours[c]["desired_rms_deg"]) for c, v in our_vals.items()}
+    return paper_d, our_d
+
+
 def table_markdown(key: str, spec: dict, labels: dict, results: dict) -> tuple[str, dict]:
     columns = spec["columns"]
     ours = {
@@ -166,6 +179,8 @@ def table_markdown(key: str, spec: dict, labels: dict, results: dict) -> tuple[s
     for i, col in enumerate(columns):
         paper_vals = {c: float(spec[c][i]) for c in controllers.REGISTRY if c in spec}
         our_vals = {c: ours[c][col] for c in paper_vals if c in ours}
+        if col == "rms_deg" and "desired_rms" in spec:
+            paper_vals, our_vals = rms_closeness(spec["desired_rms"], paper_vals, ours, our_vals)
         if any(v is None or math.isnan(v) for v in our_vals.values()):
             verdicts[col] = None
             lines.append(f"- {col}: not comparable (a value is n/a)")
@@ -263,6 +278,28 @@ def tuning_section(meta: dict) -> str:
     for c in CONTROLLERS:
         cells = [_fmt(meta[p]["cost"].get(c, float("nan"))) for p in profiles]
         lines.append(f"| {plots.LABELS[c]} | " + " | ".join(cells) + " |")
+    checked = [p for p in profiles if "radius" in meta[p]]
+    for p in checked:
+        m = meta[p]
+        lines += [
+            "",
+            f"Profile {p}: spectral radius of the linearised closed loop (the tuner's stability "
+            "screen, < 1 is stable) and, on a clean step (no waves, no noise), the share of the "
+            "second half at the rudder limit and the rudder's standard deviation over the last "
+            "quarter (a limit cycle shows in both):",
+            "",
+            "| method | radius | clean step: time at limit | clean step: rudder std deg |",
+            "|---|---|---|---|",
+        ]
+        for c in CONTROLLERS:
+            radius = m["radius"].get(c)
+            # six decimals: a slow integral mode sits at 0.99999x, which .4g prints as 1
+            cells = ["n/a" if radius is None else f"{radius:.6f}"]
+            cells += [
+                _fmt(m.get(key, {}).get(c, float("nan")))
+                for key in ("clean_step_at_limit", "clean_step_rudder_std_deg")
+            ]
+            lines.append(f"| {plots.LABELS[c]} | " + " | ".join(cells) + " |")
     lines += [
         "",
         "Fuzzy+ADRC+MFAC is tuned over its five fuzzy parameters on top of ADRC+MFAC's tuned "
@@ -468,7 +505,6 @@ def make_figures(out: Path, vehicle_name: str, results: list[RunResult]) -> None
     by_scenario: dict[str, dict] = {}
     for r in results:
         by_scenario.setdefault(r.scenario, {})[r.controller] = r.trajectory
-    paper_four = ("pid", "mfac", "adrc-mfac", "fuzzy-adrc-mfac")
     names = {
         "heading_change": ("fig12_13", "heading changes, no current (Figs. 12-13)", 40),
         "heading_change_current": ("fig14_15", "heading changes with current (Figs. 14-15)", 40),
@@ -480,12 +516,14 @@ def make_figures(out: Path, vehicle_name: str, results: list[RunResult]) -> None
         "path_tracking": ("fig37_38", "path tracking: heading (Figs. 37-38)", None),
     }
     for scenario, (stem, title, zoom) in names.items():
+        # every controller, plain ADRC too (the paper shows four)
         runs = {
-            c: by_scenario[scenario][c] for c in paper_four if c in by_scenario.get(scenario, {})
+            c: by_scenario[scenario][c] for c in CONTROLLERS if c in by_scenario.get(scenario, {})
         }
         if not runs:
             continue
-        plots.heading_figure(runs, figures / f"{stem}_{scenario}.png", title)
+        tracking = scenario.startswith("tracking") or scenario == "path_tracking"
+        plots.heading_figure(runs, figures / f"{stem}_{scenario}.png", title, None, tracking)
         if zoom:
             plots.heading_figure(
                 runs,
