@@ -179,10 +179,11 @@ def check_destination(out: Path, force: bool = False, flag: str = "--out") -> Pa
             )
         if not force:
             manifest = read_manifest(out) or {}
+            force_it = "--force" if flag.startswith("--") else "force=True"  # CLI or Python
             raise InputError(
                 f"{flag} {out} holds an earlier auvsim result ({manifest.get('command')}, "
-                f"{manifest.get('created_utc')}); pass --force to replace it, or give another "
-                "folder"
+                f"{manifest.get('created_utc')}); pass {force_it} to replace it, or give "
+                "another folder"
             )
     return out
 
