@@ -278,6 +278,9 @@ def test_ctrl_c_exits_130_with_one_line_and_leaves_nothing(tmp_path):
     proc = subprocess.Popen(
         [sys.executable, "-m", "auvsim.cli", "simulate", "--duration-s", "3000", "--out", str(out)],
         stderr=subprocess.PIPE, text=True, env={**os.environ, "AUVSIM_PROGRESS_EVERY_S": "0"},
+        # a shell's background job (CI may run so) ignores SIGINT, and a child inherits that:
+        # give the command the terminal's default, as a user's Ctrl-C meets it
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
     )  # fmt: skip
     # wait until it is simulating (a progress line), then interrupt
     first = proc.stderr.readline()
