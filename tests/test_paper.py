@@ -6,7 +6,8 @@ import re
 import pytest
 
 from auvsim.cli import main
-from auvsim.experiments.paper import BEYOND_SCENARIOS, CONTROLLERS, PAPER_SCENARIOS, paper_tables
+from auvsim.experiments.paper_plan import BEYOND_SCENARIOS, CONTROLLERS, PAPER_SCENARIOS
+from auvsim.experiments.paper_report import paper_tables
 from auvsim.experiments.robustness import plant_errors
 
 
@@ -98,7 +99,7 @@ def test_beyond_section_holds_the_runs_numbers(quick_report):
 
 
 def test_ordering_check_compares_at_the_papers_resolution():
-    from auvsim.experiments.paper import ordering_holds, printed_decimals
+    from auvsim.experiments.paper_report import ordering_holds, printed_decimals
 
     paper = {"pid": 0.46, "mfac": 0.44, "adrc-mfac": 0.0}
     assert printed_decimals(list(paper.values())) == 2
@@ -138,7 +139,7 @@ def test_rms_is_ranked_by_closeness_to_the_desired_rms():
     (the paper: 0.0138 > 0.0099 > 0.0090 > 0.0079), though its raw RMS puts PID lowest."""
     from types import SimpleNamespace
 
-    from auvsim.experiments.paper import table_markdown
+    from auvsim.experiments.paper_report import table_markdown
 
     spec = paper_tables()["table5"]
     ours = {"pid": 6.2054, "mfac": 6.2303, "adrc-mfac": 6.2294, "fuzzy-adrc-mfac": 6.2283}
@@ -156,7 +157,7 @@ def test_rms_is_ranked_by_closeness_to_the_desired_rms():
 
 
 def test_tuning_section_shows_the_screen_and_the_clean_step_per_profile():
-    from auvsim.experiments.paper import tuning_section
+    from auvsim.experiments.paper_report import tuning_section
 
     meta = {
         "lake": {

@@ -1,0 +1,41 @@
+"""What `auvsim paper` runs: the paper's scenarios, the ones beyond it, the controllers, and
+the quick (CI) version of a scenario."""
+
+from dataclasses import replace
+
+from auvsim.experiments.scenarios import Scenario
+
+PAPER_SCENARIOS = (
+    "heading_change",
+    "heading_change_current",
+    "tracking",
+    "tracking_current",
+    "tracking_current_change",
+    "lake_40",
+    "lake_15",
+    "path_tracking",
+)
+
+# Beyond the paper: its right-angle path in a cross current, plain LOS against integral LOS.
+BEYOND_SCENARIOS = ("path_tracking_current", "path_tracking_current_ilos")
+
+CONTROLLERS = ("pid", "mfac", "adrc", "adrc-mfac", "fuzzy-adrc-mfac")
+
+QUICK_MAX_DURATION_S = 60.0
+
+
+def quick_version(s: Scenario) -> Scenario:
+    """The scenario cut to at most QUICK_MAX_DURATION_S (for CI): same code paths, less time."""
+    if s.duration_s <= QUICK_MAX_DURATION_S:
+        return s
+    d = QUICK_MAX_DURATION_S
+    a = s.analysis
+    steady = a.steady_window_s
+    analysis = replace(
+        a,
+        window_s=(a.window_s[0], min(a.window_s[1], d)),
+        steady_window_s=(
+            None if steady is None or steady[0] >= d else (steady[0], min(steady[1], d))
+        ),
+    )
+    return replace(s, duration_s=d, analysis=analysis)
