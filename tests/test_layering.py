@@ -5,6 +5,7 @@ Floors, lowest first (auvsim/*/__init__.py says the same in words):
   physics      auvsim.physics
   vehicles     auvsim.vehicles
   sim          auvsim.sim
+  navigation   auvsim.navigation (the navigation sensors and dead reckoning)
   video        auvsim.video
   experiments  auvsim.experiments
   envs         auvsim.envs
@@ -22,7 +23,7 @@ import networkx as nx
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
-FLOORS = ("base", "physics", "vehicles", "sim", "video", "experiments", "envs", "cli")
+FLOORS = ("base", "physics", "vehicles", "sim", "navigation", "video", "experiments", "envs", "cli")
 BASE_MODULES = {
     "auvsim",
     "auvsim.errors",

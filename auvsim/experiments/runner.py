@@ -13,6 +13,8 @@ from auvsim.experiments.guidance import LineOfSight
 from auvsim.experiments.metrics import mae, rms, rmse, step_metrics
 from auvsim.experiments.scenarios import Scenario
 from auvsim.experiments.tuned import tuned_parameters
+from auvsim.navigation.dead_reckoning import drift_metrics
+from auvsim.navigation.suite import Navigation
 from auvsim.sim.sample import Sample
 from auvsim.sim.simulation import Simulation
 from auvsim.sim.trajectory import Trajectory
@@ -107,11 +109,14 @@ def run_scenario(
     ctrl = _controller(controller, vehicle, scenario, params)
     controller_name = getattr(ctrl, "name", type(ctrl).__name__)
     guidance, desired = desired_heading(scenario)
-    measure = heading_sensor(scenario)
+    navigation = Navigation(scenario.sensors) if scenario.sensors is not None else None
+    measure = heading_sensor(scenario, navigation)
     autopilot = HeadingAutopilot(ctrl, desired, measure)
 
     def signals() -> dict[str, float]:
         out = autopilot.signals()
+        if navigation is not None:
+            out.update(navigation.signals())
         if guidance is not None:
             out["cross_track_m"] = guidance.cross_track_m
             out["los_integral_s"] = guidance.integral_s
@@ -185,8 +190,15 @@ def desired_heading(
     return None, lambda s: math.radians(ref.heading_deg(s.time_s))
 
 
-def heading_sensor(scenario: Scenario) -> Callable[[Sample], tuple[float, float]] | None:
-    """Heading with white Gaussian noise (seeded); the gyro's yaw rate is taken as exact."""
+def heading_sensor(
+    scenario: Scenario, navigation: Navigation | None = None
+) -> Callable[[Sample], tuple[float, float]] | None:
+    """What the heading controller reads, (sample) -> (heading, yaw rate), rad and rad/s; None
+    for the truth. With the scenario's [sensors]: the AHRS heading and the gyro's yaw rate
+    (of `navigation`, made here if not given). Else the true heading with [sensor]'s white
+    Gaussian noise (seeded) and the true yaw rate."""
+    if scenario.sensors is not None:
+        return (navigation or Navigation(scenario.sensors)).measure
     if scenario.heading_noise_deg == 0.0:
         return None
     rng = np.random.default_rng(scenario.noise_seed)
@@ -251,4 +263,6 @@ def compute_metrics(
     # share of the window with the rudder within 0.5 deg of its limit: bang-bang shows here
     at_limit = np.abs(traj["rudder_deg"][window]) >= rudder_limit_deg - 0.5
     out["rudder_at_limit_fraction"] = float(np.mean(at_limit))
+    if "dr_north_m" in traj.columns:  # the whole run's dead-reckoning drift
+        out.update(drift_metrics(traj["x_m"], traj["y_m"], traj["dr_north_m"], traj["dr_east_m"]))
     return out

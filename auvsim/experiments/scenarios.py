@@ -18,6 +18,8 @@ from auvsim.errors import InputError
 from auvsim.experiments import schema as sc
 from auvsim.experiments.catalog import scenario_folder, shipped_scenarios
 from auvsim.experiments.guidance import SineProfile, StepProfile
+from auvsim.experiments.sensor_tables import SENSOR_TABLES, SENSORS, read_sensors
+from auvsim.navigation.specs import SensorSuite
 from auvsim.physics import currents as cu
 from auvsim.physics.currents import CurrentChange, CurrentSpec, GaussMarkov
 from auvsim.physics.disturbances import COMPONENTS_RANGE, PEAK_PERIOD_RANGE_S, WaveYawMoment
@@ -92,6 +94,7 @@ class Scenario:
     vehicle: str | None = None
     tuning_profile: str = "simulation"
     tags: tuple[str, ...] = field(default_factory=tuple)
+    sensors: SensorSuite | None = None  # navigation sensors; None: [sensor]'s noisy heading
 
 
 # -- the schema: every key of a scenario file, once (docs/scenarios.md is printed from it) ---
@@ -229,6 +232,13 @@ TOP = sc.Table(
             default=None,
             default_text="exact heading",
             table="sensor",
+        ),
+        sc.Subtable(
+            key="sensors",
+            doc="navigation sensors and dead reckoning (instead of [sensor])",
+            default=None,
+            default_text="none",
+            table="sensors",
         ),
         sc.Subtable(key="analysis", doc="what to measure", table="analysis"),
     ),
@@ -508,6 +518,8 @@ SCHEMA: tuple[sc.Table | sc.Variants, ...] = (
     GAUSS_MARKOV,
     WAVES,
     SENSOR,
+    SENSORS,
+    *SENSOR_TABLES,
     ANALYSIS,
 )
 
@@ -564,6 +576,13 @@ def _check_steps(source: str, steps: tuple[tuple[float, float], ...], duration_s
             f"{source}: reference.steps times must increase and lie within [0, duration_s = "
             f"{duration_s:g}] s (at least one step), got {times}"
         )
+
+
+@rule("")
+def _check_sensor_tables(source: str, top: dict) -> None:
+    """At most one of [sensor] and [sensors]: the AHRS takes the place of the noisy heading."""
+    if top["sensor"] is not None and top["sensors"] is not None:
+        raise InputError(f"{source}: give at most one of [sensor] and [sensors]")
 
 
 @rule("guidance")
@@ -734,7 +753,9 @@ def parse_scenario(data: object, source: str) -> Scenario:
         reference = _reference(source, top["reference"], duration)
     else:
         guidance = _guidance(source, top["guidance"])
+    _check_sensor_tables(source, top)
     sensor = SENSOR.read(source, top["sensor"] if top["sensor"] is not None else {})
+    sensors = read_sensors(source, top["sensors"]) if top["sensors"] is not None else None
     return Scenario(
         name=top["name"],
         description=top["description"],
@@ -755,6 +776,7 @@ def parse_scenario(data: object, source: str) -> Scenario:
         vehicle=top["vehicle"],
         tuning_profile=top["tuning_profile"],
         tags=top["tags"],
+        sensors=sensors,
     )
 
 
