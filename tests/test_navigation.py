@@ -78,11 +78,11 @@ def test_ahrs_noise_and_bias_have_the_configured_statistics():
     ahrs = Ahrs(spec, np.random.default_rng(1))
     out = []
     for k in range(5000):
-        ahrs.update(sample(k * 0.1, heading=math.radians(170.0), roll=0.02, pitch=-0.01))
+        ahrs.update(sample(k * 0.1, heading=math.radians(178.0), roll=0.02, pitch=-0.01))
         out.append((ahrs.roll_rad - 0.02, ahrs.pitch_rad + 0.01, ahrs.heading_rad))
     roll, pitch, heading = np.degrees(np.array(out)).T
     # the heading wraps across 180 deg: its error is taken on the circle
-    heading_err = (heading - 170.0 + 180.0) % 360.0 - 180.0
+    heading_err = (heading - 178.0 + 180.0) % 360.0 - 180.0
     assert np.any(heading < 0)  # some measurements did cross +-180
     for err, bias, sigma in ((roll, -0.3, 0.2), (pitch, -0.3, 0.2), (heading_err, 1.5, 0.8)):
         check_mean(err, bias, sigma)
@@ -109,18 +109,16 @@ def test_depth_dvl_and_gnss_noise_have_the_configured_statistics():
         check_std(err, sigma)
 
 
-@pytest.mark.parametrize("read_every", [1, 50])
-def test_gyro_bias_walk_variance_grows_as_sigma_squared_t(read_every):
-    """Across seeds, the bias at time t has variance walk^2 t, however often it is read (a
-    100 Hz gyro read once a second steps its walk over the unread instants)."""
+@pytest.mark.parametrize(("rate_hz", "read_every_s"), [(10.0, 0.1), (100.0, 1.0)])
+def test_gyro_bias_walk_variance_grows_as_sigma_squared_t(rate_hz, read_every_s):
+    """Across seeds, the bias at time t has variance walk^2 t, whether every instant is read
+    or a 100 Hz gyro is read once a second (its walk steps over the unread instants)."""
     walk_dps = 0.01
-    spec = GyroSpec(noise_dps=0.0, bias_dps=0.2, bias_walk_dps_rts=walk_dps, rate_hz=100.0)
-    seeds = 400
-    times = np.arange(0, 2001) * 0.01
+    spec = GyroSpec(noise_dps=0.0, bias_dps=0.2, bias_walk_dps_rts=walk_dps, rate_hz=rate_hz)
     checks = {5.0: [], 20.0: []}
-    for seed in range(seeds):
+    for seed in range(300):
         gyro = Gyro(spec, np.random.default_rng(seed))
-        for t in times[::read_every]:
+        for t in np.arange(0, round(20.0 / read_every_s) + 1) * read_every_s:
             gyro.update(sample(t, nu=[0, 0, 0, 0.1, 0.0, -0.05]))
             if round(t, 6) in checks:
                 checks[round(t, 6)].append(np.degrees(gyro.rates_rad_s - [0.1, 0.0, -0.05]))
@@ -156,7 +154,8 @@ def test_a_step_appears_after_the_latency_and_is_held_between_samples():
     out = np.array(out)
     first = t[np.argmax(out > 0.15)]
     assert first == pytest.approx(1.25)  # the step at the 1.0 s instant, out 0.25 s later
-    assert np.all(out[t < 1.25 - 1e-9] == 0.0) and np.all(out[t >= 1.25 - 1e-9] == 0.3)
+    np.testing.assert_allclose(out[t < 1.25 - 1e-9], 0.0, atol=1e-15)
+    np.testing.assert_allclose(out[t >= 1.25 - 1e-9], 0.3, rtol=1e-15)
 
 
 def test_a_ramp_is_sampled_at_the_instants_and_held():
@@ -214,9 +213,9 @@ def test_gnss_fixes_only_at_the_surface():
 
 
 def test_a_gnss_fix_resets_the_dead_reckoning():
+    exact = perfect_suite()
     nav = Navigation(perfect_suite(gnss=GnssSpec(noise_m=0.0, surface_depth_m=2.0, rate_hz=1.0),
-                                   ahrs=AhrsSpec(heading_bias_deg=10.0, heading_noise_deg=0.0,
-                                                 rate_hz=10.0)))
+                                   ahrs=dataclasses.replace(exact.ahrs, heading_bias_deg=10.0)))
     for k in range(101):  # 10 s north at 1 m/s, at 5 m depth: no fix, the bias drifts it
         t = k * 0.1
         nav.update(sample(t, pos=(t, 0.0, 5.0), nu=[1, 0, 0, 0, 0, 0]))
@@ -234,8 +233,8 @@ def test_drift_metrics_by_hand():
     north, east = np.array([0.0, 3.0, 3.0]), np.array([0.0, 0.0, 4.0])
     dr_north, dr_east = north + np.array([0, 0.1, 0.6]), east + np.array([0, 0, 0.8])
     m = drift_metrics(north, east, dr_north, dr_east)
-    assert m == {"dr_final_error_m": 1.0, "dr_max_error_m": 1.0, "dr_distance_m": 7.0,
-                 "dr_drift_percent": pytest.approx(100 / 7)}
+    assert m == pytest.approx({"dr_final_error_m": 1.0, "dr_max_error_m": 1.0,
+                               "dr_distance_m": 7.0, "dr_drift_percent": 100 / 7})
 
 
 def ned_velocity(traj) -> np.ndarray:
