@@ -61,7 +61,7 @@ def perfect_suite(**changes) -> SensorSuite:
         seabed_depth_m=50.0,
         ahrs=AhrsSpec(heading_noise_deg=0, heading_bias_deg=0, attitude_noise_deg=0,
                       attitude_bias_deg=0, **exact),
-        gyro=GyroSpec(noise_dps=0, bias_walk_dps_rts=0, **exact),
+        gyro=GyroSpec(noise_dps=0, bias_dps=0, bias_walk_dps_rts=0, **exact),
         depth=DepthSensorSpec(noise_m=0, **exact),
         dvl=DvlSpec(noise_fraction=0, noise_mps=0, **exact),
         gnss=GnssSpec(noise_m=0, **exact),

@@ -89,9 +89,9 @@ class GyroSpec(_Checked):
     """Rate gyro, three axes: white noise, and a bias that starts at bias_dps and walks."""
 
     noise_dps: float = setting(0.02, "std of each output sample's white noise", "deg/s", 0, 100)
-    bias_dps: float = setting(0.0, "bias of each axis at t = 0", "deg/s", -10, 10)
+    bias_dps: float = setting(3e-4, "bias of each axis at t = 0", "deg/s", -10, 10)
     bias_walk_dps_rts: float = setting(
-        5e-5, "bias random walk: the bias's std grows as this times sqrt(t)", "deg/s/sqrt(s)", 0, 1
+        5e-6, "bias random walk: the bias's std grows as this times sqrt(t)", "deg/s/sqrt(s)", 0, 1
     )
     rate_hz: float = _rate(100.0)
     latency_s: float = _latency(0.0)
@@ -133,7 +133,7 @@ class DvlSpec(_Checked):
 class GnssSpec(_Checked):
     """GNSS receiver: horizontal position fixes, only with the antenna at the surface."""
 
-    noise_m: float = setting(1.5, "std of a fix's north and of its east error", "m", 0, 100)
+    noise_m: float = setting(2.0, "std of a fix's north and of its east error", "m", 0, 100)
     surface_depth_m: float = setting(
         0.5, "fixes only at depths up to this (the antenna above the water)", "m", 0, MAX_DEPTH_M
     )
