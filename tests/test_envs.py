@@ -28,13 +28,19 @@ def short(name: str, duration_s: float = 40.0):
 
 @pytest.mark.parametrize(
     ("scenario", "controller"),
-    [("heading_change", "pid"), ("lake_40", "adrc-mfac"), ("path_tracking", "pid")],
+    [
+        ("heading_change", "pid"),
+        ("lake_40", "adrc-mfac"),
+        ("path_tracking", "pid"),
+        ("path_tracking_sensors", "pid"),
+    ],
 )
 def test_a_controller_policy_reproduces_run_scenario(scenario, controller):
     """The same trajectory and metrics as run_scenario, within 1e-9 (relative or absolute):
     the policy's action is the command over the rudder limit and the env multiplies it back,
     which may differ from the command in its last bit. lake_40 has waves and heading noise,
-    path_tracking LOS guidance: their state (noise draws, LOS legs) must advance alike."""
+    path_tracking LOS guidance, path_tracking_sensors the navigation sensors: their state
+    (noise draws, LOS legs, sensor clocks, dead reckoning) must advance alike."""
     sc = short(scenario)
     expected = run_scenario(sc, controller)
     env = AuvEnv(sc, record=True)

@@ -18,6 +18,7 @@ from auvsim.errors import InputError, SimulationDiverged, require_range
 from auvsim.experiments.robustness import PlantError
 from auvsim.experiments.runner import desired_heading, heading_sensor, scenario_simulation
 from auvsim.experiments.scenarios import Scenario, WaveSpec, load_scenario
+from auvsim.navigation.suite import Navigation
 from auvsim.physics.currents import SEED_RANGE, CurrentSpec
 from auvsim.physics.frames import wrap_pi
 from auvsim.physics.plugin import HydrodynamicLayer
@@ -167,7 +168,9 @@ class Task:
         scenario, plant = episode_setup(self.scenario, self.vehicle, self.randomisation, rng)
         self.episode_scenario, self.plant = scenario, plant
         self.guidance, self._desired = desired_heading(scenario)
-        self._measure = heading_sensor(scenario)
+        # with [sensors], the navigation sensors (their columns recorded, as run_scenario's)
+        self._navigation = Navigation(scenario.sensors) if scenario.sensors is not None else None
+        self._measure = heading_sensor(scenario, self._navigation)
         self.close()
         sim = scenario_simulation(scenario, plant)
         self.sim = sim
@@ -270,6 +273,8 @@ class Task:
         if self.guidance is not None:
             extras["cross_track_m"] = self.guidance.cross_track_m
             extras["los_integral_s"] = self.guidance.integral_s
+        if self._navigation is not None:
+            extras.update(self._navigation.signals())
         thrust = float(sim.data.ctrl[sim.model.actuator("thrust").id])
         self._recorder.store(self.k, self.k * self.control_period_s, s, asked_rad, thrust,
                              sim.layer, extras)  # fmt: skip
