@@ -377,3 +377,38 @@ def test_the_shipped_sensor_scenario_records_truth_measurement_and_drift():
     assert np.all(traj["dvl_bottom_lock"] == 1.0) and np.all(traj["gnss_fix"] == 0.0)
     assert 0.0 < m["dr_drift_percent"] < 5.0 and m["dr_distance_m"] > 100.0
     assert m["cross_track_rms_m"] < 5.0
+
+
+# -- the depth and pitch hold on the sensors -----------------------------------------------
+
+
+def test_perfect_sensors_reproduce_the_run_on_the_truth():
+    """Exact sensors at the control rate: the heading controller and the depth hold read what
+    they read without sensors, so the run is the same (to rounding: the AHRS wraps its
+    heading once more)."""
+    base = dataclasses.replace(load_scenario("heading_change"), duration_s=40.0)
+    truth = run_scenario(base, "pid").trajectory
+    sensed = run_scenario(dataclasses.replace(base, sensors=perfect_suite()), "pid").trajectory
+    for column in truth.columns:
+        np.testing.assert_allclose(sensed[column], truth[column], rtol=1e-9, atol=1e-9,
+                                   err_msg=column)
+
+
+def test_the_depth_hold_reads_the_depth_sensor():
+    """A depth sensor reading beta too deep makes the hold (integral action on depth) settle
+    the vehicle beta shallower than its set point."""
+    beta = 0.3
+    nav = Navigation(perfect_suite(depth=DepthSensorSpec(noise_m=0.0, bias_m=beta,
+                                                         rate_hz=10.0)))
+
+    def rudder(s):
+        nav.update(s)
+        return 0.0
+
+    traj = Simulation(load_vehicle("sailfish")).run(
+        300.0, rudder, 0.1, speed_mps=1.5, depth_m=10.0, extra_signals=nav.signals,
+        hold_input=nav.hold_sample,
+    )
+    late = traj["t_s"] >= 250.0
+    assert np.mean(traj["z_m"][late]) == pytest.approx(10.0 - beta, abs=2e-3)
+    assert np.mean(traj["meas_depth_m"][late]) == pytest.approx(10.0, abs=2e-3)

@@ -22,6 +22,7 @@ from auvsim.navigation.suite import Navigation
 from auvsim.physics.currents import SEED_RANGE, CurrentSpec
 from auvsim.physics.frames import wrap_pi
 from auvsim.physics.plugin import HydrodynamicLayer
+from auvsim.sim.sample import Sample
 from auvsim.sim.simulation import MAX_RATE_RAD_S, MAX_SPEED_MPS, Simulation, control_substeps
 from auvsim.sim.trajectory import Recorder, Trajectory
 from auvsim.vehicles.vehicle import DEFAULT_VEHICLE, Vehicle, load_vehicle
@@ -207,7 +208,7 @@ class Task:
             raise InputError(f"rudder action at t = {self.sample.time_s:.2f} s is {action!r}")
         # beyond +-1 the servo saturates, as Simulation.run; the record keeps what was asked
         u = min(max(float(action), -1.0), 1.0)
-        stern_cmd = self.sim.hold(self.sample, self._holds)
+        stern_cmd = self.sim.hold(self._hold_sample(), self._holds)
         self._store(asked)
         self._du = u - self.last_action
         self.last_action = u
@@ -262,6 +263,11 @@ class Task:
             (s.heading_rad, s.nu[5]) if self._measure is None else self._measure(s)
         )
 
+    def _hold_sample(self) -> Sample:
+        """What the speed and depth holds read: the navigation sensors' view, else the truth."""
+        nav = self._navigation
+        return self.sample if nav is None else nav.hold_sample(self.sample)
+
     def _store(self, asked_rad: float) -> None:
         if self._recorder is None:
             return
@@ -285,7 +291,7 @@ class Task:
         if self._recorder is None:
             raise RuntimeError("this task does not record (record=False)")
         if self.k < len(self._recorder.trajectory):
-            self.sim.hold(self.sample, self._holds)  # the thrust of that sample, as recorded there
+            self.sim.hold(self._hold_sample(), self._holds)  # that sample's thrust, as recorded
             self._store((self.last_action if action is None else float(action)) * self.limit_rad)
         traj = self._recorder.trajectory
         if self.k + 1 < len(traj):  # ended early: keep the samples reached

@@ -132,6 +132,7 @@ def run_scenario(
         heading_rad=math.radians(scenario.initial_heading_deg),
         extra_signals=signals,
         progress=progress,
+        hold_input=navigation.hold_sample if navigation is not None else None,
     )
     metrics = compute_metrics(scenario, traj, math.degrees(plant.spec.rudder.limit_rad))
     # in the run's JSON summary too, so the files hold what the terminal showed

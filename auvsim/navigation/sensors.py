@@ -102,7 +102,7 @@ class Gyro:
 
 
 class DepthSensor:
-    """Depth (m, down): truth + white noise."""
+    """Depth (m, down): truth + constant bias + white noise."""
 
     def __init__(self, spec: DepthSensorSpec, rng: np.random.Generator):
         self.spec, self.rng = spec, rng
@@ -113,7 +113,8 @@ class DepthSensor:
         out = self.clock.feed(s.time_s, s.position_ned_m[2:3].copy())
         if out is None:
             return False
-        self.depth_m = float(out[1][0] + self.spec.noise_m * self.rng.standard_normal())
+        noise = self.spec.noise_m * self.rng.standard_normal()
+        self.depth_m = float(out[1][0] + self.spec.bias_m + noise)
         return True
 
 

@@ -102,6 +102,9 @@ class DepthSensorSpec(_Checked):
     """Pressure depth sensor."""
 
     noise_m: float = setting(0.02, "std of the white noise", "m", 0, 100)
+    bias_m: float = setting(
+        0.0, "constant error (e.g. an offset or a water density off)", "m", -100, 100
+    )
     rate_hz: float = _rate(10.0)
     latency_s: float = _latency(0.0)
 

@@ -94,6 +94,14 @@ class Navigation:
         self.update(s)
         return self.ahrs.heading_rad, float(self.gyro.rates_rad_s[2])
 
+    def hold_sample(self, s: Sample) -> Sample:
+        """The sample as the depth and pitch hold reads it (after `update` with it): the depth
+        sensor's depth, the AHRS pitch and the gyro's pitch rate. The speed through the water
+        stays the truth: the speed hold stands for the propeller's own speed loop."""
+        position, nu = s.position_ned_m.copy(), s.nu.copy()
+        position[2], nu[4] = self.depth.depth_m, self.gyro.rates_rad_s[1]
+        return s._replace(position_ned_m=position, pitch_rad=self.ahrs.pitch_rad, nu=nu)
+
     def signals(self) -> dict[str, float]:
         """The latest measurements and dead-reckoning estimate, for the trajectory record."""
         return dict(self._row)

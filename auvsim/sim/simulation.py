@@ -199,6 +199,7 @@ class Simulation:
         stern_plane: RudderCommand | None = None,
         extra_signals: Callable[[], dict[str, float]] | None = None,
         progress: Callable[[float], None] | None = None,
+        hold_input: Callable[[Sample], Sample] | None = None,
     ) -> Trajectory:
         """Reset, then run for duration_s; returns the recorded trajectory (one row a sample).
 
@@ -206,6 +207,8 @@ class Simulation:
         with thrust_n given the propeller gives that constant thrust instead of holding speed.
         stern_plane, if given, commands the stern planes like rudder does the rudder, in place
         of the depth hold (open loop, e.g. to check the linear pitch model).
+        hold_input, if given, is what the speed and depth holds read, made from each sample
+        after the rudder source has seen it (e.g. navigation sensors); by default the truth.
         """
         require_range("duration_s", duration_s, 0.0, 1e6, low_open=True, unit="s")
         h = require_range("control_period_s", control_period_s, 0.0, 10.0, low_open=True, unit="s")
@@ -252,7 +255,7 @@ class Simulation:
                     )
                 # the servo saturates; the record keeps what was asked
                 command = min(max(asked, -limit), limit)
-                stern_cmd = self.hold(s, holds)
+                stern_cmd = self.hold(s if hold_input is None else hold_input(s), holds)
                 if stern_fn is not None:  # open loop instead of the depth hold
                     stern_cmd = stern_fn(s)
                 extras = extra_signals() if extra_signals is not None else None
