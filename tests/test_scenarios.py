@@ -154,7 +154,7 @@ def variants() -> list[dict]:
         "ahrs": {"heading_noise_deg": 0.5, "heading_bias_deg": 0.2, "attitude_noise_deg": 0.1,
                  "attitude_bias_deg": 0.0, **clock},
         "gyro": {"noise_dps": 0.01, "bias_dps": 0.001, "bias_walk_dps_rts": 1e-4, **clock},
-        "depth": {"noise_m": 0.01, **clock},
+        "depth": {"noise_m": 0.01, "bias_m": 0.05, **clock},
         "dvl": {"mode": "water", "noise_fraction": 0.002, "noise_mps": 0.001,
                 "bottom_range_m": 60.0, **clock},
         "gnss": {"noise_m": 2.0, "surface_depth_m": 0.3, **clock},
