@@ -101,7 +101,7 @@ class GyroSpec(_Checked):
 class DepthSensorSpec(_Checked):
     """Pressure depth sensor."""
 
-    noise_m: float = setting(0.02, "std of the white noise", "m", 0, 100)
+    noise_m: float = setting(0.005, "std of the white noise", "m", 0, 100)
     bias_m: float = setting(
         0.0, "constant error (e.g. an offset or a water density off)", "m", -100, 100
     )
