@@ -50,6 +50,7 @@ bench: setup
 	$(BIN)/python benchmarks/bench_render.py
 	$(BIN)/python benchmarks/accuracy_integrators.py
 	$(BIN)/python benchmarks/bench_envs.py
+	$(BIN)/python benchmarks/bench_navigation.py
 
 ## Regenerate the vehicles' MJCF from their data files
 models: setup
