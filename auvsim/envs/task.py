@@ -18,9 +18,11 @@ from auvsim.errors import InputError, SimulationDiverged, require_range
 from auvsim.experiments.robustness import PlantError
 from auvsim.experiments.runner import desired_heading, heading_sensor, scenario_simulation
 from auvsim.experiments.scenarios import Scenario, WaveSpec, load_scenario
+from auvsim.navigation.suite import Navigation
 from auvsim.physics.currents import SEED_RANGE, CurrentSpec
 from auvsim.physics.frames import wrap_pi
 from auvsim.physics.plugin import HydrodynamicLayer
+from auvsim.sim.sample import Sample
 from auvsim.sim.simulation import MAX_RATE_RAD_S, MAX_SPEED_MPS, Simulation, control_substeps
 from auvsim.sim.trajectory import Recorder, Trajectory
 from auvsim.vehicles.vehicle import DEFAULT_VEHICLE, Vehicle, load_vehicle
@@ -167,7 +169,9 @@ class Task:
         scenario, plant = episode_setup(self.scenario, self.vehicle, self.randomisation, rng)
         self.episode_scenario, self.plant = scenario, plant
         self.guidance, self._desired = desired_heading(scenario)
-        self._measure = heading_sensor(scenario)
+        # with [sensors], the navigation sensors (their columns recorded, as run_scenario's)
+        self._navigation = Navigation(scenario.sensors) if scenario.sensors is not None else None
+        self._measure = heading_sensor(scenario, self._navigation)
         self.close()
         sim = scenario_simulation(scenario, plant)
         self.sim = sim
@@ -204,7 +208,7 @@ class Task:
             raise InputError(f"rudder action at t = {self.sample.time_s:.2f} s is {action!r}")
         # beyond +-1 the servo saturates, as Simulation.run; the record keeps what was asked
         u = min(max(float(action), -1.0), 1.0)
-        stern_cmd = self.sim.hold(self.sample, self._holds)
+        stern_cmd = self.sim.hold(self._hold_sample(), self._holds)
         self._store(asked)
         self._du = u - self.last_action
         self.last_action = u
@@ -259,6 +263,11 @@ class Task:
             (s.heading_rad, s.nu[5]) if self._measure is None else self._measure(s)
         )
 
+    def _hold_sample(self) -> Sample:
+        """What the speed and depth holds read: the navigation sensors' view, else the truth."""
+        nav = self._navigation
+        return self.sample if nav is None else nav.hold_sample(self.sample)
+
     def _store(self, asked_rad: float) -> None:
         if self._recorder is None:
             return
@@ -270,6 +279,8 @@ class Task:
         if self.guidance is not None:
             extras["cross_track_m"] = self.guidance.cross_track_m
             extras["los_integral_s"] = self.guidance.integral_s
+        if self._navigation is not None:
+            extras.update(self._navigation.signals())
         thrust = float(sim.data.ctrl[sim.model.actuator("thrust").id])
         self._recorder.store(self.k, self.k * self.control_period_s, s, asked_rad, thrust,
                              sim.layer, extras)  # fmt: skip
@@ -280,7 +291,7 @@ class Task:
         if self._recorder is None:
             raise RuntimeError("this task does not record (record=False)")
         if self.k < len(self._recorder.trajectory):
-            self.sim.hold(self.sample, self._holds)  # the thrust of that sample, as recorded there
+            self.sim.hold(self._hold_sample(), self._holds)  # that sample's thrust, as recorded
             self._store((self.last_action if action is None else float(action)) * self.limit_rad)
         traj = self._recorder.trajectory
         if self.k + 1 < len(traj):  # ended early: keep the samples reached
