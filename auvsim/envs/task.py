@@ -139,6 +139,13 @@ class Task:
         record: bool = False,
     ):
         self.scenario = scenario if isinstance(scenario, Scenario) else load_scenario(scenario)
+        guidance = self.scenario.guidance
+        if guidance is not None and guidance.waypoints_ned_m is not None:
+            # the task's loop holds depth; it does not yet pass the 3-D guidance's pitch on
+            raise InputError(
+                f"scenario {self.scenario.name}: a 3-D path (guidance.waypoints_ned_m) is not "
+                "supported as a learning task yet; run it with `auvsim run`"
+            )
         name = vehicle if vehicle is not None else self.scenario.vehicle or DEFAULT_VEHICLE
         self.vehicle = name if isinstance(name, Vehicle) else load_vehicle(name)
         if not isinstance(randomisation, Randomisation):

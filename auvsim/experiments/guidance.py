@@ -67,6 +67,32 @@ def los_steady_offset_m(lookahead_m: float, cross_current_mps: float, speed_mps:
     return lookahead_m * math.tan(math.asin(ratio))
 
 
+def active_leg(
+    waypoints: np.ndarray, leg: int, north_m: float, east_m: float, acceptance_m: float
+) -> int:
+    """The leg to follow from `leg` on: the next one once the along-track distance, measured
+    on the horizontal projection of the leg, passes the leg's end minus acceptance_m (the
+    last leg is never left)."""
+    while leg < len(waypoints) - 2:
+        a, b = waypoints[leg], waypoints[leg + 1]
+        dn, de = float(b[0] - a[0]), float(b[1] - a[1])
+        length = math.hypot(dn, de)
+        along = ((north_m - a[0]) * dn + (east_m - a[1]) * de) / length
+        if along < length - acceptance_m:
+            break
+        leg += 1
+    return leg
+
+
+def integral_los_step(
+    error_m: float, integral_s: float, lookahead_m: float, gain_mps: float, dt_s: float
+) -> float:
+    """One explicit step of integral LOS's state y, dy/dt = lookahead e / (lookahead^2 +
+    (e + sigma y)^2) (Borhaug, Pavlov and Pettersen 2008), with this sample's error."""
+    shifted = error_m + gain_mps * integral_s
+    return integral_s + dt_s * lookahead_m * error_m / (lookahead_m**2 + shifted**2)
+
+
 class LineOfSight:
     """Lookahead-based line-of-sight guidance along straight legs between waypoints (Fossen
     2011, ch. 10): psi_d = leg direction + atan(-e / lookahead), e the cross-track error
@@ -117,24 +143,19 @@ class LineOfSight:
 
     def heading_rad(self, north_m: float, east_m: float, time_s: float) -> float:
         leg = self.leg
-        while True:
-            a, b = self.waypoints[self.leg], self.waypoints[self.leg + 1]
-            d = b - a
-            length = float(np.hypot(*d))
-            along = ((north_m - a[0]) * d[0] + (east_m - a[1]) * d[1]) / length
-            last = self.leg == len(self.waypoints) - 2
-            if last or along < length - self.acceptance_m:
-                break
-            self.leg += 1
+        self.leg = active_leg(self.waypoints, self.leg, north_m, east_m, self.acceptance_m)
         if self.leg != leg:
             self.integral_s = 0.0
+        a, b = self.waypoints[self.leg], self.waypoints[self.leg + 1]
+        d = b - a
+        length = float(np.hypot(*d))
         direction = math.atan2(d[1], d[0])
         e = (-(north_m - a[0]) * d[1] + (east_m - a[1]) * d[0]) / length
         self.cross_track_m = e
         lookahead, sigma = self.lookahead_m, self.integral_gain_mps
         if sigma > 0.0 and self._last_time_s is not None:
-            shifted = e + sigma * self.integral_s
-            rate = lookahead * e / (lookahead * lookahead + shifted * shifted)
-            self.integral_s += (time_s - self._last_time_s) * rate
+            self.integral_s = integral_los_step(
+                e, self.integral_s, lookahead, sigma, time_s - self._last_time_s
+            )
         self._last_time_s = time_s
         return wrap_pi(direction + math.atan2(-(e + sigma * self.integral_s), lookahead))

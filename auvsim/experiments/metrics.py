@@ -84,3 +84,47 @@ def step_metrics(
         "adjusting_time_s": adjusting,
         "sse_deg": sse,
     }
+
+
+def path_errors(
+    positions_ned_m: np.ndarray, waypoints_ned_m: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Each position's offset from the nearest point of the 3-D polyline through the waypoints,
+    as the cross-track error (horizontal, + to starboard of that leg), the vertical-track error
+    (in the leg's vertical plane, perpendicular to it, + below) and the depth error (+ deeper);
+    all in m. The nearest point is found in 3-D, so the turns of a helix, which share one
+    horizontal circle, are told apart by their depth."""
+    p = np.asarray(positions_ned_m, dtype=float)[:, None, :]  # (n, 1, 3)
+    w = np.asarray(waypoints_ned_m, dtype=float)
+    a, d = w[:-1], np.diff(w, axis=0)  # (legs, 3)
+    along = np.clip(np.sum((p - a) * d, axis=2) / np.sum(d * d, axis=1), 0.0, 1.0)
+    offsets = p - (a + along[..., None] * d)  # (n, legs, 3)
+    nearest = np.argmin(np.sum(offsets**2, axis=2), axis=1)
+    r = offsets[np.arange(len(nearest)), nearest]
+    pi_h = np.arctan2(d[:, 1], d[:, 0])[nearest]
+    pi_v = -np.arctan2(d[:, 2], np.hypot(d[:, 0], d[:, 1]))[nearest]
+    cross = -np.sin(pi_h) * r[:, 0] + np.cos(pi_h) * r[:, 1]
+    vertical = np.sin(pi_v) * (np.cos(pi_h) * r[:, 0] + np.sin(pi_h) * r[:, 1])
+    vertical += np.cos(pi_v) * r[:, 2]
+    return cross, vertical, r[:, 2]
+
+
+def waypoint_arrivals(
+    t: np.ndarray, positions_ned_m: np.ndarray, waypoints_ned_m: np.ndarray, radius_m: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """For waypoints 1, 2, ... (0 is the start): when each was first reached, in order (within
+    radius_m of it after the previous one was reached; NaN if not), and the closest the
+    vehicle came to it (m)."""
+    p, w = np.asarray(positions_ned_m, dtype=float), np.asarray(waypoints_ned_m, dtype=float)
+    times, closest = np.full(len(w) - 1, np.nan), np.empty(len(w) - 1)
+    start: int | None = 0  # the sample the previous waypoint was reached at; None: never
+    for k, target in enumerate(w[1:]):
+        distance = np.linalg.norm(p - target, axis=1)
+        closest[k] = distance.min()
+        if start is None:
+            continue
+        inside = np.nonzero(distance[start:] <= radius_m)[0]
+        start = start + int(inside[0]) if len(inside) else None
+        if start is not None:
+            times[k] = t[start]
+    return times, closest

@@ -10,7 +10,15 @@ import controllers
 from auvsim.errors import InputError
 from auvsim.experiments.autopilot import HeadingAutopilot, rudder_sign
 from auvsim.experiments.guidance import LineOfSight
-from auvsim.experiments.metrics import mae, rms, rmse, step_metrics
+from auvsim.experiments.guidance3d import LineOfSight3D
+from auvsim.experiments.metrics import (
+    mae,
+    path_errors,
+    rms,
+    rmse,
+    step_metrics,
+    waypoint_arrivals,
+)
 from auvsim.experiments.scenarios import Scenario
 from auvsim.experiments.tuned import tuned_parameters
 from auvsim.sim.sample import Sample
@@ -115,6 +123,10 @@ def run_scenario(
         if guidance is not None:
             out["cross_track_m"] = guidance.cross_track_m
             out["los_integral_s"] = guidance.integral_s
+        if isinstance(guidance, LineOfSight3D):
+            out["vertical_track_m"] = guidance.vertical_track_m
+            out["los_vertical_integral_s"] = guidance.vertical_integral_s
+            out["desired_pitch_deg"] = math.degrees(guidance.pitch_rad)
         return out
 
     sim = scenario_simulation(scenario, plant)
@@ -127,6 +139,7 @@ def run_scenario(
         heading_rad=math.radians(scenario.initial_heading_deg),
         extra_signals=signals,
         progress=progress,
+        pitch_command=desired_pitch(guidance),
     )
     metrics = compute_metrics(scenario, traj, math.degrees(plant.spec.rudder.limit_rad))
     # in the run's JSON summary too, so the files hold what the terminal showed
@@ -172,17 +185,39 @@ def scenario_simulation(scenario: Scenario, plant: Vehicle) -> Simulation:
 
 def desired_heading(
     scenario: Scenario,
-) -> tuple[LineOfSight | None, Callable[[Sample], float]]:
+) -> tuple[LineOfSight | LineOfSight3D | None, Callable[[Sample], float]]:
     """The scenario's desired-heading source, called once a control sample: its LOS guidance
-    (returned too, for the cross-track error) or its reference profile."""
-    if scenario.guidance is not None:
-        g = scenario.guidance
+    (returned too, for the cross-track error and a 3-D path's pitch) or its reference
+    profile."""
+    g = scenario.guidance
+    if g is not None and g.waypoints_ned_m is not None:
+        los3 = LineOfSight3D(
+            np.array(g.waypoints_ned_m), g.lookahead_m, g.vertical_lookahead_m, g.acceptance_m,
+            g.integral_gain_mps, g.vertical_integral_gain_mps,
+        )  # fmt: skip
+
+        def heading(s: Sample) -> float:
+            p = s.position_ned_m
+            return los3.update(float(p[0]), float(p[1]), float(p[2]), s.time_s)[0]
+
+        return los3, heading
+    if g is not None:
         los = LineOfSight(
             np.array(g.waypoints_ne_m), g.lookahead_m, g.acceptance_m, g.integral_gain_mps
         )
         return los, lambda s: los.heading_rad(s.position_ned_m[0], s.position_ned_m[1], s.time_s)
     ref = scenario.reference
     return None, lambda s: math.radians(ref.heading_deg(s.time_s))
+
+
+def desired_pitch(
+    guidance: LineOfSight | LineOfSight3D | None,
+) -> Callable[[Sample], float] | None:
+    """A 3-D path's desired pitch as the run's pitch command (None: the depth hold): asked
+    after the heading source, it returns the pitch that source's update computed."""
+    if not isinstance(guidance, LineOfSight3D):
+        return None
+    return lambda s: guidance.pitch_rad
 
 
 def heading_sensor(scenario: Scenario) -> Callable[[Sample], tuple[float, float]] | None:
@@ -237,6 +272,8 @@ def compute_metrics(
         out["desired_rms_deg"] = rms(desired[window])
         out["rmse_deg"] = rmse(desired[window], actual[window])
         out["mae_deg"] = mae(desired[window], actual[window])
+    elif a.kind == "mission":
+        out.update(mission_metrics(scenario, traj, window))
     else:  # path
         out["rms_error_deg"] = abs(rms(actual[window]) - rms(desired[window]))
         out["rmse_deg"] = rmse(desired[window], actual[window])
@@ -252,3 +289,27 @@ def compute_metrics(
     at_limit = np.abs(traj["rudder_deg"][window]) >= rudder_limit_deg - 0.5
     out["rudder_at_limit_fraction"] = float(np.mean(at_limit))
     return out
+
+
+def mission_metrics(scenario: Scenario, traj: Trajectory, window: np.ndarray) -> dict[str, float]:
+    """Track errors against the nearest point of the 3-D path over the window, and the
+    waypoints reached in order over the whole run (auvsim.experiments.metrics)."""
+    waypoints = np.array(scenario.guidance.waypoints_ned_m)
+    positions = np.column_stack([traj["x_m"], traj["y_m"], traj["z_m"]])
+    cross, vertical, depth = path_errors(positions[window], waypoints)
+    times, closest = waypoint_arrivals(
+        traj["t_s"], positions, waypoints, scenario.analysis.reach_radius_m
+    )
+    reached = int(np.count_nonzero(np.isfinite(times)))
+    return {
+        "cross_track_rms_m": rms(cross),
+        "cross_track_max_m": float(np.max(np.abs(cross))),
+        "vertical_track_rms_m": rms(vertical),
+        "vertical_track_max_m": float(np.max(np.abs(vertical))),
+        "depth_rmse_m": rms(depth),
+        "waypoints_reached": reached,
+        "waypoints_to_reach": len(times),
+        # when the last waypoint was reached, the others before it in order; NaN if not
+        "mission_time_s": float(times[-1]) if reached == len(times) else math.nan,
+        "waypoint_closest_max_m": float(np.max(closest)),
+    }

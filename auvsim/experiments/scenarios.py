@@ -18,6 +18,7 @@ from auvsim.errors import InputError
 from auvsim.experiments import schema as sc
 from auvsim.experiments.catalog import scenario_folder, shipped_scenarios
 from auvsim.experiments.guidance import SineProfile, StepProfile
+from auvsim.experiments.guidance3d import MAX_GLIDE_DEG, check_waypoints_ned
 from auvsim.physics import currents as cu
 from auvsim.physics.currents import CurrentChange, CurrentSpec, GaussMarkov
 from auvsim.physics.disturbances import COMPONENTS_RANGE, PEAK_PERIOD_RANGE_S, WaveYawMoment
@@ -36,10 +37,15 @@ MAX_RANGE_M = 1e7  # waypoints within 10 000 km of the start: beyond, float prec
 
 @dataclass(frozen=True)
 class Guidance:
-    waypoints_ne_m: tuple[tuple[float, float], ...]
+    waypoints_ne_m: tuple[tuple[float, float], ...]  # of a 3-D path: its horizontal projection
     lookahead_m: float
     acceptance_m: float
     integral_gain_mps: float = 0.0  # > 0: integral LOS (auvsim.experiments.guidance.LineOfSight)
+    # A 3-D path (auvsim.experiments.guidance3d.LineOfSight3D): waypoints with depth, the
+    # vertical lookahead and the vertical integral gain
+    waypoints_ned_m: tuple[tuple[float, float, float], ...] | None = None
+    vertical_lookahead_m: float | None = None
+    vertical_integral_gain_mps: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -69,6 +75,7 @@ class Analysis:
     final_window_s: float = 5.0
     band_deg: float | None = None
     steady_window_s: tuple[float, float] | None = None
+    reach_radius_m: float | None = None  # kind "mission": a waypoint within it is reached
 
 
 @dataclass(frozen=True)
@@ -267,20 +274,46 @@ REFERENCE = sc.Variants(
     ),
 )
 
+_NORTH = sc.Number(key="north_m", doc="", unit="m", low=-MAX_RANGE_M, high=MAX_RANGE_M)
+_EAST = sc.Number(key="east_m", doc="", unit="m", low=-MAX_RANGE_M, high=MAX_RANGE_M)
 GUIDANCE = sc.Table(
     "guidance",
     "Line-of-sight guidance along straight legs between waypoints (Fossen 2011, ch. 10); "
-    "integral LOS with integral_gain_mps > 0.",
+    "integral LOS with integral_gain_mps > 0. With waypoints_ned_m the path is 3-D: Fossen's "
+    "3-D LOS (2021, ch. 12) gives the desired heading and the desired pitch, which replaces "
+    "the depth hold's depth loop (docs/missions.md).",
     (
         sc.Rows(
             key="waypoints_ne_m",
             doc="the path, one [north_m, east_m] row per waypoint (from the start position)",
+            default=None,
+            default_text="none (give this or waypoints_ned_m)",
+            columns=(_NORTH, _EAST),
+        ),
+        sc.Rows(
+            key="waypoints_ned_m",
+            doc="a 3-D path, one [north_m, east_m, depth_m] row per waypoint",
+            default=None,
+            default_text="none (give this or waypoints_ne_m)",
             columns=(
-                sc.Number(key="north_m", doc="", unit="m", low=-MAX_RANGE_M, high=MAX_RANGE_M),
-                sc.Number(key="east_m", doc="", unit="m", low=-MAX_RANGE_M, high=MAX_RANGE_M),
+                _NORTH,
+                _EAST,
+                sc.Number(key="depth_m", doc="", unit="m", low=MIN_DEPTH_M, high=MAX_DEPTH_M),
             ),
         ),
-        sc.Number(key="lookahead_m", doc="lookahead distance", unit="m", low=0, low_open=True),
+        sc.Number(
+            key="lookahead_m", doc="(horizontal) lookahead distance", unit="m", low=0,
+            low_open=True,
+        ),  # fmt: skip
+        sc.Number(
+            key="vertical_lookahead_m",
+            doc="vertical lookahead distance of a 3-D path",
+            default=None,
+            default_text="none (required with waypoints_ned_m)",
+            unit="m",
+            low=0,
+            low_open=True,
+        ),
         sc.Number(
             key="acceptance_m",
             doc="switch legs this far before a leg's end",
@@ -291,6 +324,14 @@ GUIDANCE = sc.Table(
         sc.Number(
             key="integral_gain_mps",
             doc="integral LOS gain sigma (0: plain LOS)",
+            default=0.0,
+            unit="m/s",
+            low=0,
+            high=10,
+        ),
+        sc.Number(
+            key="vertical_integral_gain_mps",
+            doc="integral LOS gain of the vertical law of a 3-D path (0: plain LOS)",
             default=0.0,
             unit="m/s",
             low=0,
@@ -497,6 +538,24 @@ ANALYSIS = sc.Variants(
             (_WINDOW, _STEADY),
             variant="path",
         ),
+        sc.Table(
+            "analysis",
+            "A 3-D mission (guidance.waypoints_ned_m): cross-track and vertical-track error "
+            "(RMS, max) and depth RMSE against the nearest point of the path, and which "
+            "waypoints were reached, in order, and when (docs/missions.md).",
+            (
+                _WINDOW,
+                sc.Number(
+                    key="reach_radius_m",
+                    doc="a waypoint is reached when the vehicle comes this close to it",
+                    default=5.0,
+                    unit="m",
+                    low=0,
+                    low_open=True,
+                ),
+            ),
+            variant="mission",
+        ),
     ),
 )
 
@@ -573,6 +632,42 @@ def _check_waypoints(source: str, waypoints: tuple[tuple[float, float], ...]) ->
         raise InputError(
             f"{source}: guidance.waypoints_ne_m must be at least two waypoints, consecutive "
             f"ones different, got {list(waypoints)}"
+        )
+
+
+@rule("guidance", glide=MAX_GLIDE_DEG)
+def _check_3d_path(source: str, v: dict) -> None:
+    """Exactly one of waypoints_ne_m and waypoints_ned_m. waypoints_ned_m: at least two;
+    consecutive waypoints apart horizontally; no leg climbs or dives steeper than {glide} deg;
+    vertical_lookahead_m given with it and only with it, vertical_integral_gain_mps only with
+    it."""
+    three_d = v["waypoints_ned_m"] is not None
+    if (v["waypoints_ne_m"] is None) != three_d:
+        raise InputError(
+            f"{source}: give exactly one of guidance.waypoints_ne_m and guidance.waypoints_ned_m"
+        )
+    if three_d != (v["vertical_lookahead_m"] is not None):
+        raise InputError(
+            f"{source}: guidance.vertical_lookahead_m is required with waypoints_ned_m and "
+            "only allowed with it"
+        )
+    if not three_d and v["vertical_integral_gain_mps"] != 0.0:
+        raise InputError(
+            f"{source}: guidance.vertical_integral_gain_mps is only allowed with waypoints_ned_m"
+        )
+    if three_d:
+        try:
+            check_waypoints_ned(v["waypoints_ned_m"], "guidance.waypoints_ned_m")
+        except InputError as exc:
+            raise InputError(f"{source}: {exc}") from None
+
+
+@rule("analysis")
+def _check_mission(source: str, kind: str, guidance: Guidance | None) -> None:
+    """kind = "mission" needs a 3-D path (guidance.waypoints_ned_m)."""
+    if kind == "mission" and (guidance is None or guidance.waypoints_ned_m is None):
+        raise InputError(
+            f'{source}: analysis.kind = "mission" needs [guidance] with waypoints_ned_m'
         )
 
 
@@ -678,9 +773,20 @@ def _reference(source: str, data: dict, duration_s: float) -> StepProfile | Sine
 
 def _guidance(source: str, data: dict) -> Guidance:
     v = GUIDANCE.read(source, data)
-    _check_waypoints(source, v["waypoints_ne_m"])
+    _check_3d_path(source, v)
+    if v["waypoints_ned_m"] is not None:
+        horizontal = tuple((n, e) for n, e, _ in v["waypoints_ned_m"])
+    else:
+        horizontal = v["waypoints_ne_m"]
+        _check_waypoints(source, horizontal)
     return Guidance(
-        v["waypoints_ne_m"], v["lookahead_m"], v["acceptance_m"], v["integral_gain_mps"]
+        horizontal,
+        v["lookahead_m"],
+        v["acceptance_m"],
+        v["integral_gain_mps"],
+        v["waypoints_ned_m"],
+        v["vertical_lookahead_m"],
+        v["vertical_integral_gain_mps"],
     )
 
 
@@ -734,6 +840,8 @@ def parse_scenario(data: object, source: str) -> Scenario:
         reference = _reference(source, top["reference"], duration)
     else:
         guidance = _guidance(source, top["guidance"])
+    analysis = _analysis(_Timing(source, duration, period), top["analysis"])
+    _check_mission(source, analysis.kind, guidance)
     sensor = SENSOR.read(source, top["sensor"] if top["sensor"] is not None else {})
     return Scenario(
         name=top["name"],
@@ -751,7 +859,7 @@ def parse_scenario(data: object, source: str) -> Scenario:
         waves=_waves(source, top["waves"]),
         heading_noise_deg=sensor["heading_noise_deg"],
         noise_seed=sensor["seed"],
-        analysis=_analysis(_Timing(source, duration, period), top["analysis"]),
+        analysis=analysis,
         vehicle=top["vehicle"],
         tuning_profile=top["tuning_profile"],
         tags=top["tags"],

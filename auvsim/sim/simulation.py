@@ -90,6 +90,7 @@ class Holds:
     gains: DepthPitchGains
     speed_int: float = 0.0
     depth_int: float = 0.0
+    pitch_rad: float | None = None  # a pitch set point given in place of the depth loop's
 
 
 def control_substeps(control_period_s: float, dt_s: float) -> int:
@@ -199,13 +200,17 @@ class Simulation:
         stern_plane: RudderCommand | None = None,
         extra_signals: Callable[[], dict[str, float]] | None = None,
         progress: Callable[[float], None] | None = None,
+        pitch_command: Callable[[Sample], float] | None = None,
     ) -> Trajectory:
         """Reset, then run for duration_s; returns the recorded trajectory (one row a sample).
 
         speed_mps is the speed held through the water (the vehicle's nominal speed if None);
         with thrust_n given the propeller gives that constant thrust instead of holding speed.
         stern_plane, if given, commands the stern planes like rudder does the rudder, in place
-        of the depth hold (open loop, e.g. to check the linear pitch model).
+        of the depth hold (open loop, e.g. to check the linear pitch model). pitch_command, if
+        given, is asked for the pitch set point (rad, nose up) each control sample, after the
+        rudder source, in place of the depth loop (3-D guidance); depth_m is then the start
+        depth only.
         """
         require_range("duration_s", duration_s, 0.0, 1e6, low_open=True, unit="s")
         h = require_range("control_period_s", control_period_s, 0.0, 10.0, low_open=True, unit="s")
@@ -252,6 +257,8 @@ class Simulation:
                     )
                 # the servo saturates; the record keeps what was asked
                 command = min(max(asked, -limit), limit)
+                if pitch_command is not None:
+                    holds.pitch_rad = require_finite("pitch command (rad)", pitch_command(s))
                 stern_cmd = self.hold(s, holds)
                 if stern_fn is not None:  # open loop instead of the depth hold
                     stern_cmd = stern_fn(s)
@@ -295,11 +302,15 @@ class Simulation:
             ctrl[ith] = min(max(thrust, 0.0), max_thrust)
         else:
             ctrl[ith] = holds.thrust_n
-        # depth hold
-        err_z = float(s.position_ned_m[2]) - holds.depth_m
-        pitch_sp = gains.depth_kp_rad_per_m * err_z + gains.depth_ki_rad_per_ms * holds.depth_int
-        if abs(pitch_sp) < ap.max_pitch_rad:
-            holds.depth_int += err_z * h
+        if holds.pitch_rad is None:  # depth hold
+            err_z = float(s.position_ned_m[2]) - holds.depth_m
+            pitch_sp = (
+                gains.depth_kp_rad_per_m * err_z + gains.depth_ki_rad_per_ms * holds.depth_int
+            )
+            if abs(pitch_sp) < ap.max_pitch_rad:
+                holds.depth_int += err_z * h
+        else:
+            pitch_sp = holds.pitch_rad
         pitch_sp = min(max(pitch_sp, -ap.max_pitch_rad), ap.max_pitch_rad)
         stern_cmd = gains.pitch_kp * (s.pitch_rad - pitch_sp) + gains.pitch_kd_s * float(s.nu[4])
         limit = self.vehicle.spec.stern_plane.limit_rad
