@@ -302,9 +302,12 @@ GUIDANCE = sc.Table(
             ),
         ),
         sc.Number(
-            key="lookahead_m", doc="(horizontal) lookahead distance", unit="m", low=0,
+            key="lookahead_m",
+            doc="(horizontal) lookahead distance",
+            unit="m",
+            low=0,
             low_open=True,
-        ),  # fmt: skip
+        ),
         sc.Number(
             key="vertical_lookahead_m",
             doc="vertical lookahead distance of a 3-D path",
