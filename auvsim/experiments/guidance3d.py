@@ -20,7 +20,13 @@ where y_i and z_i are integral LOS states (Borhaug, Pavlov and Pettersen 2008; F
 ch. 12, ILOS), dy_i/dt = Delta_h y_e / (Delta_h^2 + (y_e + sigma_h y_i)^2) and likewise z_i:
 they carry the crab angle a cross current needs and the angle of attack (or vertical current)
 that makes the pitch differ from the flight-path angle, which plain LOS (sigma = 0) can only
-make out of a steady error. The integrals restart at zero on each leg, as in 2-D.
+make out of a steady error. y_i restarts at zero on each leg, as in 2-D (the crab angle
+depends on the leg's direction against the current); z_i carries on (the angle of attack
+depends on the speed and the glide angle, not on the direction: on the 36 legs of a helix it
+is the same, and a restart every leg would never let it settle). theta_d is
+limited to the autopilot's pitch range, and z_i is not integrated while it is at a limit
+(conditional integration, as the depth hold does): a dive the vehicle cannot make must not wind
+the integral up.
 """
 
 import math
@@ -30,7 +36,7 @@ import numpy as np
 from auvsim.errors import InputError
 from auvsim.experiments.guidance import active_leg, integral_los_step
 from auvsim.physics.frames import wrap_pi
-from auvsim.sim.simulation import MAX_DEPTH_M, MIN_DEPTH_M
+from auvsim.sim.simulation import MAX_DEPTH_M, MIN_DEPTH_M, Autopilots
 
 # The steepest leg: the depth hold's pitch limit is 20 deg (Autopilots.max_pitch_rad), and the
 # pitch must also cover the angle of attack and the LOS correction on top of the glide angle.
@@ -87,11 +93,13 @@ class LineOfSight3D:
         acceptance_m: float,
         integral_gain_mps: float = 0.0,
         vertical_integral_gain_mps: float = 0.0,
+        max_pitch_rad: float = Autopilots.max_pitch_rad,
     ):
         self.waypoints = check_waypoints_ned(waypoints_ned_m, "guidance waypoints")
         for name, value in (
             ("lookahead_m", lookahead_m),
             ("vertical_lookahead_m", vertical_lookahead_m),
+            ("max_pitch_rad", max_pitch_rad),
         ):
             if not value > 0:
                 raise InputError(f"guidance {name} must be > 0, got {value}")
@@ -106,6 +114,7 @@ class LineOfSight3D:
         self.acceptance_m = acceptance_m
         self.integral_gain_mps = integral_gain_mps
         self.vertical_integral_gain_mps = vertical_integral_gain_mps
+        self.max_pitch_rad = max_pitch_rad
         self.azimuth_rad, self.elevation_rad = leg_angles(self.waypoints)
         self.reset()
 
@@ -128,7 +137,7 @@ class LineOfSight3D:
         leg = self.leg
         self.leg = active_leg(self.waypoints, leg, north_m, east_m, self.acceptance_m)
         if self.leg != leg:
-            self.integral_s = self.vertical_integral_s = 0.0
+            self.integral_s = 0.0
         pi_h, pi_v = float(self.azimuth_rad[self.leg]), float(self.elevation_rad[self.leg])
         p = self.waypoints[self.leg]
         dn, de, dd = north_m - p[0], east_m - p[1], down_m - p[2]
@@ -143,11 +152,12 @@ class LineOfSight3D:
             dt = time_s - self._last_time_s
             if sigma_h > 0.0:
                 self.integral_s = integral_los_step(y_e, self.integral_s, dh, sigma_h, dt)
-            if sigma_v > 0.0:
+            if sigma_v > 0.0 and abs(self.pitch_rad) < self.max_pitch_rad:
                 self.vertical_integral_s = integral_los_step(
                     z_e, self.vertical_integral_s, dv, sigma_v, dt
                 )
         self._last_time_s = time_s
         self.heading_rad = wrap_pi(pi_h + math.atan2(-(y_e + sigma_h * self.integral_s), dh))
-        self.pitch_rad = pi_v + math.atan2(z_e + sigma_v * self.vertical_integral_s, dv)
+        pitch = pi_v + math.atan2(z_e + sigma_v * self.vertical_integral_s, dv)
+        self.pitch_rad = min(max(pitch, -self.max_pitch_rad), self.max_pitch_rad)
         return self.heading_rad, self.pitch_rad

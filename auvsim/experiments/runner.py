@@ -292,15 +292,17 @@ def compute_metrics(
 
 
 def mission_metrics(scenario: Scenario, traj: Trajectory, window: np.ndarray) -> dict[str, float]:
-    """Track errors against the nearest point of the 3-D path over the window, and the
-    waypoints reached in order over the whole run (auvsim.experiments.metrics)."""
+    """The waypoints reached in order over the whole run, and the track errors against the
+    nearest point of the 3-D path over the window up to the last waypoint's arrival (after it
+    the vehicle runs on past the path's end) (auvsim.experiments.metrics)."""
     waypoints = np.array(scenario.guidance.waypoints_ned_m)
+    t = traj["t_s"]
     positions = np.column_stack([traj["x_m"], traj["y_m"], traj["z_m"]])
-    cross, vertical, depth = path_errors(positions[window], waypoints)
-    times, closest = waypoint_arrivals(
-        traj["t_s"], positions, waypoints, scenario.analysis.reach_radius_m
-    )
+    times, closest = waypoint_arrivals(t, positions, waypoints, scenario.analysis.reach_radius_m)
     reached = int(np.count_nonzero(np.isfinite(times)))
+    if reached == len(times):
+        window = window & (t <= times[-1] + 1e-9)
+    cross, vertical, depth = path_errors(positions[window], waypoints)
     return {
         "cross_track_rms_m": rms(cross),
         "cross_track_max_m": float(np.max(np.abs(cross))),
