@@ -123,7 +123,7 @@ def full() -> dict:
 
 def variants() -> list[dict]:
     """full() and its other layouts: sine reference, guidance and path analysis, tracking,
-    a windowed current."""
+    a windowed current, a 3-D path and mission analysis."""
     sine = full()
     sine["reference"] = {
         "kind": "sine",
@@ -145,7 +145,18 @@ def variants() -> list[dict]:
     windowed = full()
     del windowed["current"]["changes"]
     windowed["current"]["window_s"] = [10.0, 30.0]
-    return [full(), sine, path, windowed]
+    mission = full()
+    del mission["reference"]
+    mission["guidance"] = {
+        "waypoints_ned_m": [[0.0, 0.0, 5.0], [60.0, 0.0, 8.0]],
+        "lookahead_m": 8.0,
+        "vertical_lookahead_m": 10.0,
+        "acceptance_m": 5.0,
+        "integral_gain_mps": 0.1,
+        "vertical_integral_gain_mps": 0.1,
+    }
+    mission["analysis"] = {"kind": "mission", "window_s": [0.0, 60.0], "reach_radius_m": 4.0}
+    return [full(), sine, path, windowed, mission]
 
 
 def refused(data: dict, message: str) -> str:
