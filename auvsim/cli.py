@@ -272,7 +272,11 @@ def cmd_paper(a: argparse.Namespace) -> int:
 
 def add_video_arguments(p: argparse.ArgumentParser, file: str) -> None:
     p.add_argument("--video", action="store_true", help=f"also render {file} (offscreen)")
-    p.add_argument("--video-camera", default="chase", help="chase or top (north up)")
+    p.add_argument(
+        "--video-camera",
+        default="chase",
+        help="chase, top (north up) or mission (oblique, framing a 3-D path)",
+    )
     p.add_argument("--video-speed", type=float, default=1.0, help="playback speed (1: real time)")
 
 
@@ -316,8 +320,17 @@ def cmd_run(a: argparse.Namespace) -> int:
         with Progress(round(scenario.duration_s, 3), f"run {stem}", "sim s") as bar:
             result = run_scenario(scenario, a.controller, vehicle, progress=bar.update)
         names = [p.name for p in result.trajectory.write_files(staging, stem)]
+        g = scenario.guidance
+        if g is not None and g.waypoints_ned_m is not None:  # a 3-D mission: its figure
+            from auvsim.experiments.plots import mission_figure
+
+            figure = mission_figure(
+                result.trajectory, g.waypoints_ned_m, scenario.analysis.reach_radius_m,
+                staging / f"{stem}_3d.png", stem,
+            )  # fmt: skip
+            names.append(figure.name)
         if a.video:
-            path = scenario.guidance.waypoints_ne_m if scenario.guidance is not None else None
+            path = None if g is None else g.waypoints_ned_m or g.waypoints_ne_m
             video = render_video(a, vehicle, result.trajectory, staging / f"{stem}.mp4", path)
             names.append(video.name)
     paths = [out / n for n in names]

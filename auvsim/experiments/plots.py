@@ -2,6 +2,7 @@
 
 import os
 import tempfile
+from collections.abc import Sequence
 from pathlib import Path
 
 import matplotlib
@@ -10,6 +11,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
+from auvsim.experiments.metrics import path_errors, waypoint_arrivals
 from auvsim.experiments.runner import unwrapped_desired_deg
 from auvsim.outputs import publish
 from auvsim.sim.trajectory import Trajectory
@@ -187,6 +189,61 @@ def cross_track_figure(
     ax.set_title(title)
     ax.legend(fontsize=8)
     ax.grid(alpha=0.3)
+    return _save(fig, path)
+
+
+# A 3-D view with depth to the same scale as the horizontal makes most missions look flat
+# (20 m of depth change over a 300 m survey): the depth axis is stretched to at least this
+# fraction of the horizontal extent, and the axis label says by how much.
+MIN_DEPTH_ASPECT = 0.25
+
+
+def mission_figure(
+    traj: Trajectory, waypoints_ned_m: "np.ndarray | Sequence[Sequence[float]]",
+    reach_radius_m: float, path: Path,
+    title: str = "",
+) -> Path:
+    """A 3-D mission: the track against the path in 3-D (north, east, depth down), and the
+    cross-track and vertical-track errors against the nearest point of the path over time
+    (auvsim.experiments.metrics.path_errors, as the run's metrics), both up to the arrival at
+    the last waypoint if it was reached (after it the vehicle runs on past the path's end)."""
+    w = np.asarray(waypoints_ned_m, dtype=float)
+    t = traj["t_s"]
+    track = np.column_stack([traj["x_m"], traj["y_m"], traj["z_m"]])
+    arrivals, _ = waypoint_arrivals(t, track, w, reach_radius_m)
+    done = bool(np.isfinite(arrivals[-1]))
+    if done:
+        shown = t <= arrivals[-1] + 1e-9
+        t, track = t[shown], track[shown]
+    fig = plt.figure(figsize=(12, 5.5))
+    ax = fig.add_subplot(1, 2, 1, projection="3d")
+    ax.plot(w[:, 1], w[:, 0], w[:, 2], "k--", lw=1.0, label="path")
+    ax.scatter(w[:, 1], w[:, 0], w[:, 2], color="k", s=8, label="waypoints")
+    ax.plot(track[:, 1], track[:, 0], track[:, 2], color="tab:blue", lw=1.2, label="vehicle")
+    ax.scatter(*track[0, [1, 0, 2]], color="tab:green", s=20, label="start")
+    both = np.vstack([w, track])
+    extent = np.maximum(np.ptp(both, axis=0), 1.0)  # north, east, depth
+    horizontal = max(extent[0], extent[1])
+    stretch = max(1.0, MIN_DEPTH_ASPECT * horizontal / extent[2])
+    ax.set_box_aspect((extent[1], extent[0], extent[2] * stretch))
+    depth_label = "depth (m)" if stretch == 1.0 else f"depth (m, stretched x{stretch:.3g})"
+    ax.set(xlabel="east (m)", ylabel="north (m)", zlabel=depth_label)
+    ax.invert_zaxis()  # down is down
+    ax.legend(fontsize=8, loc="upper left")
+    errors = fig.add_subplot(1, 2, 2)
+    cross, vertical, _ = path_errors(track, w)
+    errors.plot(t, cross, lw=1.0, label="cross-track (m, + starboard)")
+    errors.plot(t, vertical, lw=1.0, label="vertical-track (m, + below)")
+    errors.axhline(0.0, color="k", lw=0.5)
+    errors.set(xlabel="time (s)", ylabel="error from the nearest point of the path (m)")
+    reached = np.count_nonzero(np.isfinite(arrivals))
+    errors.set_title(
+        f"last waypoint reached at {arrivals[-1]:.1f} s" if done
+        else f"{reached} of {len(arrivals)} waypoints reached", fontsize=9,
+    )  # fmt: skip
+    errors.grid(alpha=0.3)
+    errors.legend(fontsize=8)
+    fig.suptitle(title)
     return _save(fig, path)
 
 

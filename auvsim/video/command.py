@@ -25,7 +25,8 @@ def add_render_parser(subparsers: argparse._SubParsersAction) -> argparse.Argume
     p.add_argument(
         "--camera",
         default="chase",
-        help="chase (behind the vehicle) or top (north up); default chase",
+        help="chase (behind the vehicle), top (north up) or mission (oblique, framing a 3-D "
+        "path); default chase",
     )
     p.add_argument("--width", type=int, default=DEFAULT_WIDTH_PX,
                    help=f"pixels, even; default {DEFAULT_WIDTH_PX}")  # fmt: skip

@@ -21,7 +21,7 @@ from auvsim.video.tracks import (
     sample_track,
 )
 
-CAMERAS = ("chase", "top")
+CAMERAS = ("chase", "top", "mission")
 MAX_SIZE_PX = 4096
 MAX_FRAMES = 1_000_000  # 9 hours at 30 fps
 # Runs of one comparison are drawn this many hull lengths apart, side by side across their
@@ -47,6 +47,7 @@ class RenderJob:
     current_ne_mps: np.ndarray | None  # (n, 2) water velocity north and east
     desired_path_ne_m: np.ndarray | None  # (k, 2)
     show_progress: bool
+    desired_depth_m: np.ndarray | None = None  # (k,) the depths of a 3-D desired path
 
 
 def check_video_settings(
@@ -85,7 +86,7 @@ def prepare_job(
     out = Path(path)
     if out.suffix.lower() != ".mp4":
         raise InputError(f"video path must end in .mp4, got {str(out)!r}")
-    desired = _desired_path(desired_path)
+    desired, desired_depth = _desired_path(desired_path)
     if not trajectories:
         raise InputError("trajectories: give at least one trajectory")
     columns = {label: checked_columns(label, t) for label, t in trajectories.items()}
@@ -104,7 +105,7 @@ def prepare_job(
         mjcf_path=vehicle.mjcf_path, vehicle_length_m=length, path=out, camera=camera,
         width=width, height=height, fps=fps, speed=speed, times_s=times, tracks=tracks,
         spacing_m=spacing, current_ne_mps=sample_current(columns.values(), times),
-        desired_path_ne_m=desired, show_progress=show_progress,
+        desired_path_ne_m=desired, show_progress=show_progress, desired_depth_m=desired_depth,
     )  # fmt: skip
 
 
@@ -125,14 +126,18 @@ def _size(name: str, value: int) -> int:
     return int(value)
 
 
-def _desired_path(points: np.ndarray | Sequence[Sequence[float]] | None) -> np.ndarray | None:
+def _desired_path(
+    points: np.ndarray | Sequence[Sequence[float]] | None,
+) -> tuple[np.ndarray | None, np.ndarray | None]:
+    """The (north, east) points and, for a 3-D path, their depths."""
     if points is None:
-        return None
+        return None, None
     try:
         p = np.asarray(points, dtype=float)
     except (TypeError, ValueError):
         p = np.zeros((0,))
-    if p.ndim != 2 or p.shape[0] < 2 or p.shape[1] != 2 or not np.all(np.isfinite(p)):
-        raise InputError("desired_path must be (north, east) points in metres: "
-                         "an array of shape (n, 2) with n >= 2, all finite")  # fmt: skip
-    return p
+    if p.ndim != 2 or p.shape[0] < 2 or p.shape[1] not in (2, 3) or not np.all(np.isfinite(p)):
+        raise InputError("desired_path must be (north, east) or (north, east, depth) points in "
+                         "metres: an array of shape (n, 2) or (n, 3) with n >= 2, all "
+                         "finite")  # fmt: skip
+    return p[:, :2], (p[:, 2] if p.shape[1] == 3 else None)

@@ -58,9 +58,10 @@ def render_trajectory_video(
     """Render one recorded run as an MP4 at path; returns the path.
 
     camera "chase" follows behind and above the vehicle, "top" looks straight down with north
-    up and east to the right, framing the whole path. speed > 1 plays the run faster.
-    desired_path is a sequence of (north, east) points in metres. show_progress shows a
-    progress bar when stderr is a terminal.
+    up and east to the right, framing the whole path, "mission" looks from the south-west and
+    above, fixed, framing the whole path in 3-D. speed > 1 plays the run faster. desired_path
+    is a sequence of (north, east) points in metres, or (north, east, depth) ones for a 3-D
+    path. show_progress shows a progress bar when stderr is a terminal.
     """
     colors = {vehicle.name: tuple(vehicle.spec.rgba)}
     job = prepare_job(

@@ -47,7 +47,7 @@ def simplify(points: np.ndarray, tolerance: float) -> np.ndarray:
 
 def build_trails(job: RenderJob, view: View, width_px: float) -> Trails:
     """Every track's trail within view.tolerance_m of its drawn path, and the desired path at
-    the mean starting depth."""
+    its own depths (a 3-D path) or the mean starting depth."""
     points, times, pieces = [], [], []
     for track in job.tracks:
         kept = simplify(track.sample_ned_m, view.tolerance_m)
@@ -57,8 +57,11 @@ def build_trails(job: RenderJob, view: View, width_px: float) -> Trails:
         rgba = np.tile(with_alpha(track.rgba, 0.9), (len(p) - 1, 1))
         pieces.append((p[:-1], p[1:], rgba, t[1:]))
     if job.desired_path_ne_m is not None:
-        depth = float(np.mean([t.sample_ned_m[0, 2] for t in job.tracks]))
-        d = np.column_stack([job.desired_path_ne_m, np.full(len(job.desired_path_ne_m), depth)])
+        depth = job.desired_depth_m
+        if depth is None:  # a 2-D path: at the mean starting depth
+            depth = np.full(len(job.desired_path_ne_m),
+                            np.mean([t.sample_ned_m[0, 2] for t in job.tracks]))  # fmt: skip
+        d = np.column_stack([job.desired_path_ne_m, depth])
         d = d @ S3
         rgba = np.tile(DESIRED_PATH_RGBA, (len(d) - 1, 1))
         pieces.append((d[:-1], d[1:], rgba, np.full(len(d) - 1, -np.inf)))

@@ -1,4 +1,4 @@
-"""The cameras of a video at every frame (chase and top), and the seabed they look at.
+"""The cameras of a video at every frame (chase, top and mission), and the seabed they look at.
 
 A View holds the free camera per frame and what is sized with it: fog, clipping, how closely
 trails are simplified, the lengths of the overlay's lines and arrows, and in the top view the
@@ -20,6 +20,12 @@ CHASE_ELEVATION_DEG = -14.0  # looking down a little
 CHASE_SMOOTHING_S = 1.0  # time constant of the camera following the heading (sim seconds)
 TOP_MARGIN = 1.15  # the top view frames the whole path with this much room
 TOP_MIN_SIZE_M = 12.0
+# The mission camera: fixed, from the south-west and above (MuJoCo's azimuth is counter-
+# clockwise from north, so -45 deg looks north-east), far enough back that the sphere round
+# every track and the desired path fits the narrower field of view with this margin.
+MISSION_AZIMUTH_DEG = -45.0
+MISSION_ELEVATION_DEG = -30.0
+MISSION_MARGIN = 1.1
 
 
 @dataclass(frozen=True)
@@ -52,7 +58,9 @@ class View:
 def view_for(job: RenderJob, text_top: float, bar_bottom: float) -> View:
     """The job's camera. text_top and bar_bottom are the fractions of the image height that the
     text box (at the top) and the scale bar (at the bottom of the top view) cover."""
-    return _top_view(job, text_top, bar_bottom) if job.camera == "top" else _chase_view(job)
+    if job.camera == "top":
+        return _top_view(job, text_top, bar_bottom)
+    return _mission_view(job) if job.camera == "mission" else _chase_view(job)
 
 
 def _chase_view(job: RenderJob) -> View:
@@ -116,6 +124,37 @@ def _top_view(job: RenderJob, text_top: float, bar_bottom: float) -> View:
         lift_m=0.3, note="N ↑",
         # The look-at point is at the mean depth, `height` below the camera.
         metres_per_px=float(seen[0] / job.height),
+    )  # fmt: skip
+
+
+def _mission_view(job: RenderJob) -> View:
+    """Oblique and fixed, framing every track and the desired path (at its depths, if 3-D)
+    whole: the view that shows the depth changes of a mission, a survey's lines and the
+    turns of a helix."""
+    points = [t.sample_ned_m for t in job.tracks]
+    if job.desired_path_ne_m is not None:
+        depth = job.desired_depth_m
+        if depth is None:
+            depth = np.full(len(job.desired_path_ne_m), points[0][0, 2])
+        points.append(np.column_stack([job.desired_path_ne_m, depth]))
+    every = np.vstack(points)
+    low, high = every.min(axis=0), every.max(axis=0)
+    radius = max(float(np.linalg.norm(high - low)) / 2, TOP_MIN_SIZE_M / 2)
+    half_fov = math.radians(FOVY_DEG) / 2
+    aspect = job.width / job.height
+    if aspect < 1.0:  # a portrait image: the horizontal field of view is the narrower
+        half_fov = math.atan(math.tan(half_fov) * aspect)
+    distance = MISSION_MARGIN * radius / math.sin(half_fov)
+    n = len(job.times_s)
+    return View(
+        lookat_nwu=np.tile(S3 @ ((low + high) / 2), (n, 1)), distance_m=np.full(n, distance),
+        azimuth_deg=np.full(n, MISSION_AZIMUTH_DEG), elevation_deg=MISSION_ELEVATION_DEG,
+        # clear to the middle of the scene, half faded at its far side
+        fog=Fog(distance, distance + 2 * radius + 30.0), zfar_m=distance + 2 * radius + 100.0,
+        tolerance_m=radius / 1000, desired_m=radius / 4, arrow_m=radius / 4,
+        # far away the hull is small: an arrow marks each vehicle
+        marker_m=radius / 7, current_ne_m=None, lift_m=0.3, note="",
+        metres_per_px=None,
     )  # fmt: skip
 
 
