@@ -3,15 +3,19 @@ plain LOS keeps in theory, and each shipped mission reaching its waypoints withi
 tolerances (docs/missions.md) on Sailfish and REMUS 100."""
 
 import dataclasses
+import json
 import math
 import re
 
+import matplotlib.image
 import numpy as np
 import pytest
 
 from auvsim.errors import InputError
+from auvsim.experiments.metrics import path_errors, waypoint_arrivals
 from auvsim.experiments.runner import run_scenario
 from auvsim.experiments.scenarios import load_scenario, parse_scenario
+from auvsim.sim.trajectory import load_npz
 from auvsim.vehicles.vehicle import load_vehicle
 
 SPEED_MPS, CROSS_MPS, DH, DV = 1.5, 0.3, 15.0, 20.0
@@ -184,3 +188,30 @@ def test_a_mission_analysis_needs_a_3d_path():
     data = path_scenario(waypoints_ne_m=[[0.0, 0.0], [60.0, 0.0]])
     with pytest.raises(InputError, match=re.escape('analysis.kind = "mission" needs')):
         parse_scenario(data, "t.toml")
+
+
+def test_auvsim_run_writes_the_mission_metrics_and_its_3d_figure(tmp_path, capsys):
+    from auvsim.cli import main
+
+    scenario = tmp_path / "short_dive.toml"
+    scenario.write_text(
+        'name = "short_dive"\nduration_s = 40.0\nspeed_mps = 1.5\ndepth_m = 10.0\n'
+        "[guidance]\nwaypoints_ned_m = [[0.0, 0.0, 10.0], [30.0, 0.0, 13.0]]\n"
+        "lookahead_m = 15.0\nvertical_lookahead_m = 20.0\n"
+        '[analysis]\nkind = "mission"\nreach_radius_m = 3.0\n'
+    )
+    out = tmp_path / "run"
+    assert main(["run", str(scenario), "--controller", "pid", "--out", str(out)]) == 0
+    capsys.readouterr()
+    summary = json.loads((out / "short_dive__pid.json").read_text())
+    metrics = summary["metrics"]
+    assert metrics["waypoints_to_reach"] == 1
+    # the same numbers as the metrics computed from the run's own record
+    traj = load_npz(out / "short_dive__pid.npz")
+    track = np.column_stack([traj["x_m"], traj["y_m"], traj["z_m"]])
+    arrived, _ = waypoint_arrivals(traj["t_s"], track, np.array([[0, 0, 10.0], [30, 0, 13]]), 3.0)
+    assert metrics["mission_time_s"] == pytest.approx(arrived[0])
+    _, vertical, _ = path_errors(track[traj["t_s"] <= arrived[0] + 1e-9], [[0, 0, 10], [30, 0, 13]])
+    assert metrics["vertical_track_max_m"] == pytest.approx(np.max(np.abs(vertical)))
+    image = matplotlib.image.imread(out / "short_dive__pid_3d.png")
+    assert image.ndim == 3 and np.std(image[..., :3]) > 0.05
