@@ -68,19 +68,23 @@ def test_the_path_frame_errors_are_scipys_rotation_of_the_offset(leg_end, offset
     assert depth[0] == pytest.approx((path_frame(pi_h, pi_v) @ [0.0, y, z])[2], abs=1e-9)
 
 
-def test_the_leg_switches_at_the_acceptance_distance_and_only_the_horizontal_integral_restarts():
-    w = np.array([[0.0, 0.0, 10.0], [60.0, 0.0, 10.0], [60.0, 60.0, 15.0]])
+@pytest.mark.parametrize("second_depth_m", [10.0, 15.0])
+def test_the_leg_switches_at_the_acceptance_distance_and_the_integrals_restart(second_depth_m):
+    """y_i restarts on every new leg; z_i carries on to a leg of the same glide angle (here
+    both level) and restarts on one of another (here diving 4.8 deg)."""
+    w = np.array([[0.0, 0.0, 10.0], [60.0, 0.0, 10.0], [60.0, 60.0, second_depth_m]])
     los = LineOfSight3D(w, DH, DV, 5.0, integral_gain_mps=0.4, vertical_integral_gain_mps=0.4)
     for k in range(10):  # off the first leg to starboard and below: both integrals grow
         los.update(10.0, 1.0, 11.0, 0.1 * k)
     assert los.leg == 0 and los.integral_s > 0 and los.vertical_integral_s > 0
     los.update(54.9, 1.0, 10.0, 1.0)
     assert los.leg == 0
-    carried = los.vertical_integral_s
+    before = los.vertical_integral_s
     los.update(55.1, 1.0, 10.0, 1.1)  # past 60 - 5 m along: the second leg
     assert los.leg == 1
     e, z = los.cross_track_m, los.vertical_track_m
-    # y_i restarted from zero, z_i carried on; each stepped once with the new leg's error
+    carried = before if second_depth_m == 10.0 else 0.0
+    # each stepped once with the new leg's error from where it restarted or was carried
     assert los.integral_s == pytest.approx(0.1 * DH * e / (DH**2 + e**2))
     assert los.vertical_integral_s == pytest.approx(
         carried + 0.1 * DV * z / (DV**2 + (z + 0.4 * carried) ** 2)

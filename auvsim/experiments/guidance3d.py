@@ -21,9 +21,11 @@ ch. 12, ILOS), dy_i/dt = Delta_h y_e / (Delta_h^2 + (y_e + sigma_h y_i)^2) and l
 they carry the crab angle a cross current needs and the angle of attack (or vertical current)
 that makes the pitch differ from the flight-path angle, which plain LOS (sigma = 0) can only
 make out of a steady error. y_i restarts at zero on each leg, as in 2-D (the crab angle
-depends on the leg's direction against the current); z_i carries on (the angle of attack
-depends on the speed and the glide angle, not on the direction: on the 36 legs of a helix it
-is the same, and a restart every leg would never let it settle). theta_d is
+depends on the leg's direction against the current); z_i carries on to a leg of the same glide
+angle (to SAME_GLIDE_DEG) and restarts at zero otherwise: the angle of attack depends on the
+speed and the glide angle, not on the direction, so on the 36 legs of a helix it is the same
+(a restart every leg would never let it settle), while carried from a dive into a level leg
+it makes an overshoot. theta_d is
 limited to the autopilot's pitch range, and z_i is not integrated while it is at a limit
 (conditional integration, as the depth hold does): a dive the vehicle cannot make must not wind
 the integral up.
@@ -41,6 +43,10 @@ from auvsim.sim.simulation import MAX_DEPTH_M, MIN_DEPTH_M, Autopilots
 # The steepest leg: the depth hold's pitch limit is 20 deg (Autopilots.max_pitch_rad), and the
 # pitch must also cover the angle of attack and the LOS correction on top of the glide angle.
 MAX_GLIDE_DEG = 15.0
+# Legs whose glide angles differ by less than this count as one glide for the vertical
+# integral (waypoints written to the millimetre differ in the fourth decimal of a degree).
+SAME_GLIDE_DEG = 0.5
+SAME_GLIDE_RAD = math.radians(SAME_GLIDE_DEG)
 
 
 def leg_angles(waypoints_ned_m: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -138,6 +144,9 @@ class LineOfSight3D:
         self.leg = active_leg(self.waypoints, leg, north_m, east_m, self.acceptance_m)
         if self.leg != leg:
             self.integral_s = 0.0
+            turn = abs(self.elevation_rad[self.leg] - self.elevation_rad[leg])
+            if turn > SAME_GLIDE_RAD:
+                self.vertical_integral_s = 0.0
         pi_h, pi_v = float(self.azimuth_rad[self.leg]), float(self.elevation_rad[self.leg])
         p = self.waypoints[self.leg]
         dn, de, dd = north_m - p[0], east_m - p[1], down_m - p[2]
