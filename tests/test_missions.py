@@ -215,3 +215,10 @@ def test_auvsim_run_writes_the_mission_metrics_and_its_3d_figure(tmp_path, capsy
     assert metrics["vertical_track_max_m"] == pytest.approx(np.max(np.abs(vertical)))
     image = matplotlib.image.imread(out / "short_dive__pid_3d.png")
     assert image.ndim == 3 and np.std(image[..., :3]) > 0.05
+
+
+def test_the_learning_task_refuses_a_3d_path_instead_of_holding_a_constant_depth():
+    from auvsim.envs.task import Task
+
+    with pytest.raises(InputError, match=r"a 3-D path .* is not supported as a learning task"):
+        Task("helix_descent")
