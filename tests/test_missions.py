@@ -222,3 +222,51 @@ def test_the_learning_task_refuses_a_3d_path_instead_of_holding_a_constant_depth
 
     with pytest.raises(InputError, match=r"a 3-D path .* is not supported as a learning task"):
         Task("helix_descent")
+
+
+# -- the pitch command of Simulation.run -------------------------------------------------------
+
+
+def test_a_pitch_command_that_is_the_depth_loop_gives_the_depth_holds_run():
+    """Given as pitch_command, the depth hold's own outer law (PI on depth with conditional
+    integration, auvsim.sim.simulation.Simulation.hold) must give the same run to rounding:
+    the command is the pitch set point of the same sample, limited as the hold's."""
+    from auvsim.sim.depth_pitch import DepthPitchDesign, scheduled_gains
+    from auvsim.sim.simulation import Autopilots, Simulation
+
+    vehicle, h, depth = load_vehicle("remus100"), 0.1, 10.0
+    gains = scheduled_gains(vehicle, 1.5, h, DepthPitchDesign())
+    limit = Autopilots.max_pitch_rad
+
+    def depth_loop(target_m: float):
+        integral = [0.0]
+
+        def pitch(s) -> float:
+            error = float(s.position_ned_m[2]) - target_m
+            sp = gains.depth_kp_rad_per_m * error + gains.depth_ki_rad_per_ms * integral[0]
+            if abs(sp) < limit:
+                integral[0] += error * h
+            return sp
+
+        return pitch
+
+    turn = math.radians(15.0)  # a turn disturbs depth and pitch, so the loop has work to do
+    held = Simulation(vehicle).run(40.0, turn, control_period_s=h, depth_m=depth)
+    commanded = Simulation(vehicle).run(
+        40.0, turn, control_period_s=h, depth_m=depth, pitch_command=depth_loop(depth)
+    )
+    assert np.ptp(held["z_m"]) > 0.01
+    for column in ("z_m", "pitch_deg", "stern_plane_deg", "heading_deg"):
+        np.testing.assert_allclose(commanded[column], held[column], rtol=0, atol=1e-9)
+    # and the command is what steers: aimed 2 m deeper than depth_m, the run goes there
+    deeper = Simulation(vehicle).run(
+        120.0, 0.0, control_period_s=h, depth_m=depth, pitch_command=depth_loop(depth + 2.0)
+    )
+    assert deeper["z_m"][-1] == pytest.approx(depth + 2.0, abs=0.02)
+
+
+def test_a_non_finite_pitch_command_is_refused_by_name():
+    from auvsim.sim.simulation import Simulation
+
+    with pytest.raises(InputError, match="pitch command"):
+        Simulation(load_vehicle("sailfish")).run(1.0, 0.0, pitch_command=lambda s: math.nan)
