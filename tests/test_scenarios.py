@@ -123,7 +123,7 @@ def full() -> dict:
 
 def variants() -> list[dict]:
     """full() and its other layouts: sine reference, guidance and path analysis, tracking,
-    a windowed current."""
+    a windowed current, a 3-D path and mission analysis."""
     sine = full()
     sine["reference"] = {
         "kind": "sine",
@@ -159,7 +159,18 @@ def variants() -> list[dict]:
                 "bottom_range_m": 60.0, **clock},
         "gnss": {"noise_m": 2.0, "surface_depth_m": 0.3, **clock},
     }
-    return [full(), sine, path, windowed, sensed]
+    mission = full()
+    del mission["reference"]
+    mission["guidance"] = {
+        "waypoints_ned_m": [[0.0, 0.0, 5.0], [60.0, 0.0, 8.0]],
+        "lookahead_m": 8.0,
+        "vertical_lookahead_m": 10.0,
+        "acceptance_m": 5.0,
+        "integral_gain_mps": 0.1,
+        "vertical_integral_gain_mps": 0.1,
+    }
+    mission["analysis"] = {"kind": "mission", "window_s": [0.0, 60.0], "reach_radius_m": 4.0}
+    return [full(), sine, path, windowed, sensed, mission]
 
 
 def refused(data: dict, message: str) -> str:
