@@ -22,6 +22,7 @@ from auvsim.progress import Progress
 from auvsim.vehicles.catalog import DEFAULT_VEHICLE, available_vehicles
 from auvsim.video.command import add_render_parser
 from auvsim.video.defaults import DEFAULT_FPS, DEFAULT_HEIGHT_PX, DEFAULT_WIDTH_PX
+from auvsim.workers import MAX_WORKERS, SCHEDULER_ENV, require_workers, scheduler_address
 
 if TYPE_CHECKING:
     import numpy as np
@@ -265,9 +266,34 @@ def cmd_paper(a: argparse.Namespace) -> int:
     check_destination(a.out, a.force)
     vehicle = load_vehicle(a.vehicle)
     require_workers(a.workers)
-    out = run_paper(a.out, str(vehicle.folder), a.quick, a.workers, not a.no_video, a.force)
+    scheduler = scheduler_address(a.scheduler)
+    out = run_paper(
+        a.out, str(vehicle.folder), a.quick, a.workers, not a.no_video, a.force, scheduler,
+        a.resume,
+    )  # fmt: skip
     print(f"wrote {out / 'report.md'}")
     return 0
+
+
+def add_batch_arguments(p: argparse.ArgumentParser, resume: bool = False) -> None:
+    """Where a batch runs (auvsim.workers): an embedded Dask cluster or an existing one."""
+    p.add_argument(
+        "--workers",
+        type=int,
+        default=None,
+        help=f"worker processes of the embedded Dask cluster, 1-{MAX_WORKERS} (None: one a core)",
+    )
+    p.add_argument(
+        "--scheduler",
+        default=None,
+        help=f"address of an existing Dask scheduler (None: ${SCHEDULER_ENV}, else embedded)",
+    )
+    if resume:
+        p.add_argument(
+            "--resume",
+            action="store_true",
+            help="keep the runs a stopped batch of the same --out finished; run only the rest",
+        )
 
 
 def add_video_arguments(p: argparse.ArgumentParser, file: str) -> None:
@@ -297,6 +323,37 @@ def render_video(a: argparse.Namespace, vehicle, trajectory, path: Path, desired
         vehicle, trajectory, path, camera=a.video_camera, speed=a.video_speed,
         desired_path=desired_path,
     )  # fmt: skip
+
+
+MAX_SEEDS = 1000
+MAX_PLANTS = 1000
+
+
+def cmd_compare(a: argparse.Namespace) -> int:
+    import controllers
+    from auvsim.experiments.montecarlo import run_compare
+    from auvsim.experiments.scenarios import load_scenario
+
+    names = a.controllers or list(controllers.REGISTRY)
+    for n in names:
+        if n not in controllers.REGISTRY:
+            raise InputError(f"--controllers must be among {', '.join(controllers.REGISTRY)}")
+    if not 1 <= a.seeds <= MAX_SEEDS:
+        raise InputError(f"--seeds must be in [1, {MAX_SEEDS}], got {a.seeds}")
+    if not 0 <= a.plant_uncertainty <= MAX_PLANTS:
+        raise InputError(f"--plant-uncertainty must be in [0, {MAX_PLANTS}], got "
+                         f"{a.plant_uncertainty}")  # fmt: skip
+    for name in a.scenario:
+        load_scenario(name)  # a bad one stops before any work
+    require_workers(a.workers)
+    check_destination(a.out, a.force)
+    vehicle = load_vehicle(a.vehicle)
+    out = run_compare(
+        a.out, a.scenario, list(dict.fromkeys(names)), str(vehicle.folder), a.seeds,
+        a.plant_uncertainty, a.workers, scheduler_address(a.scheduler), a.force, a.resume,
+    )  # fmt: skip
+    print(f"wrote {out / 'report.md'}")
+    return 0
 
 
 def cmd_run(a: argparse.Namespace) -> int:
@@ -334,11 +391,6 @@ def cmd_run(a: argparse.Namespace) -> int:
     for p in paths:
         print(f"wrote {p}")
     return 0
-
-
-def require_workers(workers: int) -> None:
-    if not 1 <= workers <= 64:
-        raise InputError(f"--workers must be in [1, 64], got {workers}")
 
 
 def load_tuned_output(path: Path) -> dict:
@@ -387,10 +439,10 @@ def cmd_tune(a: argparse.Namespace) -> int:
     with single_writer(out):  # a second tune of the same file would lose one's results
         print(
             f"tuning {', '.join(names)} on {vehicle.name}: {a.budget} evaluations each, "
-            f"{a.workers} worker(s)",
+            f"{a.workers or 'one a core'} worker(s)",
             file=sys.stderr,
         )
-        results = tune_all(setup, names, a.workers)
+        results = tune_all(setup, names, a.workers, scheduler_address(a.scheduler))
         write_tuned(out, setup, results, load_tuned_output(out))
     for r in results:
         keys = ("controller", "cost", "evaluations", "screened_out", "seconds", "radius")
@@ -532,9 +584,28 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", type=Path, default=Path("renders/paper"), help="result folder")
     add_force_argument(p)
     p.add_argument("--quick", action="store_true", help="scenarios cut to 60 s (for CI)")
-    p.add_argument("--workers", type=int, default=2, help="parallel processes, 1-64")
+    add_batch_arguments(p, resume=True)
     p.add_argument("--no-video", action="store_true", help="skip the comparison video")
     p.set_defaults(func=cmd_paper)
+
+    p = _command(sub, "compare", "Monte Carlo: scenarios over seeds and plants, CIs and tests")
+    p.add_argument("scenario", nargs="+", help="TOML files or shipped scenario names")
+    p.add_argument(
+        "--controllers", nargs="+", default=None, help="which (None: all registered)"
+    )
+    add_vehicle_argument(p)
+    p.add_argument("--seeds", type=int, default=10, help=f"seeds per scenario, 1-{MAX_SEEDS}")
+    p.add_argument(
+        "--plant-uncertainty",
+        type=int,
+        default=0,
+        help=f"plants from a Latin hypercube over the coefficient errors, 0-{MAX_PLANTS} "
+        "(0: the nominal vehicle only)",
+    )
+    p.add_argument("--out", type=Path, default=Path("renders/compare"), help="result folder")
+    add_force_argument(p)
+    add_batch_arguments(p, resume=True)
+    p.set_defaults(func=cmd_compare)
 
     p = _command(sub, "run", "one scenario (shipped name or TOML file) with one controller")
     p.add_argument("scenario", help=f"a TOML file, or one of: {', '.join(shipped_scenarios())}")
@@ -573,7 +644,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--budget", type=int, default=160, help="evaluations per controller")
     p.add_argument("--initial", type=int, default=64, help="of which Sobol samples")
     p.add_argument("--seed", type=int, default=0, help="seed of the search")
-    p.add_argument("--workers", type=int, default=2, help="parallel processes, 1-64")
+    add_batch_arguments(p)
     where = p.add_mutually_exclusive_group()
     where.add_argument(
         "--out",

@@ -29,6 +29,8 @@ from auvsim.errors import InputError
 
 MANIFEST = ".auvsim-result.json"
 STAGING_MARK = ".auvsim-staging"  # inside every staging folder: the cleanup deletes only those
+# inside a batch's staging folder: kept when the batch stops short, so --resume can adopt it
+RESUMABLE_MARK = ".auvsim-resumable"
 LOCK_TEXT = b"auvsim lock\n"
 MAX_LISTED = 5  # foreign entries named in an error
 
@@ -253,9 +255,10 @@ def _ours(folder: Path) -> bool:
     return folder.is_dir() and not folder.is_symlink() and (folder / STAGING_MARK).is_file()
 
 
-def _clean_stale(out: Path) -> None:
+def _clean_stale(out: Path, resume: bool = False) -> Path | None:
     """Under the lock, any marked staging or replaced folder of `out` is a killed run's
-    leftover. A previous result caught between its two renames is put back."""
+    leftover. A previous result caught between its two renames is put back. With `resume`,
+    the newest resumable staging (a batch that stopped short) is kept and returned."""
     name = glob.escape(out.name)
     for old in sorted(out.parent.glob(f".{name}.auvsim-old-*")):
         if not _ours(old):
@@ -264,21 +267,37 @@ def _clean_stale(out: Path) -> None:
         if not out.exists() and read_manifest(previous) is not None:
             previous.rename(out)
         shutil.rmtree(old, ignore_errors=True)
-    for staging in out.parent.glob(f".{name}.auvsim-staging-*"):
-        if _ours(staging):
-            shutil.rmtree(staging, ignore_errors=True)
+    stale = [s for s in out.parent.glob(f".{name}.auvsim-staging-*") if _ours(s)]
+    stale.sort(key=lambda s: s.stat().st_mtime_ns)
+    adopted = None
+    if resume and stale and (stale[-1] / RESUMABLE_MARK).is_file():
+        adopted = stale.pop()
+        for tmp in adopted.rglob(".*.tmp"):  # a file cut short by the kill
+            tmp.unlink()
+    for staging in stale:
+        shutil.rmtree(staging, ignore_errors=True)
+    return adopted
+
+
+def keep_for_resume(staging: Path) -> None:
+    """Mark a batch's staging folder: if the batch stops short (a failed run, Ctrl-C, a
+    kill), its finished runs stay there (hidden, beside --out) for a re-run with resume;
+    any other run of the same --out removes it."""
+    (staging / RESUMABLE_MARK).touch()
 
 
 # -- a result set ----------------------------------------------------------------------------
 @contextlib.contextmanager
 def result_set(
-    out: Path, command: str, force: bool = False, flag: str = "--out"
+    out: Path, command: str, force: bool = False, flag: str = "--out", resume: bool = False
 ) -> Iterator[Path]:
     """Yield an empty staging folder; on success it becomes `out`, with its manifest.
 
     On any exception (Ctrl-C included) the staging folder is removed, `out` is untouched and
-    the parent folders made for it are removed again. If `out` gained foreign files while the
-    work ran, it is left as it is and the result is kept beside it, under a new name.
+    the parent folders made for it are removed again; a staging folder marked with
+    keep_for_resume is kept instead, and `resume` yields that folder (with what it holds)
+    rather than an empty one. If `out` gained foreign files while the work ran, it is left as
+    it is and the result is kept beside it, under a new name.
     """
     if not isinstance(force, bool):
         raise TypeError(f"force must be True or False, got {force!r}")
@@ -287,18 +306,22 @@ def result_set(
     made = _make_parents(out.parent)
     try:
         with single_writer(out, flag):
-            _clean_stale(out)
+            adopted = _clean_stale(out, resume)
             check_destination(out, force, flag)  # again, now that no one else can write it
-            staging = Path(tempfile.mkdtemp(dir=out.parent, prefix=f".{out.name}.auvsim-staging-"))
+            staging = adopted or Path(
+                tempfile.mkdtemp(dir=out.parent, prefix=f".{out.name}.auvsim-staging-")
+            )
             (staging / STAGING_MARK).touch()
             try:
                 yield staging
+                (staging / RESUMABLE_MARK).unlink(missing_ok=True)
                 (staging / STAGING_MARK).unlink()
                 _write_manifest(staging, command)
                 os.chmod(staging, 0o777 & ~_umask())
                 _commit(staging, out, force, flag)
             except BaseException:
-                shutil.rmtree(staging, ignore_errors=True)
+                if not (staging / RESUMABLE_MARK).is_file():
+                    shutil.rmtree(staging, ignore_errors=True)
                 raise
     except BaseException:
         for folder in reversed(made):

@@ -3,15 +3,16 @@
 Writes into the output folder (renders/paper by default): report.md, metrics.json, figures/*.png,
 runs/<scenario>__<controller>.{csv,npz,json} and, unless disabled, a comparison video. Runs go
 in parallel across processes; the folder is filled in a temporary sibling and moved into
-place at the end, so a failed run leaves no half-written report. What runs is in paper_plan,
-the report's text in paper_report, the figures in paper_figures.
+place at the end, so a failed run leaves no half-written report. Runs go through the Dask
+engine of auvsim.workers, which writes each run's files on its worker as it finishes. What
+runs is in paper_plan, the report's text in paper_report, the figures in paper_figures.
 """
 
 import re
 import time
 from pathlib import Path
 
-from auvsim import jsonio
+from auvsim import __version__, jsonio
 from auvsim.experiments import robustness
 from auvsim.experiments.paper_figures import make_figures
 from auvsim.experiments.paper_plan import (
@@ -23,29 +24,43 @@ from auvsim.experiments.paper_plan import (
 from auvsim.experiments.paper_report import write_report
 from auvsim.experiments.runner import RunResult, run_scenario
 from auvsim.experiments.scenarios import load_scenario
-from auvsim.outputs import result_set
-from auvsim.progress import Progress
+from auvsim.experiments.tuned import tuned_parameters
+from auvsim.outputs import keep_for_resume, result_set
+from auvsim.sim.trajectory import load_npz
 from auvsim.vehicles.vehicle import load_vehicle
-from auvsim.workers import process_pool
+from auvsim.workers import Task, default_workers, forget_done, run_batch, spec_digest
 
 
-def _job(args: tuple[str, str, str, bool, robustness.PlantError | None]) -> RunResult:
+def _job(args: tuple[str, str, str, bool, robustness.PlantError | None], folder: Path):
+    """On a worker: one run, its files written into `folder` there; the result goes back
+    without its trajectory (the figures read theirs from the files)."""
     scenario_name, controller, vehicle_name, quick, error = args
     vehicle = load_vehicle(vehicle_name)
     if error is not None:  # robustness: designed for the vehicle, run on a perturbed plant
         plant = error.plant(vehicle)
-        return run_scenario(
+        result = run_scenario(
             robustness.robustness_scenario(), controller, vehicle, None, plant, error.label
         )
-    scenario = load_scenario(scenario_name)
-    if quick:
-        scenario = quick_version(scenario)
-    return run_scenario(scenario, controller, vehicle)
+    else:
+        scenario = load_scenario(scenario_name)
+        if quick:
+            scenario = quick_version(scenario)
+        result = run_scenario(scenario, controller, vehicle)
+    result.trajectory.write_files(folder, run_stem(result))
+    result.trajectory = None
+    return result
 
 
-def run_all(vehicle_name: str, quick: bool, workers: int) -> list[RunResult]:
+def run_all(
+    vehicle_name: str,
+    quick: bool,
+    folder: Path,
+    workers: int | None = None,
+    scheduler: str | None = None,
+) -> list[RunResult]:
     """Every scenario for every controller on the nominal vehicle, then the robustness runs
-    (RunResult.plant says which)."""
+    (RunResult.plant says which), each run's files written into `folder` as it finishes; the
+    trajectories are read back from there."""
     scenarios = PAPER_SCENARIOS + BEYOND_SCENARIOS
     duration = {s: load_scenario(s).duration_s for s in scenarios}
     jobs = [(s, c, vehicle_name, quick, None) for s in scenarios for c in CONTROLLERS]
@@ -54,14 +69,34 @@ def run_all(vehicle_name: str, quick: bool, workers: int) -> list[RunResult]:
         for e in robustness.plant_errors()
         for c in CONTROLLERS
     ]
-    # the long runs first, so the two workers finish together
+    # the long runs first, so the workers finish together
     jobs.sort(key=lambda j: -(duration[j[0]] if j[4] is None else robustness.DURATION_S))
-    results = []
-    with Progress(len(jobs), "auvsim paper", "runs") as bar, process_pool(workers) as pool:
-        for result in pool.map(_job, jobs):
-            results.append(result)
-            bar.advance()
+    tasks = [Task(_spec(j), _job, j) for j in jobs]
+    results = run_batch(tasks, folder, "auvsim paper", workers, scheduler)
+    for r in results:
+        r.trajectory = load_npz(folder / f"{run_stem(r)}.npz")
     return results
+
+
+def _spec(job: tuple[str, str, str, bool, robustness.PlantError | None]) -> dict:
+    """What a run is, for resume: its names, and what it reads (the scenario's contents, the
+    controller's tuned parameters), so an edited scenario or a retune is run again."""
+    scenario, controller, vehicle, quick, error = job
+    s = robustness.robustness_scenario() if error is not None else load_scenario(scenario)
+    s = quick_version(s) if quick and error is None else s
+    return {
+        "command": "paper",
+        "version": __version__,
+        "scenario": scenario,
+        "controller": controller,
+        "vehicle": vehicle,
+        "quick": quick,
+        "plant": None if error is None else error.slug,
+        "inputs": spec_digest(
+            {"scenario": repr(s), "tuned": tuned_parameters(
+                load_vehicle(vehicle).name, controller, s.tuning_profile)}
+        ),
+    }  # fmt: skip
 
 
 def run_stem(r: RunResult) -> str:
@@ -71,27 +106,36 @@ def run_stem(r: RunResult) -> str:
 
 
 def run_paper(
-    out: Path, vehicle_name: str, quick: bool, workers: int, video: bool, force: bool = False
+    out: Path,
+    vehicle_name: str,
+    quick: bool,
+    workers: int | None,
+    video: bool,
+    force: bool = False,
+    scheduler: str | None = None,
+    resume: bool = False,
 ) -> Path:
     """Every run, the figures, the report and metrics.json, written into `out` as one result
-    set (auvsim.outputs): all of it or, on any failure or Ctrl-C, nothing."""
+    set (auvsim.outputs): all of it or nothing, except that the runs finished before a failure
+    or Ctrl-C are kept for a re-run with `resume` (auvsim.workers)."""
     start = time.perf_counter()
     vehicle = load_vehicle(vehicle_name)
     command = "paper --quick" if quick else "paper"
-    with result_set(out, command, force) as staging:
+    with result_set(out, command, force, resume=resume) as staging:
+        keep_for_resume(staging)
+        runs = staging / "runs"
+        runs.mkdir(exist_ok=True)
         # by folder, so a vehicle copied outside the package runs too
-        every_run = run_all(str(vehicle.folder), quick, workers)
+        every_run = run_all(str(vehicle.folder), quick, runs, workers, scheduler)
+        forget_done(runs)
         results = [r for r in every_run if r.plant == "nominal"]
         robust = [r for r in every_run if r.plant != "nominal"]
-        runs = staging / "runs"
-        runs.mkdir()
-        for r in every_run:
-            r.trajectory.write_files(runs, run_stem(r))
         make_figures(staging, str(vehicle.folder), results)
         if video:
             _comparison_video(staging, vehicle, results)
         seconds = time.perf_counter() - start
-        verdicts = write_report(staging, vehicle.name, results, robust, quick, seconds, workers)
+        shown = workers or default_workers()
+        verdicts = write_report(staging, vehicle.name, results, robust, quick, seconds, shown)
         metrics = {
             "vehicle": vehicle.name,
             "quick": quick,

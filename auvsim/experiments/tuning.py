@@ -31,6 +31,7 @@ Procedure (docs/experiments.md):
 import json
 import math
 import sys
+import tempfile
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, replace
@@ -48,7 +49,7 @@ from auvsim.experiments.scenarios import Scenario, load_scenario
 from auvsim.experiments.stability import LinearPlant, closed_loop_radius, rudder_gain, yaw_plant
 from auvsim.outputs import atomic_write
 from auvsim.vehicles.vehicle import Vehicle, load_vehicle
-from auvsim.workers import process_pool
+from auvsim.workers import Task, run_batch
 
 FAILED_COST = 1e6
 UNSTABLE_COST = 1e3  # plus the radius: worse than any run, better than a failed one
@@ -273,20 +274,25 @@ def print_progress(name: str, done: int, best: float) -> None:
         print(f"  {name}: {done} evaluations, best cost {best:.4g}", file=sys.stderr, flush=True)
 
 
-def _tune_one(args: tuple[TuningSetup, str, dict | None]) -> dict:
+def _tune_one(args: tuple[TuningSetup, str, dict | None], folder: Path) -> dict:
     setup, name, base = args
     return tune_controller(setup, name, progress=print_progress, base_parameters=base)
 
 
-def tune_all(setup: TuningSetup, names: list[str], workers: int = 2) -> list[dict]:
-    """Tune the named controllers in parallel processes (one controller per task); those that
-    extend another (EXTENDS) after it, on top of its result (or of its shipped tuning)."""
+def tune_all(
+    setup: TuningSetup,
+    names: list[str],
+    workers: int | None = None,
+    scheduler: str | None = None,
+) -> list[dict]:
+    """Tune the named controllers through the batch engine (one controller per task); those
+    that extend another (EXTENDS) after it, on top of its result (or of its shipped tuning)."""
     from auvsim.experiments.tuned import tuned_parameters
 
     first = [n for n in names if n not in EXTENDS]
     later = [n for n in names if n in EXTENDS]
-    with process_pool(workers) as pool:
-        results = list(pool.map(_tune_one, [(setup, n, None) for n in first]))
+    with tempfile.TemporaryDirectory(prefix="auvsim-tune-") as tmp:  # tuning writes no files
+        results = _tune_batch(setup, [(n, None) for n in first], Path(tmp), workers, scheduler)
         done = {r["controller"]: r["parameters"] for r in results}
         bases = []
         for n in later:
@@ -295,10 +301,21 @@ def tune_all(setup: TuningSetup, names: list[str], workers: int = 2) -> list[dic
             )
             if not base:
                 raise InputError(f"tune {EXTENDS[n]} before {n}, which extends it")
-            bases.append(base)
-        jobs = [(setup, n, b) for n, b in zip(later, bases, strict=True)]
-        results += list(pool.map(_tune_one, jobs))
+            bases.append((n, base))
+        if bases:
+            results += _tune_batch(setup, bases, Path(tmp), workers, scheduler)
     return results
+
+
+def _tune_batch(
+    setup: TuningSetup, jobs: list, folder: Path, workers: int | None, scheduler: str | None
+) -> list[dict]:
+    tasks = [
+        Task({"command": "tune", "setup": repr(setup), "controller": n, "base": b},
+             _tune_one, (setup, n, b))
+        for n, b in jobs
+    ]  # fmt: skip
+    return run_batch(tasks, folder, "auvsim tune", workers, scheduler, unit="controllers")
 
 
 def q(text: str) -> str:

@@ -1,0 +1,378 @@
+"""Monte Carlo comparison (`auvsim compare`): each scenario over N seeds of its random parts
+and optionally M plants from a Latin hypercube over the coefficient errors, the mean and a 95 %
+bootstrap interval per metric, and the paper's orderings decided by a paired test.
+
+Seeds: seed 0 is the scenario as written (the one run of the paper's tables); seed k > 0 gives
+each random part (wave phases, heading noise, Gauss-Markov current) the seed
+SeedSequence([its seed, k]), so the parts stay independent of each other and of k. A scenario
+without random parts is the same run for every seed: it runs once per plant. Every controller
+meets the same seeds and plants, so its samples pair with every other's (Wilcoxon signed-rank).
+"""
+
+import csv
+import math
+from dataclasses import dataclass, replace
+from pathlib import Path
+
+import numpy as np
+from scipy import stats
+from scipy.stats import qmc
+
+from auvsim import __version__, jsonio
+from auvsim.experiments import robustness
+from auvsim.experiments.paper_plan import quick_version
+from auvsim.experiments.runner import RunResult, run_scenario
+from auvsim.experiments.scenarios import Scenario, load_scenario
+from auvsim.experiments.tuned import tuned_parameters
+from auvsim.outputs import atomic_write, keep_for_resume, result_set
+from auvsim.vehicles.vehicle import load_vehicle
+from auvsim.workers import Task, forget_done, run_batch, spec_digest
+
+CONFIDENCE = 0.95
+ALPHA = 0.05  # an ordering is decided when the one-sided p-value is below this
+BOOTSTRAP_RESAMPLES = 9999
+BOOTSTRAP_SEED = 0  # the interval is a function of the sample only: reruns give the same one
+PLANT_SEED = 0
+# The Latin hypercube spans the box of the robustness corners (docs/experiments.md).
+PLANT_BOX = (robustness.RUDDER_FACTORS, robustness.YAW_DAMPING_FACTORS, robustness.MUNK_FACTORS)
+
+
+def random_parts(s: Scenario) -> tuple[str, ...]:
+    """The parts of a scenario that a seed changes."""
+    parts = []
+    if s.waves is not None:
+        parts.append("waves")
+    if s.heading_noise_deg > 0.0:
+        parts.append("heading noise")
+    if s.current.gauss_markov is not None:
+        parts.append("current variation")
+    return tuple(parts)
+
+
+def derived_seed(base: int, k: int) -> int:
+    """Seed k of a random part whose scenario seed is `base` (k = 0: `base` itself)."""
+    if k == 0:
+        return base
+    return int(np.random.SeedSequence([base, k]).generate_state(1, np.uint32)[0])
+
+
+def seeded(s: Scenario, k: int) -> Scenario:
+    """The scenario with seed k of every random part."""
+    waves = replace(s.waves, seed=derived_seed(s.waves.seed, k)) if s.waves else None
+    gm = s.current.gauss_markov
+    current = s.current
+    if gm is not None:
+        current = replace(current, gauss_markov=replace(gm, seed=derived_seed(gm.seed, k)))
+    return replace(s, waves=waves, current=current, noise_seed=derived_seed(s.noise_seed, k))
+
+
+def latin_plants(m: int, seed: int = PLANT_SEED) -> list[robustness.PlantError]:
+    """M plants, a Latin hypercube over the box of coefficient factors."""
+    unit = qmc.LatinHypercube(d=len(PLANT_BOX), seed=seed).random(m)
+    lows, highs = zip(*PLANT_BOX, strict=True)
+    return [robustness.PlantError(*map(float, row)) for row in qmc.scale(unit, lows, highs)]
+
+
+def mean_interval(values: np.ndarray, confidence: float = CONFIDENCE) -> tuple[float, float, float]:
+    """The mean and its bootstrap interval (BCa, scipy.stats.bootstrap). A sample with no
+    spread (one value, or a scenario without random parts) has the point as interval."""
+    v = np.asarray(values, dtype=float)
+    mean = float(np.mean(v))
+    if len(v) < 2 or np.ptp(v) == 0.0 or not np.all(np.isfinite(v)):
+        return mean, mean, mean
+    res = stats.bootstrap(
+        (v,), np.mean, confidence_level=confidence, n_resamples=BOOTSTRAP_RESAMPLES,
+        method="BCa", rng=np.random.default_rng(BOOTSTRAP_SEED),
+    )  # fmt: skip
+    low, high = res.confidence_interval
+    if not (math.isfinite(low) and math.isfinite(high)):  # BCa degenerate: percentile instead
+        res = stats.bootstrap(
+            (v,), np.mean, confidence_level=confidence, n_resamples=BOOTSTRAP_RESAMPLES,
+            method="percentile", rng=np.random.default_rng(BOOTSTRAP_SEED),
+        )  # fmt: skip
+        low, high = res.confidence_interval
+    return mean, float(low), float(high)
+
+
+def lower_p_value(a: np.ndarray, b: np.ndarray) -> float:
+    """One-sided p-value of the Wilcoxon signed-rank test that `a` is lower than `b`, paired
+    sample by sample; 1.0 when every pair is equal (nothing says a is lower), 0.0 for a single
+    pair with a lower (one deterministic run: the ordering is exact)."""
+    d = np.asarray(a, float) - np.asarray(b, float)
+    if np.all(d == 0.0):
+        return 1.0
+    if len(d) == 1:
+        return 0.0 if d[0] < 0 else 1.0
+    return float(stats.wilcoxon(a, b, alternative="less").pvalue)
+
+
+# -- the runs ------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class Case:
+    """One run of the comparison: a scenario's seed on a plant, with a controller."""
+
+    scenario: str  # a shipped name or a TOML path
+    controller: str
+    vehicle: str  # name or folder
+    seed: int
+    plant: robustness.PlantError | None  # None: the nominal vehicle
+    quick: bool = False
+
+
+def _scenario(case: Case) -> Scenario:
+    s = seeded(load_scenario(case.scenario), case.seed)
+    return quick_version(s) if case.quick else s
+
+
+def spec(case: Case) -> dict:
+    """What a run is (for resume): its names and what it reads, so an edit runs it again."""
+    s = _scenario(case)
+    tuned = tuned_parameters(load_vehicle(case.vehicle).name, case.controller, s.tuning_profile)
+    return {
+        "command": "compare",
+        "version": __version__,
+        "scenario": case.scenario,
+        "controller": case.controller,
+        "vehicle": case.vehicle,
+        "seed": case.seed,
+        "plant": None if case.plant is None else case.plant.slug,
+        "quick": case.quick,
+        "inputs": spec_digest({"scenario": repr(s), "tuned": tuned}),
+    }
+
+
+def run_case(case: Case, folder: Path) -> dict:
+    """On a worker: one run; its summary (metrics included) written as <digest>.json."""
+    vehicle = load_vehicle(case.vehicle)
+    plant = case.plant.plant(vehicle) if case.plant is not None else None
+    label = case.plant.label if case.plant is not None else "nominal"
+    result: RunResult = run_scenario(_scenario(case), case.controller, vehicle, None, plant, label)
+    metrics = with_closeness(result.metrics)
+    summary = {**spec(case), "metrics": metrics}
+    atomic_write(folder / f"{spec_digest(spec(case))}.json",
+                 lambda f: f.write(jsonio.dumps(summary, indent=2)))  # fmt: skip
+    return summary
+
+
+def with_closeness(metrics: dict[str, float]) -> dict[str, float]:
+    """The metrics and, where RMS is there, its distance to the desired RMS (how the paper
+    ranks an RMS column)."""
+    out = dict(metrics)
+    if "rms_deg" in out and "desired_rms_deg" in out:
+        out["rms_closeness_deg"] = abs(out["rms_deg"] - out["desired_rms_deg"])
+    return out
+
+
+def cases(
+    scenarios: list[str],
+    controllers_: list[str],
+    vehicle: str,
+    seeds: int,
+    plants: int,
+    quick: bool = False,
+) -> list[Case]:
+    """Every controller on every scenario's seeds (one if it has no random part) and plants
+    (the nominal vehicle if `plants` is 0)."""
+    chosen = latin_plants(plants) if plants else [None]
+    out = []
+    for name in scenarios:
+        n = seeds if random_parts(load_scenario(name)) else 1
+        out += [
+            Case(name, c, vehicle, k, p, quick)
+            for p in chosen
+            for k in range(n)
+            for c in controllers_
+        ]
+    return out
+
+
+def run_cases(
+    all_cases: list[Case], folder: Path, workers: int | None, scheduler: str | None,
+    label: str = "auvsim compare",
+) -> list[dict]:  # fmt: skip
+    tasks = [Task(spec(c), run_case, c) for c in all_cases]
+    return run_batch(tasks, folder, label, workers, scheduler)
+
+
+# -- the statistics --------------------------------------------------------------------------
+def samples(summaries: list[dict]) -> dict[tuple[str, str], dict[str, np.ndarray]]:
+    """(scenario, controller) -> metric -> values, ordered by (plant, seed) so that every
+    controller's i-th value comes from the same water and plant."""
+    rows: dict[tuple[str, str], list[dict]] = {}
+    for s in summaries:
+        rows.setdefault((s["scenario"], s["controller"]), []).append(s)
+    out = {}
+    for key, runs in rows.items():
+        runs.sort(key=lambda r: (str(r["plant"]), r["seed"]))
+        names = runs[0]["metrics"].keys()
+        out[key] = {m: np.array([r["metrics"][m] for r in runs], dtype=float) for m in names}
+    return out
+
+
+def summary_table(by_key: dict) -> list[dict]:
+    """Per scenario, controller and metric: n, mean and its 95 % interval."""
+    rows = []
+    for (scenario, controller), metrics in sorted(by_key.items()):
+        for metric, values in metrics.items():
+            mean, low, high = mean_interval(values)
+            rows.append({
+                "scenario": scenario, "controller": controller, "metric": metric,
+                "n": len(values), "mean": mean, "ci_low": low, "ci_high": high,
+            })  # fmt: skip
+    return rows
+
+
+def paper_orderings(by_key: dict, tables: dict) -> list[dict]:
+    """Each pair the paper ranks strictly in a column of a table whose scenario ran: does the
+    paper's better method have the lower metric on the same seeds (one-sided Wilcoxon)?"""
+    out = []
+    for key, t in tables.items():
+        if not key.startswith("table"):
+            continue
+        for i, column in enumerate(t["columns"]):
+            metric = "rms_closeness_deg" if column == "rms_deg" and "desired_rms" in t else column
+            paper = {c: float(t[c][i]) for c in t if isinstance(t[c], list) and c != "columns"}
+            if column == "rms_deg" and "desired_rms" in t:
+                paper = {c: abs(v - t["desired_rms"]) for c, v in paper.items()}
+            names = [c for c in paper if (t["scenario"], c) in by_key]
+            for j, a in enumerate(names):
+                for b in names[j + 1 :]:
+                    if paper[a] == paper[b]:
+                        continue
+                    better, worse = (a, b) if paper[a] < paper[b] else (b, a)
+                    x = by_key[(t["scenario"], better)].get(metric)
+                    y = by_key[(t["scenario"], worse)].get(metric)
+                    if x is None or y is None or not np.all(np.isfinite(np.r_[x, y])):
+                        continue
+                    p = lower_p_value(x, y)
+                    out.append({
+                        "table": key, "scenario": t["scenario"], "metric": metric,
+                        "better": better, "worse": worse, "n": len(x), "p_value": p,
+                        "holds": p < ALPHA,
+                    })  # fmt: skip
+    return out
+
+
+# -- the result set --------------------------------------------------------------------------
+def run_compare(
+    out: Path,
+    scenarios: list[str],
+    controllers_: list[str],
+    vehicle: str,
+    seeds: int,
+    plants: int = 0,
+    workers: int | None = None,
+    scheduler: str | None = None,
+    force: bool = False,
+    resume: bool = False,
+) -> Path:
+    """The comparison as one result set: runs/<digest>.json (one a run, written by its
+    worker), samples.csv, summary.csv, orderings.csv, comparison.json, report.md and a box
+    plot per scenario and metric in figures/."""
+    from auvsim.experiments.paper_report import paper_tables
+
+    command = f"compare {' '.join(scenarios)} --seeds {seeds} --plant-uncertainty {plants}"
+    with result_set(out, command, force, resume=resume) as staging:
+        keep_for_resume(staging)
+        runs = staging / "runs"
+        runs.mkdir(exist_ok=True)
+        summaries = run_cases(
+            cases(scenarios, controllers_, vehicle, seeds, plants), runs, workers, scheduler
+        )
+        forget_done(runs)
+        by_key = samples(summaries)
+        table = summary_table(by_key)
+        orderings = paper_orderings(by_key, paper_tables())
+        _write_csv(staging / "samples.csv", _sample_rows(summaries))
+        _write_csv(staging / "summary.csv", table)
+        _write_csv(staging / "orderings.csv", orderings)
+        doc = {"seeds": seeds, "plants": plants, "confidence": CONFIDENCE, "alpha": ALPHA,
+               "summary": table, "orderings": orderings}  # fmt: skip
+        (staging / "comparison.json").write_text(jsonio.dumps(doc, indent=2))
+        (staging / "report.md").write_text(report_markdown(scenarios, seeds, plants, table,
+                                                           orderings))  # fmt: skip
+        box_figures(staging / "figures", by_key, controllers_)
+    return Path(out)
+
+
+def _sample_rows(summaries: list[dict]) -> list[dict]:
+    return [
+        {"scenario": s["scenario"], "controller": s["controller"], "seed": s["seed"],
+         "plant": s["plant"] or "nominal", **s["metrics"]}
+        for s in summaries
+    ]  # fmt: skip
+
+
+def _write_csv(path: Path, rows: list[dict]) -> None:
+    names = list(dict.fromkeys(k for r in rows for k in r))
+
+    def write(f) -> None:
+        w = csv.DictWriter(f, names)
+        w.writeheader()
+        w.writerows(rows)
+
+    atomic_write(path, write)
+
+
+def interval_text(mean: float, low: float, high: float) -> str:
+    """A cell: mean [95 % interval]."""
+    return f"{mean:.4g} [{low:.4g}, {high:.4g}]"
+
+
+def report_markdown(
+    scenarios: list[str], seeds: int, plants: int, table: list[dict], orderings: list[dict]
+) -> str:
+    lines = [
+        "# Monte Carlo comparison", "",
+        f"Each scenario over N = {seeds} seeds of its random parts (one run if it has none)"
+        + (f", on {plants} plants from a Latin hypercube over the coefficient factors"
+           if plants else ", on the nominal plant")
+        + f". Cells: mean [{CONFIDENCE:.0%} BCa bootstrap interval]. Orderings: one-sided "
+        f"Wilcoxon signed-rank on the paired samples, held when p < {ALPHA}.", "",
+    ]  # fmt: skip
+    for name in scenarios:
+        parts = random_parts(load_scenario(name))
+        lines += [f"## {name}", "", f"Random parts: {', '.join(parts) or 'none'}.", ""]
+        rows = [r for r in table if r["scenario"] == name]
+        metrics = list(dict.fromkeys(r["metric"] for r in rows))
+        ctrls = list(dict.fromkeys(r["controller"] for r in rows))
+        cell = {(r["controller"], r["metric"]): r for r in rows}
+        lines += ["| metric | " + " | ".join(ctrls) + " |", "|---" * (len(ctrls) + 1) + "|"]
+        for m in metrics:
+            cells = [interval_text(cell[c, m]["mean"], cell[c, m]["ci_low"], cell[c, m]["ci_high"])
+                     for c in ctrls]  # fmt: skip
+            lines.append(f"| {m} | " + " | ".join(cells) + " |")
+        mine = [o for o in orderings if o["scenario"] == name]
+        if mine:
+            lines += ["", "The paper's orderings:", ""]
+            lines += [ordering_line(o) for o in mine]
+        lines.append("")
+    return "\n".join(lines)
+
+
+def ordering_line(o: dict) -> str:
+    word = "holds" if o["holds"] else "not shown"
+    return (f"- {o['table']} {o['metric']}: {o['better']} < {o['worse']} {word} "
+            f"(p = {o['p_value']:.3g}, n = {o['n']})")  # fmt: skip
+
+
+def box_figures(folder: Path, by_key: dict, controllers_: list[str]) -> None:
+    """A box plot per scenario and metric: each controller's sample."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    folder.mkdir(exist_ok=True)
+    scenarios = sorted({s for s, _ in by_key})
+    for scenario in scenarios:
+        ctrls = [c for c in controllers_ if (scenario, c) in by_key]
+        for metric in by_key[(scenario, ctrls[0])]:
+            fig, ax = plt.subplots(figsize=(6, 3.5))
+            ax.boxplot([by_key[(scenario, c)][metric] for c in ctrls], tick_labels=ctrls)
+            ax.set_title(f"{scenario}: {metric}")
+            ax.set_ylabel(metric)
+            ax.tick_params(axis="x", labelrotation=20)
+            fig.tight_layout()
+            fig.savefig(folder / f"{Path(scenario).stem}__{metric}.png", dpi=80)
+            plt.close(fig)
