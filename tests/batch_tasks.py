@@ -1,0 +1,59 @@
+"""Small tasks and a short random scenario for the batch engine's tests (module-level, so
+Dask workers import them by name)."""
+
+import os
+from pathlib import Path
+
+# lake_15 cut to 12 s: waves and heading noise (the random parts a seed changes), 4 Hz
+SHORT_SCENARIO = """
+name = "short_lake"
+description = "lake_15 cut to 12 s, for the batch tests"
+paper = "-"
+duration_s = 12.0
+speed_mps = 0.5
+control_period_s = 0.25
+initial_heading_deg = 30.0
+tuning_profile = "lake"
+
+[reference]
+kind = "steps"
+steps = [[0.0, 45.0]]
+
+[waves]
+rudder_moment_fraction = 0.12
+peak_period_s = 5.0
+components = 30
+seed = 3
+
+[sensor]
+heading_noise_deg = 0.3
+seed = 7
+
+[analysis]
+kind = "step"
+window_s = [0.0, 12.0]
+step_time_s = 0.0
+start_deg = 30.0
+target_deg = 45.0
+steady_window_s = [6.0, 12.0]
+"""
+
+
+def short_scenario(folder: Path) -> Path:
+    path = folder / "short_lake.toml"
+    path.write_text(SHORT_SCENARIO)
+    return path
+
+
+def square(x: int, folder: Path) -> int:
+    """Writes one file and notes each call (a resumed batch must not call it again)."""
+    (folder / f"square_{x}.txt").write_text(str(x * x))
+    with open(folder.parent / "calls.log", "a") as f:
+        f.write(f"{x} {os.getpid()}\n")
+    return x * x
+
+
+def square_or_fail(x: int, folder: Path) -> int:
+    if x == 3:
+        raise ValueError("three is refused")
+    return square(x, folder)
