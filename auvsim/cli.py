@@ -695,7 +695,11 @@ def main(argv: list[str] | None = None) -> int:
         print(f"auvsim: error: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
-        print("auvsim: interrupted; no partial results were left", file=sys.stderr)
+        if hasattr(args, "resume"):  # a batch: its finished runs wait, hidden, for --resume
+            print("auvsim: interrupted; nothing was published, and the runs finished so far "
+                  "are kept for a re-run with --resume", file=sys.stderr)  # fmt: skip
+        else:
+            print("auvsim: interrupted; no partial results were left", file=sys.stderr)
         return 130
     except BrokenPipeError:  # `auvsim vehicle | head`: the reader left; say nothing more
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())

@@ -193,14 +193,11 @@ def test_batch_workers_die_with_their_parent(tmp_path):
     code = textwrap.dedent(
         f"""
         import os, time
-        from auvsim.workers import process_pool
-
-        def worker_pid(_):
-            return os.getpid()
+        from auvsim.workers import client
 
         if __name__ == "__main__":
-            with process_pool(2) as pool:
-                found = set(pool.map(worker_pid, range(20)))
+            with client(2) as c:
+                found = set(c.run(os.getpid).values())
                 open({str(pids)!r}, "w").write(" ".join(map(str, found)))
                 time.sleep(60)
         """
