@@ -267,9 +267,11 @@ def cmd_paper(a: argparse.Namespace) -> int:
     vehicle = load_vehicle(a.vehicle)
     require_workers(a.workers)
     scheduler = scheduler_address(a.scheduler)
+    if a.seeds is not None and not 1 <= a.seeds <= MAX_SEEDS:
+        raise InputError(f"--seeds must be in [1, {MAX_SEEDS}], got {a.seeds}")
     out = run_paper(
         a.out, str(vehicle.folder), a.quick, a.workers, not a.no_video, a.force, scheduler,
-        a.resume,
+        a.resume, a.seeds,
     )  # fmt: skip
     print(f"wrote {out / 'report.md'}")
     return 0
@@ -585,6 +587,13 @@ def build_parser() -> argparse.ArgumentParser:
     add_force_argument(p)
     p.add_argument("--quick", action="store_true", help="scenarios cut to 60 s (for CI)")
     add_batch_arguments(p, resume=True)
+    p.add_argument(
+        "--seeds",
+        type=int,
+        default=None,
+        help=f"Monte Carlo seeds of every table with random parts, 1-{MAX_SEEDS} "
+        "(None: 10, or 3 with --quick)",
+    )
     p.add_argument("--no-video", action="store_true", help="skip the comparison video")
     p.set_defaults(func=cmd_paper)
 

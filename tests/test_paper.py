@@ -171,3 +171,30 @@ def test_tuning_section_shows_the_screen_and_the_clean_step_per_profile():
     text = tuning_section(meta)
     assert "| PID | 0.999999 | 0.25 | 0.125 |" in text  # stable, not printed as 1
     assert "Profile simulation" not in text  # no screen recorded for it
+
+
+def test_monte_carlo_section_states_n_and_holds_the_seeds_numbers(quick_report):
+    import numpy as np
+
+    report = (quick_report / "report.md").read_text()
+    metrics = strict_json(quick_report / "metrics.json")
+    mc = metrics["montecarlo"]
+    assert mc["seeds"] == 3 and "## Monte Carlo: every table over seeds" in report
+    assert "N = 3 seeds" in report
+    nominal = nominal_metrics(metrics)
+    seeded = [strict_json(p) for p in (quick_report / "runs").glob("*.json")]
+    seeded = [s for s in seeded if "seed" in s]
+    summary = {(r["scenario"], r["controller"], r["metric"]): r for r in mc["summary"]}
+    for (scenario, controller, metric), row in summary.items():
+        values = [nominal[(scenario, controller)].get(metric)]
+        values += [s["metrics"][metric] for s in seeded
+                   if s["scenario"] == scenario and s["controller"] == controller]  # fmt: skip
+        if metric == "rms_closeness_deg" or any(v is None for v in values):
+            continue
+        # the lake and path tables over 3 seeds, the deterministic ones over their one run
+        assert row["n"] == len(values) == (3 if scenario.startswith(("lake", "path")) else 1)
+        assert row["mean"] == pytest.approx(np.mean(values), rel=1e-12)
+    # every ordering with its p-value where there are seeds
+    lake = [o for o in mc["orderings"] if o["scenario"] == "lake_40"]
+    assert lake and all(o["p_value"] >= 0.125 and not o["holds"] for o in lake)
+    assert f"{lake[0]['better']} < {lake[0]['worse']}" in report

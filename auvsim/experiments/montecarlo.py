@@ -244,11 +244,16 @@ def paper_orderings(by_key: dict, tables: dict) -> list[dict]:
                     y = by_key[(t["scenario"], worse)].get(metric)
                     if x is None or y is None or not np.all(np.isfinite(np.r_[x, y])):
                         continue
-                    p = lower_p_value(x, y)
+                    if len(x) == 1:  # one deterministic run: the comparison is exact
+                        p = reverse = None
+                        holds, reversed_ = bool(x[0] < y[0]), bool(x[0] > y[0])
+                    else:
+                        p, reverse = lower_p_value(x, y), lower_p_value(y, x)
+                        holds, reversed_ = p < ALPHA, reverse < ALPHA
                     out.append({
                         "table": key, "scenario": t["scenario"], "metric": metric,
                         "better": better, "worse": worse, "n": len(x), "p_value": p,
-                        "holds": p < ALPHA,
+                        "holds": holds, "reverse_p_value": reverse, "reversed": reversed_,
                     })  # fmt: skip
     return out
 
@@ -315,7 +320,11 @@ def _write_csv(path: Path, rows: list[dict]) -> None:
 
 
 def interval_text(mean: float, low: float, high: float) -> str:
-    """A cell: mean [95 % interval]."""
+    """A cell: mean [95 % interval]; n/a where a run has no value (a step never settled)."""
+    if not math.isfinite(mean):
+        return "n/a"
+    if low == high:
+        return f"{mean:.4g}"
     return f"{mean:.4g} [{low:.4g}, {high:.4g}]"
 
 
@@ -351,9 +360,13 @@ def report_markdown(
 
 
 def ordering_line(o: dict) -> str:
-    word = "holds" if o["holds"] else "not shown"
-    return (f"- {o['table']} {o['metric']}: {o['better']} < {o['worse']} {word} "
-            f"(p = {o['p_value']:.3g}, n = {o['n']})")  # fmt: skip
+    """The paper's `better < worse`: held, reversed (the opposite shown), or neither."""
+    word = "holds" if o["holds"] else "reversed" if o["reversed"] else "not shown"
+    if o["p_value"] is None:
+        why = "one deterministic run, exact"
+    else:
+        why = f"p = {o['p_value']:.3g}, reverse p = {o['reverse_p_value']:.3g}, n = {o['n']}"
+    return f"- {o['table']} {o['metric']}: {o['better']} < {o['worse']} {word} ({why})"
 
 
 def box_figures(folder: Path, by_key: dict, controllers_: list[str]) -> None:
@@ -376,3 +389,46 @@ def box_figures(folder: Path, by_key: dict, controllers_: list[str]) -> None:
             fig.tight_layout()
             fig.savefig(folder / f"{Path(scenario).stem}__{metric}.png", dpi=80)
             plt.close(fig)
+
+
+def paper_section(by_key: dict, tables: dict, orderings: list[dict], seeds: int) -> str:
+    """The report's Monte Carlo section: every table's cells as mean [95 % interval] over the
+    seeds, and every ordering the paper states strictly with its p-value."""
+    labels = tables["controllers"]["labels"]
+    lines = [
+        "## Monte Carlo: every table over seeds", "",
+        f"Each table's scenario over N = {seeds} seeds of its random parts (seed 0 is the run "
+        "of the tables above; a scenario without random parts is the same run for every seed, "
+        "so its interval is the point and its orderings are exact). Cells: mean "
+        f"[{CONFIDENCE:.0%} BCa bootstrap interval]. An ordering the paper states holds when "
+        f"the one-sided Wilcoxon signed-rank test on the paired seeds gives p < {ALPHA}; RMS "
+        "is ranked by its distance to the desired RMS. With N seeds the smallest possible p "
+        f"is 1/2^N = {0.5**seeds:.3g}.", "",
+    ]  # fmt: skip
+    for key, t in tables.items():
+        if not key.startswith("table"):
+            continue
+        ctrls = [c for c in labels if (t["scenario"], c) in by_key]
+        if not ctrls:
+            continue
+        parts = random_parts(load_scenario(t["scenario"]))
+        n = len(next(iter(by_key[(t["scenario"], ctrls[0])].values())))
+        lines += [f"### {t['title']}", "",
+                  f"`{t['scenario']}`: {n} run(s) per method; random parts: "
+                  f"{', '.join(parts) or 'none'}.", ""]  # fmt: skip
+        lines += ["| method | " + " | ".join(t["columns"]) + " |",
+                  "|---" * (1 + len(t["columns"])) + "|"]  # fmt: skip
+        for c in ctrls:
+            cells = []
+            for column in t["columns"]:
+                values = by_key[(t["scenario"], c)].get(column)
+                cells.append("-" if values is None else interval_text(*mean_interval(values)))
+            lines.append(f"| {labels.get(c, c)} | " + " | ".join(cells) + " |")
+        mine = [o for o in orderings if o["table"] == key]
+        held = sum(o["holds"] for o in mine)
+        flipped = sum(o["reversed"] for o in mine)
+        lines += ["", f"The paper's strict orderings: {held} of {len(mine)} hold, {flipped} "
+                  "reversed.", ""]  # fmt: skip
+        lines += [ordering_line(o) for o in mine]
+        lines.append("")
+    return "\n".join(lines)

@@ -13,6 +13,7 @@ import time
 from pathlib import Path
 
 from auvsim import __version__, jsonio
+from auvsim.experiments import montecarlo as mc
 from auvsim.experiments import robustness
 from auvsim.experiments.paper_figures import make_figures
 from auvsim.experiments.paper_plan import (
@@ -21,7 +22,7 @@ from auvsim.experiments.paper_plan import (
     PAPER_SCENARIOS,
     quick_version,
 )
-from auvsim.experiments.paper_report import write_report
+from auvsim.experiments.paper_report import paper_tables, write_report
 from auvsim.experiments.runner import RunResult, run_scenario
 from auvsim.experiments.scenarios import load_scenario
 from auvsim.experiments.tuned import tuned_parameters
@@ -29,6 +30,12 @@ from auvsim.outputs import keep_for_resume, result_set
 from auvsim.sim.trajectory import load_npz
 from auvsim.vehicles.vehicle import load_vehicle
 from auvsim.workers import Task, default_workers, forget_done, run_batch, spec_digest
+
+# Monte Carlo seeds per table with random parts (the lake tables and the path): N = 10 adds
+# 135 short runs to the 90 of one seed (about 2 min of CPU on 2 workers); --quick's N = 3 gives
+# p-values that cannot fall below 1/8 (reported, never decided)
+SEEDS = 10
+QUICK_SEEDS = 3
 
 
 def _job(args: tuple[str, str, str, bool, robustness.PlantError | None], folder: Path):
@@ -57,10 +64,12 @@ def run_all(
     folder: Path,
     workers: int | None = None,
     scheduler: str | None = None,
-) -> list[RunResult]:
+    seeds: int = 1,
+) -> tuple[list[RunResult], list[dict]]:
     """Every scenario for every controller on the nominal vehicle, then the robustness runs
-    (RunResult.plant says which), each run's files written into `folder` as it finishes; the
-    trajectories are read back from there."""
+    (RunResult.plant says which), each run's files written into `folder` as it finishes (the
+    trajectories are read back from there); and the Monte Carlo seeds 1 .. seeds-1 of every
+    table's scenario that has random parts (their summaries; seed 0 is the run above)."""
     scenarios = PAPER_SCENARIOS + BEYOND_SCENARIOS
     duration = {s: load_scenario(s).duration_s for s in scenarios}
     jobs = [(s, c, vehicle_name, quick, None) for s in scenarios for c in CONTROLLERS]
@@ -72,10 +81,32 @@ def run_all(
     # the long runs first, so the workers finish together
     jobs.sort(key=lambda j: -(duration[j[0]] if j[4] is None else robustness.DURATION_S))
     tasks = [Task(_spec(j), _job, j) for j in jobs]
-    results = run_batch(tasks, folder, "auvsim paper", workers, scheduler)
+    extra = [c for c in mc.cases(table_scenarios(), list(CONTROLLERS), vehicle_name, seeds, 0,
+                                 quick) if c.seed > 0]  # fmt: skip
+    tasks += [Task(mc.spec(c), mc.run_case, c) for c in extra]
+    every = run_batch(tasks, folder, "auvsim paper", workers, scheduler)
+    results = every[: len(jobs)]
     for r in results:
         r.trajectory = load_npz(folder / f"{run_stem(r)}.npz")
-    return results
+    return results, every[len(jobs) :]
+
+
+def table_scenarios() -> list[str]:
+    """The scenarios of the paper's tables, each once."""
+    tables = paper_tables()
+    return list(dict.fromkeys(t["scenario"] for k, t in tables.items() if k.startswith("table")))
+
+
+def monte_carlo(results: list[RunResult], seeded: list[dict]) -> dict:
+    """(scenario, controller) -> metric -> the sample over seeds 0 .. N-1 of the tables'
+    scenarios (seed 0: the paper run)."""
+    zero = [
+        {"scenario": r.scenario, "controller": r.controller, "seed": 0, "plant": None,
+         "metrics": mc.with_closeness(r.metrics)}
+        for r in results
+        if r.plant == "nominal" and r.scenario in table_scenarios()
+    ]  # fmt: skip
+    return mc.samples(zero + seeded)
 
 
 def _spec(job: tuple[str, str, str, bool, robustness.PlantError | None]) -> dict:
@@ -114,6 +145,7 @@ def run_paper(
     force: bool = False,
     scheduler: str | None = None,
     resume: bool = False,
+    seeds: int | None = None,
 ) -> Path:
     """Every run, the figures, the report and metrics.json, written into `out` as one result
     set (auvsim.outputs): all of it or nothing, except that the runs finished before a failure
@@ -126,7 +158,8 @@ def run_paper(
         runs = staging / "runs"
         runs.mkdir(exist_ok=True)
         # by folder, so a vehicle copied outside the package runs too
-        every_run = run_all(str(vehicle.folder), quick, runs, workers, scheduler)
+        n = seeds if seeds is not None else (QUICK_SEEDS if quick else SEEDS)
+        every_run, seeded = run_all(str(vehicle.folder), quick, runs, workers, scheduler, n)
         forget_done(runs)
         results = [r for r in every_run if r.plant == "nominal"]
         robust = [r for r in every_run if r.plant != "nominal"]
@@ -136,11 +169,20 @@ def run_paper(
         seconds = time.perf_counter() - start
         shown = workers or default_workers()
         verdicts = write_report(staging, vehicle.name, results, robust, quick, seconds, shown)
+        by_key = monte_carlo(every_run, seeded)
+        orderings = mc.paper_orderings(by_key, paper_tables())
+        with (staging / "report.md").open("a") as f:  # after the one-seed tables
+            f.write("\n" + mc.paper_section(by_key, paper_tables(), orderings, n))
         metrics = {
             "vehicle": vehicle.name,
             "quick": quick,
             "seconds": seconds,
             "ordering_holds": verdicts,
+            "montecarlo": {
+                "seeds": n,
+                "summary": mc.summary_table(by_key),
+                "orderings": orderings,
+            },
             "runs": [
                 {
                     "scenario": r.scenario,
