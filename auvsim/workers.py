@@ -108,7 +108,8 @@ def client(workers: int | None = None, scheduler: str | None = None) -> Iterator
         n_workers=workers or default_workers(),
         threads_per_worker=1,
         processes=True,
-        dashboard_address=None,
+        host="127.0.0.1",  # the embedded cluster listens on loopback only
+        dashboard_address=":0",  # any free port: a fixed one may be another cluster's
         silence_logs=logging.ERROR,
     )
     with cluster, Client(cluster) as c:

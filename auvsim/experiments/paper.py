@@ -68,7 +68,7 @@ def run_all(
 ) -> tuple[list[RunResult], list[dict]]:
     """Every scenario for every controller on the nominal vehicle, then the robustness runs
     (RunResult.plant says which), each run's files written into `folder` as it finishes (the
-    trajectories are read back from there); and the Monte Carlo seeds 1 .. seeds-1 of every
+    nominal runs' trajectories are read back from there); and the Monte Carlo seeds 1 .. seeds-1 of every
     table's scenario that has random parts (their summaries; seed 0 is the run above)."""
     scenarios = PAPER_SCENARIOS + BEYOND_SCENARIOS
     duration = {s: load_scenario(s).duration_s for s in scenarios}
@@ -78,16 +78,22 @@ def run_all(
         for e in robustness.plant_errors()
         for c in CONTROLLERS
     ]
-    # the long runs first, so the workers finish together
-    jobs.sort(key=lambda j: -(duration[j[0]] if j[4] is None else robustness.DURATION_S))
     tasks = [Task(_spec(j), _job, j) for j in jobs]
     extra = [c for c in mc.cases(table_scenarios(), list(CONTROLLERS), vehicle_name, seeds, 0,
                                  quick) if c.seed > 0]  # fmt: skip
     tasks += [Task(mc.spec(c), mc.run_case, c) for c in extra]
-    every = run_batch(tasks, folder, "auvsim paper", workers, scheduler)
+    lengths = [duration[j[0]] if j[4] is None else robustness.DURATION_S for j in jobs]
+    lengths += [duration[c.scenario] for c in extra]
+    # the long runs first, so the workers finish together
+    order = sorted(range(len(tasks)), key=lambda i: -lengths[i])
+    done = run_batch([tasks[i] for i in order], folder, "auvsim paper", workers, scheduler)
+    every = [None] * len(tasks)
+    for i, summary in zip(order, done, strict=True):
+        every[i] = summary
     results = every[: len(jobs)]
-    for r in results:
-        r.trajectory = load_npz(folder / f"{run_stem(r)}.npz")
+    for r in results:  # the figures and the video draw the nominal runs only
+        if r.plant == "nominal":
+            r.trajectory = load_npz(folder / f"{run_stem(r)}.npz")
     return results, every[len(jobs) :]
 
 
