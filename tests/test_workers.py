@@ -191,3 +191,32 @@ def test_an_unreachable_scheduler_is_a_clear_error(tmp_path):
     address = f"tcp://127.0.0.1:{_free_port()}"
     with pytest.raises(InputError, match="no Dask scheduler answers"):
         run_batch([Task({"x": 1}, square, 1)], tmp_path, "t", scheduler=address)
+
+
+def test_ctrl_c_keeps_the_finished_runs_and_resume_does_not_run_them_again(tmp_path):
+    scenario = short_scenario(tmp_path)
+    out = tmp_path / "cmp"
+    command = [sys.executable, "-m", "auvsim.cli", "compare", str(scenario), "--seeds", "4",
+               "--controllers", "pid", "--workers", "1", "--out", str(out)]  # fmt: skip
+    proc = subprocess.Popen(
+        command, stderr=subprocess.PIPE, text=True,
+        env={**os.environ, "AUVSIM_PROGRESS_EVERY_S": "0", "PYTHONPATH": str(ROOT)},
+        preexec_fn=lambda: (signal.signal(signal.SIGINT, signal.SIG_DFL), os.setpgrp()),
+    )  # fmt: skip
+    for line in proc.stderr:  # wait until two runs are done, then Ctrl-C (the whole group)
+        if line.startswith("auvsim compare: 2/4"):
+            break
+    os.killpg(proc.pid, signal.SIGINT)
+    rest = proc.stderr.read()
+    assert proc.wait(timeout=120) == 130
+    assert "kept for a re-run with --resume" in rest and "Traceback" not in rest, rest
+    assert not out.exists()
+    (staging,) = tmp_path.glob(".cmp.auvsim-staging-*")
+    kept = {p.name: p.stat().st_mtime_ns for p in (staging / "runs").glob("*.json")}
+    assert 2 <= len(kept) < 4
+    done = subprocess.run([*command, "--resume"], capture_output=True, text=True, timeout=600,
+                          env={**os.environ, "PYTHONPATH": str(ROOT)})  # fmt: skip
+    assert done.returncode == 0, done.stderr
+    after = {p.name: p.stat().st_mtime_ns for p in (out / "runs").glob("*.json")}
+    assert len(after) == 4 and all(after[name] == t for name, t in kept.items())
+    assert list(tmp_path.glob(".cmp.auvsim-staging-*")) == []

@@ -68,8 +68,9 @@ def run_all(
 ) -> tuple[list[RunResult], list[dict]]:
     """Every scenario for every controller on the nominal vehicle, then the robustness runs
     (RunResult.plant says which), each run's files written into `folder` as it finishes (the
-    nominal runs' trajectories are read back from there); and the Monte Carlo seeds 1 .. seeds-1 of every
-    table's scenario that has random parts (their summaries; seed 0 is the run above)."""
+    nominal runs' trajectories are read back from there); and the Monte Carlo seeds
+    1 .. seeds-1 of every table's scenario that has random parts (their summaries; seed 0 is
+    the run above)."""
     scenarios = PAPER_SCENARIOS + BEYOND_SCENARIOS
     duration = {s: load_scenario(s).duration_s for s in scenarios}
     jobs = [(s, c, vehicle_name, quick, None) for s in scenarios for c in CONTROLLERS]
