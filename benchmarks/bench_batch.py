@@ -3,15 +3,15 @@
     python benchmarks/bench_batch.py [--quick] [--seeds N] [--repeats 1]
 
 Each case is a fresh `auvsim paper` process into a new folder under a temporary directory,
-timed end to end (wall clock, what a user waits for) and by CPU time (the process and every
-worker it started, from getrusage of the children), the cases interleaved. The wall-clock
-ratio is the speed-up; on a machine shared with other jobs it is bounded by the cores those
-leave free, which the CPU times and the load average printed beside it show.
+timed end to end (wall clock, what a user waits for) and by CPU time: the command's own (the
+serial part: set-up, figures, report) and its workers' (the runs), from getrusage. The
+wall-clock ratio is the speed-up; on a machine shared with other jobs it is bounded by the
+cores those leave free (the load average is printed), so the CPU times are projected too.
 """
 
 import argparse
+import json
 import os
-import resource
 import subprocess
 import sys
 import tempfile
@@ -19,19 +19,29 @@ import time
 from pathlib import Path
 
 
-def one(workers: int, quick: bool, seeds: int, folder: Path) -> tuple[float, float]:
+CHILD = """
+import json, resource, sys
+from auvsim.cli import main
+rc = main(sys.argv[1:])
+me, kids = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
+print(json.dumps({"rc": rc, "parent_cpu_s": me.ru_utime + me.ru_stime,
+                  "workers_cpu_s": kids.ru_utime + kids.ru_stime}))
+"""
+
+
+def one(workers: int, quick: bool, seeds: int, folder: Path) -> dict:
+    """One `auvsim paper` in a fresh process: wall time, its own CPU (the serial part: set-up,
+    figures, report) and its workers' CPU (the runs)."""
     out = folder / f"paper-{workers}-{time.monotonic_ns()}"
-    args = [sys.executable, "-m", "auvsim.cli", "paper", "--no-video", "--workers", str(workers),
-            "--seeds", str(seeds), "--out", str(out)]  # fmt: skip
-    if quick:
-        args.append("--quick")
-    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    args = ["paper", "--no-video", "--workers", str(workers), "--seeds", str(seeds),
+            "--out", str(out)] + (["--quick"] if quick else [])  # fmt: skip
     start = time.perf_counter()
-    subprocess.run(args, check=True, capture_output=True)
+    done = subprocess.run([sys.executable, "-c", CHILD, *args], check=True, capture_output=True,
+                          text=True)  # fmt: skip
     wall = time.perf_counter() - start
-    after = resource.getrusage(resource.RUSAGE_CHILDREN)
-    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
-    return wall, cpu
+    got = json.loads(done.stdout.strip().splitlines()[-1])
+    assert got["rc"] == 0, done.stderr
+    return {"wall_s": wall, **got}
 
 
 def main() -> None:
@@ -39,23 +49,25 @@ def main() -> None:
     parser.add_argument("--quick", action="store_true", help="the scenarios cut to 60 s")
     parser.add_argument("--seeds", type=int, default=1, help="Monte Carlo seeds (1: none)")
     parser.add_argument("--repeats", type=int, default=1)
+    parser.add_argument("--tmp", default=None, help="folder for the temporary results")
     args = parser.parse_args()
-    times: dict[int, list[tuple[float, float]]] = {1: [], 2: []}
-    with tempfile.TemporaryDirectory(prefix="bench-batch-") as tmp:
+    times: dict[int, list[dict]] = {1: [], 2: []}
+    with tempfile.TemporaryDirectory(prefix="bench-batch-", dir=args.tmp) as tmp:
         for _ in range(args.repeats):
             for workers in (1, 2):
-                times[workers].append(one(workers, args.quick, args.seeds, Path(tmp)))
-                print(f"  {workers} worker(s): wall {times[workers][-1][0]:.1f} s, CPU "
-                      f"{times[workers][-1][1]:.1f} s, load {os.getloadavg()[0]:.1f}",
-                      flush=True)  # fmt: skip
-    best = {w: min(t, key=lambda x: x[0]) for w, t in times.items()}
+                t = one(workers, args.quick, args.seeds, Path(tmp))
+                times[workers].append(t)
+                print(f"  {workers} worker(s): wall {t['wall_s']:.1f} s, CPU parent "
+                      f"{t['parent_cpu_s']:.1f} s + workers {t['workers_cpu_s']:.1f} s, load "
+                      f"{os.getloadavg()[0]:.1f}", flush=True)  # fmt: skip
+    best = {w: min(t, key=lambda x: x["wall_s"]) for w, t in times.items()}
     print(f"paper --no-video{' --quick' if args.quick else ''} --seeds {args.seeds}")
-    for w, (wall, cpu) in best.items():
-        print(f"  {w} worker(s): {wall:6.1f} s wall, {cpu:6.1f} s CPU")
-    print(f"  speed-up 2 vs 1 worker: {best[1][0] / best[2][0]:.2f}x wall "
-          f"(CPU 2/1: {best[2][1] / best[1][1]:.2f}), {os.cpu_count()} cores, "
-          f"load average {os.getloadavg()[0]:.1f}")  # fmt: skip
-
-
-if __name__ == "__main__":
-    main()
+    print(f"  speed-up 2 vs 1 worker: {best[1]['wall_s'] / best[2]['wall_s']:.2f}x wall, "
+          f"{os.cpu_count()} cores, load average {os.getloadavg()[0]:.1f}")
+    # Amdahl on CPU time, for a machine with two free cores: the parent's CPU is serial, the
+    # workers' CPU divides among them (a projection: it ignores waiting on each other)
+    one_w = best[1]
+    serial, runs = one_w["parent_cpu_s"], one_w["workers_cpu_s"]
+    two = best[2]["parent_cpu_s"] + best[2]["workers_cpu_s"] / 2
+    print(f"  on free cores (CPU time, Amdahl): 1 worker {serial + runs:.1f} s, 2 workers "
+          f"{two:.1f} s: {(serial + runs) / two:.2f}x")
