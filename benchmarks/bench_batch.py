@@ -18,7 +18,6 @@ import tempfile
 import time
 from pathlib import Path
 
-
 CHILD = """
 import json, resource, sys
 from auvsim.cli import main
