@@ -40,7 +40,6 @@ SCHEDULER_ENV = "DASK_SCHEDULER_ADDRESS"
 DONE_SUFFIX = ".auvsim-done.pkl"
 MAX_WORKERS = 64
 PARENT_POLL_S = 0.5
-RETRIES = 3  # a task whose worker died is run again up to this many times
 
 
 class BatchError(AuvsimError):
@@ -221,7 +220,7 @@ def _gather(c, todo: list[Task], folder: Path, results: dict, failures: list, ba
     futures = {
         c.submit(
             _execute, t.function, t.argument, str(folder), t.key, key=f"auvsim-{t.key}",
-            pure=False, retries=RETRIES,
+            pure=False,  # a raising task is not retried; a dead worker's task is (Dask's own)
         ): t
         for t in todo
     }  # fmt: skip
