@@ -70,3 +70,7 @@ def main() -> None:
     two = best[2]["parent_cpu_s"] + best[2]["workers_cpu_s"] / 2
     print(f"  on free cores (CPU time, Amdahl): 1 worker {serial + runs:.1f} s, 2 workers "
           f"{two:.1f} s: {(serial + runs) / two:.2f}x")
+
+
+if __name__ == "__main__":
+    main()
