@@ -10,6 +10,7 @@ meets the same seeds and plants, so its samples pair with every other's (Wilcoxo
 """
 
 import csv
+import functools
 import math
 from dataclasses import dataclass, replace
 from pathlib import Path
@@ -119,15 +120,27 @@ class Case:
     quick: bool = False
 
 
+@functools.cache
+def scenario_of(name: str) -> Scenario:
+    """load_scenario, once a process: a batch plans hundreds of runs of a few scenarios."""
+    return load_scenario(name)
+
+
+@functools.cache
+def vehicle_name_of(vehicle: str) -> str:
+    """The name of a vehicle given by name or folder, loaded once a process."""
+    return load_vehicle(vehicle).name
+
+
 def _scenario(case: Case) -> Scenario:
-    s = seeded(load_scenario(case.scenario), case.seed)
+    s = seeded(scenario_of(case.scenario), case.seed)
     return quick_version(s) if case.quick else s
 
 
 def spec(case: Case) -> dict:
     """What a run is (for resume): its names and what it reads, so an edit runs it again."""
     s = _scenario(case)
-    tuned = tuned_parameters(load_vehicle(case.vehicle).name, case.controller, s.tuning_profile)
+    tuned = tuned_parameters(vehicle_name_of(case.vehicle), case.controller, s.tuning_profile)
     return {
         "command": "compare",
         "version": __version__,
@@ -176,7 +189,7 @@ def cases(
     chosen = latin_plants(plants) if plants else [None]
     out = []
     for name in scenarios:
-        n = seeds if random_parts(load_scenario(name)) else 1
+        n = seeds if random_parts(scenario_of(name)) else 1
         out += [
             Case(name, c, vehicle, k, p, quick)
             for p in chosen

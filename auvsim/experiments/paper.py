@@ -120,7 +120,7 @@ def _spec(job: tuple[str, str, str, bool, robustness.PlantError | None]) -> dict
     """What a run is, for resume: its names, and what it reads (the scenario's contents, the
     controller's tuned parameters), so an edited scenario or a retune is run again."""
     scenario, controller, vehicle, quick, error = job
-    s = robustness.robustness_scenario() if error is not None else load_scenario(scenario)
+    s = robustness.robustness_scenario() if error is not None else mc.scenario_of(scenario)
     s = quick_version(s) if quick and error is None else s
     return {
         "command": "paper",
@@ -132,7 +132,7 @@ def _spec(job: tuple[str, str, str, bool, robustness.PlantError | None]) -> dict
         "plant": None if error is None else error.slug,
         "inputs": spec_digest(
             {"scenario": repr(s), "tuned": tuned_parameters(
-                load_vehicle(vehicle).name, controller, s.tuning_profile)}
+                mc.vehicle_name_of(vehicle), controller, s.tuning_profile)}
         ),
     }  # fmt: skip
 
