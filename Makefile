@@ -13,14 +13,17 @@ $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
 
 # The main job's libraries only; the tests' tools come with setup-test.
+# -qq on the editable step: setuptools >= 80 prints an information notice ("Editable
+# installation ... be careful with folders named like your package") on every editable
+# install, whatever the project; errors still show.
 $(MAIN_STAMP): pyproject.toml requirements/main.lock | $(BIN)/python
 	$(BIN)/python -m pip install --quiet --require-hashes -r requirements/main.lock
-	$(BIN)/python -m pip install --quiet --no-deps -e .
+	$(BIN)/python -m pip install -qq --no-deps -e .
 	touch $@
 
 $(TEST_STAMP): pyproject.toml requirements/test.lock | $(BIN)/python
 	$(BIN)/python -m pip install --quiet --require-hashes -r requirements/test.lock
-	$(BIN)/python -m pip install --quiet --no-deps -e .
+	$(BIN)/python -m pip install -qq --no-deps -e .
 	touch $@
 
 setup: $(MAIN_STAMP)
