@@ -5,6 +5,7 @@ import math
 import os
 import sys
 import warnings
+from dataclasses import replace
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -47,6 +48,17 @@ def add_vehicle_argument(p: argparse.ArgumentParser) -> None:
         "--vehicle",
         default=DEFAULT_VEHICLE,
         help=f"vehicle name ({', '.join(available_vehicles())}) or folder",
+    )
+
+
+def add_water_argument(p: argparse.ArgumentParser, added_to: str) -> None:
+    p.add_argument(
+        "--water",
+        type=Path,
+        default=None,
+        metavar="FILE.toml",
+        help=f"a TOML file holding a [water] table (depth profiles, shears, eddies, a NetCDF "
+        f"grid, a sea; docs/scenarios.md), added to {added_to}",
     )
 
 
@@ -145,6 +157,8 @@ def _read_profile(path: Path) -> "tuple[np.ndarray, np.ndarray]":
 
 
 def cmd_simulate(a: argparse.Namespace) -> int:
+    from auvsim.experiments.water_tables import load_water
+    from auvsim.physics.water.field import WaterSpec
     from auvsim.sim.simulation import Simulation
 
     check_destination(a.out, a.force)
@@ -159,6 +173,8 @@ def cmd_simulate(a: argparse.Namespace) -> int:
         rudder = math.copysign(min(math.radians(abs(a.rudder_deg)), math.radians(limit)),
                                a.rudder_deg)  # fmt: skip
     current = current_from_args(a)
+    if a.water is not None:
+        current = WaterSpec.of(current) + load_water(a.water)
     check_video_arguments(a, a.duration_s)
     sim = Simulation(vehicle, current, dt_s=a.dt_s, integrator=a.integrator)
     with result_set(a.out, "simulate", a.force) as staging:
@@ -303,10 +319,13 @@ def cmd_run(a: argparse.Namespace) -> int:
     import controllers
     from auvsim.experiments.runner import run_scenario
     from auvsim.experiments.scenarios import load_scenario
+    from auvsim.experiments.water_tables import load_water
 
     if a.controller not in controllers.REGISTRY:
         raise InputError(f"--controller must be one of {', '.join(controllers.REGISTRY)}")
     scenario = load_scenario(a.scenario)
+    if a.water is not None:
+        scenario = replace(scenario, water=scenario.water + load_water(a.water))
     stem = f"{scenario.name}__{a.controller}"
     out = a.out if a.out is not None else DEFAULT_RUN_FOLDER / stem
     check_destination(out, a.force)
@@ -522,6 +541,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--depth-m", type=float, default=10.0, help="depth held by the stern planes")
     p.add_argument("--heading-deg", type=float, default=0.0, help="initial heading")
     add_current_arguments(p)
+    add_water_argument(p, "the --current-* current")
     p.add_argument("--out", type=Path, default=Path("renders/simulate"), help="result folder")
     add_force_argument(p)
     add_video_arguments(p, "trajectory.mp4")
@@ -553,6 +573,7 @@ def build_parser() -> argparse.ArgumentParser:
         help=f"result folder (None: {DEFAULT_RUN_FOLDER}/<scenario>__<controller>)",
     )
     add_force_argument(p)
+    add_water_argument(p, "the scenario's own current and water")
     add_video_arguments(p, "<scenario>__<controller>.mp4")
     p.set_defaults(func=cmd_run)
 

@@ -61,6 +61,8 @@ def valid(f: sc.Field) -> st.SearchStrategy:
         return st.lists(row, max_size=4)
     if isinstance(f, sc.Subtable):
         return table(TABLES[f.table])
+    if isinstance(f, sc.Subtables):
+        return st.lists(table(TABLES[f.table]), max_size=2)
     if f.key == "vehicle":
         return st.sampled_from(["sailfish", "remus100", "nosuch"])
     return st.text(max_size=8)

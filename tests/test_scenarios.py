@@ -16,6 +16,7 @@ from auvsim.experiments.scenarios import (
     scenario_folder,
     shipped_scenarios,
 )
+from auvsim.physics.water.example_grid import PATH as EXAMPLE_GRID
 
 
 def base() -> dict:
@@ -145,7 +146,40 @@ def variants() -> list[dict]:
     windowed = full()
     del windowed["current"]["changes"]
     windowed["current"]["window_s"] = [10.0, 30.0]
-    return [full(), sine, path, windowed]
+    return [full(), sine, path, windowed, *watery()]
+
+
+def watery() -> list[dict]:
+    """full() with moving water: every kind, each layout of the sea and of a depth profile."""
+    tide = {"period_s": 3600.0, "amplitude": 0.5, "phase_deg": 10.0, "mean": 1.0}
+    profiles = [
+        {"kind": "power_law", "surface_speed_mps": 0.4, "direction_deg": 10.0,
+         "water_depth_m": 40.0, "exponent": 0.2, "tide": dict(tide)},
+        {"kind": "log", "reference_speed_mps": 0.3, "direction_deg": 20.0, "water_depth_m": 30.0,
+         "reference_height_m": 2.0, "roughness_m": 0.01},
+        {"kind": "table", "rows": [[0.0, 0.3, 10.0], [20.0, 0.1, 30.0]]},
+    ]  # fmt: skip
+    every = full()
+    every["water"] = {
+        "depth_profile": profiles,
+        "shear": [{"speed_mps": 0.2, "direction_deg": 90.0, "rate_per_s": 0.01,
+                   "north_m": 5.0, "east_m": -5.0, "tide": dict(tide)}],
+        "eddy": [{"circulation_m2_s": 300.0, "core_radius_m": 60.0, "north_m": 100.0,
+                  "east_m": 5.0, "drift_north_mps": 0.05, "drift_east_mps": -0.05,
+                  "tide": dict(tide)}],
+        "grid": {"path": str(EXAMPLE_GRID), "origin_lat_deg": 60.0, "origin_lon_deg": 5.0,
+                 "tide": dict(tide)},
+        "tide": dict(tide),
+        "sea": {"kind": "irregular", "hs_m": 0.8, "tp_s": 5.0, "direction_deg": 30.0,
+                "gamma": 3.3, "spreading_s": 10.0, "components": 20, "seed": 3,
+                "water_depth_m": 50.0},
+    }  # fmt: skip
+    coded = full()
+    coded["water"] = {"sea": {"kind": "irregular", "sea_state": 3, "components": 10}}
+    regular = full()
+    regular["water"] = {"sea": {"kind": "regular", "height_m": 1.0, "period_s": 6.0,
+                                "direction_deg": 90.0, "phase_deg": 5.0, "water_depth_m": 30.0}}
+    return [every, coded, regular]
 
 
 def refused(data: dict, message: str) -> str:
@@ -161,12 +195,24 @@ def test_the_test_scenarios_are_valid():
     assert [c.time_s for c in s.current.changes] == [10.0, 30.0]  # the window, as changes
 
 
+FIELDS = {
+    (t.path, f.key): f
+    for entry in SCHEMA
+    for t in (entry.tables if isinstance(entry, sc.Variants) else (entry,))
+    for f in t.fields
+}
+
+
 def keys_in(data: dict, path: str = "") -> set[tuple[str, str]]:
+    """(table, key) of every key, a nested table under the table its field refers to."""
     out = set()
     for k, v in data.items():
         out.add((path, k))
-        if isinstance(v, dict):
-            out |= keys_in(v, f"{path}.{k}".lstrip("."))
+        f = FIELDS.get((path, k))
+        inner = f.table if isinstance(f, sc.Subtable | sc.Subtables) else f"{path}.{k}"
+        for item in v if isinstance(v, list) else [v]:
+            if isinstance(item, dict):
+                out |= keys_in(item, inner.lstrip("."))
     return out
 
 
@@ -456,11 +502,24 @@ def number_leaves(data, path=()):
 
 
 def field_name(path: tuple) -> str:
-    """How an error names the field at path: current.changes[0], analysis.window_s."""
-    keys = [p for p in path if isinstance(p, str)]
-    index = next((p for p in path if isinstance(p, int)), None)
-    rows = ("steps", "changes", "waypoints_ne_m")
-    return ".".join(keys) + (f"[{index}]" if index is not None and keys[-1] in rows else "")
+    """How an error names the field at path: current.changes[0], analysis.window_s,
+    water.shear[0].speed_mps (an item of an array of tables), water.depth_profile[2].rows[1]."""
+    rows = ("steps", "changes", "waypoints_ne_m", "rows")
+    name = ""
+    for i, p in enumerate(path):
+        if isinstance(p, str):
+            name += f".{p}" if name else p
+        elif path[i - 1] in rows:
+            return name + f"[{p}]"
+        elif isinstance(FIELDS.get((_table_of(path[:i - 1]), path[i - 1])), sc.Subtables):
+            name += f"[{p}]"
+        else:  # an element of a pair: the pair is named
+            return name
+    return name
+
+
+def _table_of(keys: tuple) -> str:
+    return ".".join(k for k in keys if isinstance(k, str))
 
 
 def replaced(data: dict, path: tuple, value) -> dict:

@@ -13,6 +13,7 @@ from auvsim.experiments.guidance import LineOfSight
 from auvsim.experiments.metrics import mae, rms, rmse, step_metrics
 from auvsim.experiments.scenarios import Scenario
 from auvsim.experiments.tuned import tuned_parameters
+from auvsim.physics.water.field import WaterSpec
 from auvsim.sim.sample import Sample
 from auvsim.sim.simulation import Simulation
 from auvsim.sim.trajectory import Trajectory
@@ -163,11 +164,15 @@ def _controller(
 
 
 def scenario_simulation(scenario: Scenario, plant: Vehicle) -> Simulation:
-    """The scenario's water (current, wave yaw moment) around the plant, at its time step."""
+    """The scenario's water (current, moving water, wave yaw moment) around the plant, at its
+    time step."""
     speed = scenario.speed_mps or plant.spec.nominal_speed_mps
     waves = scenario.waves.for_vehicle(plant, speed) if scenario.waves is not None else None
     disturbance = waves.sampler() if waves is not None else None
-    return Simulation(plant, scenario.current, dt_s=scenario.dt_s, disturbance=disturbance)
+    water = scenario.current
+    if not scenario.water.is_still:
+        water = WaterSpec.of(scenario.current) + scenario.water
+    return Simulation(plant, water, dt_s=scenario.dt_s, disturbance=disturbance)
 
 
 def desired_heading(

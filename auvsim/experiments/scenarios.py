@@ -1,8 +1,9 @@
 """Scenarios as data: the paper's experiments (and users' own) in TOML files.
 
 A scenario names the run (duration, speed, rates, initial heading), the desired heading (a step
-schedule, a sine, or line-of-sight guidance along waypoints), the current, the disturbances
-(wave yaw moment, heading-sensor noise) and what to analyse. Every field is validated and a bad
+schedule, a sine, or line-of-sight guidance along waypoints), the current, the moving water
+(`water_tables`: depth profiles, shear, eddies, grids, seas), the disturbances (wave yaw
+moment, heading-sensor noise) and what to analyse. Every field is validated and a bad
 one is reported by name. The shipped scenarios live in auvsim/data/scenarios/.
 """
 
@@ -18,9 +19,11 @@ from auvsim.errors import InputError
 from auvsim.experiments import schema as sc
 from auvsim.experiments.catalog import scenario_folder, shipped_scenarios
 from auvsim.experiments.guidance import SineProfile, StepProfile
+from auvsim.experiments.water_tables import WATER_SCHEMA, read_water
 from auvsim.physics import currents as cu
 from auvsim.physics.currents import CurrentChange, CurrentSpec, GaussMarkov
 from auvsim.physics.disturbances import COMPONENTS_RANGE, PEAK_PERIOD_RANGE_S, WaveYawMoment
+from auvsim.physics.water.field import WaterSpec
 from auvsim.sim.simulation import (
     MAX_DEPTH_M,
     MAX_DT_S,
@@ -92,6 +95,7 @@ class Scenario:
     vehicle: str | None = None
     tuning_profile: str = "simulation"
     tags: tuple[str, ...] = field(default_factory=tuple)
+    water: WaterSpec = field(default_factory=WaterSpec)  # moving water beyond `current`
 
 
 # -- the schema: every key of a scenario file, once (docs/scenarios.md is printed from it) ---
@@ -215,6 +219,13 @@ TOP = sc.Table(
             default=None,
             default_text="still water",
             table="current",
+        ),
+        sc.Subtable(
+            key="water",
+            doc="moving water beyond [current]: depth profiles, shears, eddies, a grid, a sea",
+            default=None,
+            default_text="none",
+            table="water",
         ),
         sc.Subtable(
             key="waves",
@@ -506,6 +517,7 @@ SCHEMA: tuple[sc.Table | sc.Variants, ...] = (
     GUIDANCE,
     CURRENT,
     GAUSS_MARKOV,
+    *WATER_SCHEMA,
     WAVES,
     SENSOR,
     ANALYSIS,
@@ -721,10 +733,11 @@ def _analysis(timing: _Timing, data: dict) -> Analysis:
     return Analysis(kind=kind, **v)
 
 
-def parse_scenario(data: object, source: str) -> Scenario:
-    """A scenario from the contents of a TOML file (source names the file in errors). Every
-    field and every rule across fields is checked here, before anything runs: a bad one is an
-    InputError naming the file, table and key and stating what is allowed."""
+def parse_scenario(data: object, source: str, folder: Path | None = None) -> Scenario:
+    """A scenario from the contents of a TOML file (source names the file in errors; folder
+    is the file's, where a water grid's relative path starts: the working folder if None).
+    Every field and every rule across fields is checked here, before anything runs: a bad one
+    is an InputError naming the file, table and key and stating what is allowed."""
     top = TOP.read(source, data)
     duration, period = top["duration_s"], top["control_period_s"]
     _check_time_steps(source, top["dt_s"], period)
@@ -735,6 +748,9 @@ def parse_scenario(data: object, source: str) -> Scenario:
     else:
         guidance = _guidance(source, top["guidance"])
     sensor = SENSOR.read(source, top["sensor"] if top["sensor"] is not None else {})
+    water = WaterSpec()
+    if top["water"] is not None:
+        water = read_water(source, top["water"], Path.cwd() if folder is None else folder)
     return Scenario(
         name=top["name"],
         description=top["description"],
@@ -755,6 +771,7 @@ def parse_scenario(data: object, source: str) -> Scenario:
         vehicle=top["vehicle"],
         tuning_profile=top["tuning_profile"],
         tags=top["tags"],
+        water=water,
     )
 
 
@@ -775,6 +792,6 @@ def load_scenario(path_or_name: str | Path) -> Scenario:
         data = tomllib.loads(path.read_text(encoding="utf-8"))
     except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError) as exc:
         raise InputError(f"scenario file {source} is unreadable: {exc}") from None
-    return parse_scenario(data, source)
+    return parse_scenario(data, source, path.parent)
 
 

@@ -6,7 +6,7 @@ file, table and key, and states what is allowed) and the documentation is printe
 
 import math
 import numbers
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 from auvsim.errors import InputError
 from auvsim.outputs import FILE_STEM_RULE, safe_stem
@@ -240,6 +240,24 @@ class Subtable(Field):
         return f"a table, see [{self.table}]"
 
 
+@dataclass(frozen=True, kw_only=True)
+class Subtables(Field):
+    """An array of tables (TOML's [[path]], one per item), each read by its own Table (or
+    Variants) in the parser."""
+
+    table: str  # its dotted path, for the docs' cross-reference
+
+    kind = "array of tables"
+
+    def read(self, name: str, value: object) -> tuple[dict, ...]:
+        if not (isinstance(value, list | tuple) and all(isinstance(v, dict) for v in value)):
+            raise self._refuse(name, value)
+        return tuple(value)
+
+    def allowed(self) -> str:
+        return f"tables [[{self.table}]], see [{self.table}]"
+
+
 @dataclass(frozen=True)
 class Table:
     """The fields of one TOML table; path is "" for the top level, else dotted. A table of
@@ -253,6 +271,11 @@ class Table:
     def title(self) -> str:
         where = f"[{self.path}]" if self.path else "the top level"
         return f'{where} with kind = "{self.variant}"' if self.variant else where
+
+    def at(self, path: str) -> "Table":
+        """The same table read at another path (an item of an array, a nested copy), so that
+        errors name the key where it was written."""
+        return replace(self, path=path)
 
     def name(self, source: str, key: str) -> str:
         """A key as the user wrote it: file, table and key."""
@@ -294,6 +317,9 @@ class Variants:
     @property
     def path(self) -> str:
         return self.tables[0].path
+
+    def at(self, path: str) -> "Variants":
+        return Variants(self.doc, tuple(t.at(path) for t in self.tables))
 
     @property
     def kind(self) -> Choice:
