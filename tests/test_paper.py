@@ -6,7 +6,12 @@ import re
 import pytest
 
 from auvsim.cli import main
-from auvsim.experiments.paper_plan import BEYOND_SCENARIOS, CONTROLLERS, PAPER_SCENARIOS
+from auvsim.experiments.paper_plan import (
+    BEYOND_SCENARIOS,
+    CONTROLLERS,
+    PAPER_SCENARIOS,
+    PHYSICAL_SCENARIOS,
+)
 from auvsim.experiments.paper_report import paper_tables
 from auvsim.experiments.robustness import plant_errors
 
@@ -41,7 +46,8 @@ def test_every_scenario_and_controller_ran(quick_report):
     for run_json in (quick_report / "runs").glob("*.json"):
         assert "metrics" in strict_json(run_json)  # each run's own summary holds its metrics
     ran = {(r["scenario"], r["controller"]) for r in metrics["runs"] if r["plant"] == "nominal"}
-    assert ran == {(s, c) for s in PAPER_SCENARIOS + BEYOND_SCENARIOS for c in CONTROLLERS}
+    scenarios = PAPER_SCENARIOS + BEYOND_SCENARIOS + PHYSICAL_SCENARIOS
+    assert ran == {(s, c) for s in scenarios for c in CONTROLLERS}
     robust = [r for r in metrics["runs"] if r["plant"] != "nominal"]
     assert len(robust) == len(plant_errors()) * len(CONTROLLERS)
     assert len(list((quick_report / "runs").glob("robustness__*.csv"))) == len(robust)

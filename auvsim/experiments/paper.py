@@ -18,6 +18,7 @@ from auvsim.experiments.paper_plan import (
     BEYOND_SCENARIOS,
     CONTROLLERS,
     PAPER_SCENARIOS,
+    PHYSICAL_SCENARIOS,
     quick_version,
 )
 from auvsim.experiments.paper_report import write_report
@@ -46,7 +47,7 @@ def _job(args: tuple[str, str, str, bool, robustness.PlantError | None]) -> RunR
 def run_all(vehicle_name: str, quick: bool, workers: int) -> list[RunResult]:
     """Every scenario for every controller on the nominal vehicle, then the robustness runs
     (RunResult.plant says which)."""
-    scenarios = PAPER_SCENARIOS + BEYOND_SCENARIOS
+    scenarios = PAPER_SCENARIOS + BEYOND_SCENARIOS + PHYSICAL_SCENARIOS
     duration = {s: load_scenario(s).duration_s for s in scenarios}
     jobs = [(s, c, vehicle_name, quick, None) for s in scenarios for c in CONTROLLERS]
     jobs += [

@@ -19,6 +19,19 @@ PAPER_SCENARIOS = (
 # Beyond the paper: its right-angle path in a cross current, plain LOS against integral LOS.
 BEYOND_SCENARIOS = ("path_tracking_current", "path_tracking_current_ilos")
 
+# The paper's experiments with physical disturbances (issue #13): a table's scenario -> its
+# variants, the same run in moving water (a shear, an eddy; an irregular sea in place of the
+# lake's synthetic yaw moment). The report sets each beside the paper-faithful version.
+PHYSICAL_VARIANTS = {
+    "heading_change_current": ("heading_change_current_shear", "heading_change_current_eddy"),
+    "tracking_current": ("tracking_current_shear", "tracking_current_eddy"),
+    "tracking_current_change": ("tracking_current_change_shear", "tracking_current_change_eddy"),
+    "lake_40": ("lake_40_sea",),
+    "lake_15": ("lake_15_sea",),
+    "path_tracking": ("path_tracking_sea",),
+}
+PHYSICAL_SCENARIOS = tuple(v for variants in PHYSICAL_VARIANTS.values() for v in variants)
+
 CONTROLLERS = ("pid", "mfac", "adrc", "adrc-mfac", "fuzzy-adrc-mfac")
 
 QUICK_MAX_DURATION_S = 60.0

@@ -11,7 +11,12 @@ import numpy as np
 import controllers
 from auvsim.experiments import plots, robustness
 from auvsim.experiments.guidance import los_steady_offset_m
-from auvsim.experiments.paper_plan import BEYOND_SCENARIOS, CONTROLLERS, QUICK_MAX_DURATION_S
+from auvsim.experiments.paper_plan import (
+    BEYOND_SCENARIOS,
+    CONTROLLERS,
+    PHYSICAL_VARIANTS,
+    QUICK_MAX_DURATION_S,
+)
 from auvsim.experiments.runner import RunResult
 from auvsim.experiments.scenarios import Scenario, load_scenario
 from auvsim.experiments.tuned import load_tuned
@@ -170,6 +175,7 @@ def write_report(
         parts.append(text)
         verdicts[key] = verdict
     parts.append(commentary(verdicts, by_key, tables, quick))
+    parts.append(physical_section(tables, labels, by_key, quick))
     parts.append(beyond_section(by_key, labels, quick))
     parts.append(robustness_section(by_key, robust, labels))
     parts.append("## Figures\n")
@@ -410,4 +416,107 @@ def robustness_section(by_key: dict, robust: list[RunResult], labels: dict) -> s
             worst.plant,
         ]
         lines.append(f"| {labels.get(controller, controller)} | " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n"
+
+
+PHYSICAL_INTRO = """\
+## The paper's tables with physical disturbances
+
+A uniform current cannot disturb the heading (above), and the lake tables' sea is a synthetic
+yaw moment. Here each of those tables is run again in moving water that does (issue #13;
+docs/experiments.md states and justifies every magnitude, docs/physics.md how each acts on
+the hull):
+
+- `*_shear`: the paper's current, plus a horizontal shear of 0.01 1/s whose flow is along the
+  track and zero on it: it adds the current's gradient (the water turns at 0.005 rad/s), not
+  a drift;
+- `*_eddy`: the paper's current, plus a Lamb-Oseen eddy (50 m core, 250 m^2/s: 0.51 m/s at
+  its peak, 0.016 rad/s of rotation at the centre) on the track, carried by the current where
+  it flows from the start; its centre passed at about 27 s, in the first step's window (Table
+  3), or at about 50 s (Tables 5-6);
+- `*_sea`: the lake runs at 3 m in an irregular sea (JONSWAP, Hs 0.875 m, Tp 3.9 s, gamma 3.3,
+  toward 150 deg, cos-2s spreading s = 10: the middle of sea state 3 for a 20 km fetch) in place
+  of the synthetic yaw moment; the same heading-sensor noise.
+
+For each version: our values (the paper's are in the tables above), whether the paper's
+ordering holds (as above, at its printed resolution), our ranking (best first; RMS by
+closeness to the desired RMS) and which pairs of methods swap against the paper-faithful run.
+"""
+
+
+def _our_column(spec: dict, col: str, metrics: dict[str, dict]) -> dict[str, float]:
+    """Our values of a column as the paper ranks them (RMS: distance to the desired RMS)."""
+    values = {c: m[col] for c, m in metrics.items() if col in m}
+    if col == "rms_deg" and "desired_rms" in spec:
+        _, values = rms_closeness(spec["desired_rms"], {}, metrics, values)
+    return values
+
+
+def _ranking(values: dict[str, float], labels: dict) -> str:
+    if any(v is None or math.isnan(v) for v in values.values()):
+        return "n/a"
+    return " < ".join(labels.get(c, c) for c in sorted(values, key=values.get))
+
+
+def _swaps(base: dict[str, float], other: dict[str, float], labels: dict) -> list[str]:
+    """The pairs ranked one way in base and the other way (or tied) in other."""
+    names = [c for c in CONTROLLERS if c in base and c in other]
+    out = []
+    for i, a in enumerate(names):
+        for b in names[i + 1 :]:
+            before, after = base[a] - base[b], other[a] - other[b]
+            if before * after <= 0 and (before != 0 or after != 0):
+                out.append(f"{labels.get(a, a)}/{labels.get(b, b)}")
+    return out
+
+
+def physical_section(tables: dict, labels: dict, by_key: dict, quick: bool) -> str:
+    """Each table with physical variants: its paper-faithful and physical runs side by side,
+    the paper's ordering in each and what changed in ours."""
+    lines = [PHYSICAL_INTRO]
+    if quick:
+        lines += [
+            f"Quick mode: every run cut to {QUICK_MAX_DURATION_S:g} s, so the tracking tables "
+            "miss the current windows (250-280 s) and most of the eddy (its centre is passed at "
+            "about 50 s, its core left at about 85 s).",
+            "",
+        ]
+    for key, spec in tables.items():
+        if not key.startswith("table"):
+            continue
+        variants = PHYSICAL_VARIANTS.get(spec["scenario"], ())
+        versions = [v for v in (spec["scenario"], *variants) if (v, "pid") in by_key]
+        if not variants or len(versions) < 2:
+            continue
+        metrics = {
+            v: {c: by_key[(v, c)].metrics for c in CONTROLLERS if (v, c) in by_key}
+            for v in versions
+        }
+        lines += [f"### {spec['title']}: paper-faithful and physical", ""]
+        header = " | ".join(f"{col} {v}" for col in spec["columns"] for v in versions)
+        rule = "|---" * (1 + len(versions) * len(spec["columns"])) + "|"
+        lines += [f"| method | {header} |", rule]
+        for c in CONTROLLERS:
+            cells = [_fmt(metrics[v].get(c, {}).get(col, float("nan")))
+                     for col in spec["columns"] for v in versions]  # fmt: skip
+            lines.append(f"| {labels.get(c, c)} | " + " | ".join(cells) + " |")
+        lines.append("")
+        verdicts = {v: table_markdown(key, {**spec, "scenario": v}, labels, by_key)[1]
+                    for v in versions}  # fmt: skip
+        for col in spec["columns"]:
+            words = []
+            for v in versions:
+                verdict = verdicts[v].get(col)
+                word = {True: "holds", False: "does not hold", None: "not comparable"}[verdict]
+                words.append(f"{v} {word}")
+            lines.append(f"- {col}: the paper's ordering: " + "; ".join(words) + ".")
+            base = _our_column(spec, col, metrics[versions[0]])
+            ranks = [f"{v}: {_ranking(_our_column(spec, col, metrics[v]), labels)}"
+                     for v in versions]  # fmt: skip
+            lines.append("  Ours, best first: " + "; ".join(ranks) + ".")
+            for v in versions[1:]:
+                swapped = _swaps(base, _our_column(spec, col, metrics[v]), labels)
+                change = ", ".join(swapped) if swapped else "nothing"
+                lines.append(f"  Changed in {v} against {versions[0]}: {change}.")
+        lines.append("")
     return "\n".join(lines) + "\n"
