@@ -1,4 +1,6 @@
-"""The MuJoCo coupling against an independent solve_ivp integration of the same equations."""
+"""The MuJoCo coupling and the compiled layer against an independent solve_ivp integration
+of the same equations (tests/reference_6dof.py: its own wrench, water and rigid body), in
+still water, uniform currents (steady and changing), a linear shear and a regular wave."""
 
 import math
 
@@ -6,19 +8,38 @@ import numpy as np
 import pytest
 
 from auvsim.physics.currents import CurrentChange, CurrentSpec
+from auvsim.physics.water.field import WaterSpec
+from auvsim.physics.water.kinds import LinearShear
+from auvsim.physics.water.waves import RegularWave
 from auvsim.sim.depth_pitch import DepthPitchGains
 from auvsim.sim.simulation import Autopilots, Simulation
 from tests.helpers import heading_error_deg
-from tests.reference_6dof import Reference, quat_to_rot
+from tests.reference_6dof import AiryWave, Reference, Shear, Uniform, Water, quat_to_rot
 
 THRUST_N = 3.86  # Prestero's thrust at 1.5 m/s, held constant so both sides see the same input
-CURRENT = CurrentSpec(0.5, 45.0)
-# time-varying: served by the Python callback, with the current's acceleration terms at work
-RAMPED = CurrentSpec(
-    0.3,
-    45.0,
-    changes=(CurrentChange(8.0, 0.7, 120.0, 0.1), CurrentChange(20.0, 0.2, 300.0)),
-    ramp_s=4.0,
+# Each water twice: as the simulator's spec and as the reference's own description.
+STILL = (None, Water())
+CURRENT = (CurrentSpec(0.5, 45.0), Water(Uniform(0.5, 45.0)))
+# time-varying: its acceleration enters through the added mass and the Froude-Krylov force
+RAMPED = (
+    CurrentSpec(
+        0.3,
+        45.0,
+        changes=(CurrentChange(8.0, 0.7, 120.0, 0.1), CurrentChange(20.0, 0.2, 300.0)),
+        ramp_s=4.0,
+    ),
+    Water(Uniform(0.3, 45.0, 0.0, ((8.0, 0.7, 120.0, 0.1), (20.0, 0.2, 300.0, 0.0)), 4.0)),
+)
+# 0.3 m/s toward east growing 0.05 1/s to the south: the water turns at 0.025 rad/s
+SHEAR = (
+    WaterSpec((LinearShear(0.3, 90.0, 0.05, 5.0, 0.0),)),
+    Water(Shear(0.3, 90.0, 0.05, 5.0, 0.0)),
+)
+# a 1.5 m, 4 s wave (25 m long, 16 hull lengths) from abeam of the first leg, over 30 m of
+# water: orbital speed 0.12 m/s and acceleration 0.18 m/s^2 at the hull's 10 m
+WAVE = (
+    WaterSpec((RegularWave(1.5, 4.0, 90.0, 30.0, 30.0),)),
+    Water(AiryWave(1.5, 4.0, 90.0, 30.0, 30.0)),
 )
 
 
@@ -28,9 +49,10 @@ def zigzag(sample) -> float:
 
 
 def mujoco_and_reference(
-    vehicle, duration_s, dt_s, integrator, every=10, current=CURRENT, autopilots=None
+    vehicle, duration_s, dt_s, integrator, every=10, water=CURRENT, autopilots=None
 ):
-    sim = Simulation(vehicle, current, dt_s=dt_s, integrator=integrator, autopilots=autopilots)
+    spec, reference_water = water
+    sim = Simulation(vehicle, spec, dt_s=dt_s, integrator=integrator, autopilots=autopilots)
     traj = sim.run(duration_s, zigzag, control_period_s=dt_s, thrust_n=THRUST_N)
     t = traj["t_s"]
     rudder = np.radians(traj["rudder_deg"])
@@ -39,7 +61,7 @@ def mujoco_and_reference(
     x0[2] = traj["z_m"][0]
     x0[3] = 1.0
     x0[7:10] = [traj["u_mps"][0], traj["v_mps"][0], traj["w_mps"][0]]
-    ref = Reference(vehicle, current)
+    ref = Reference(vehicle, reference_water)
     sol = ref.integrate(
         t[::every],
         x0,
@@ -73,9 +95,35 @@ def test_rk4_matches_independent_integration_over_a_minute_of_zigzag(remus):
 
 def test_rk4_matches_independent_integration_in_a_changing_current(remus):
     """Ramps of speed, direction and a vertical component: the current's acceleration enters
-    through the added mass and the Froude-Krylov force, on the Python callback."""
-    traj, heading_err, pos_err = mujoco_and_reference(remus, 30.0, 0.01, "rk4", current=RAMPED)
+    through the added mass and the Froude-Krylov force."""
+    traj, heading_err, pos_err = mujoco_and_reference(remus, 30.0, 0.01, "rk4", water=RAMPED)
     assert np.ptp(traj["current_dir_deg"]) > 60.0  # the current really turned
+    assert heading_err < 0.05, heading_err
+    assert pos_err < 0.05, pos_err
+
+
+def test_rk4_matches_independent_integration_in_still_water(remus):
+    traj, heading_err, pos_err = mujoco_and_reference(remus, 20.0, 0.01, "rk4", water=STILL)
+    assert np.ptp(traj["heading_unwrapped_deg"]) > 30.0
+    assert heading_err < 0.05, heading_err
+    assert pos_err < 0.05, pos_err
+
+
+def test_rk4_matches_independent_integration_in_a_shear_current(remus):
+    """The water's rotation in nu_r (half the curl) and the current's change across the track."""
+    traj, heading_err, pos_err = mujoco_and_reference(remus, 30.0, 0.01, "rk4", water=SHEAR)
+    drift = traj["y_m"][-1] - traj["y_m"][0]
+    assert np.ptp(traj["current_speed_mps"]) > 0.1  # the hull crossed the shear
+    assert drift > 5.0, drift
+    assert heading_err < 0.05, heading_err
+    assert pos_err < 0.05, pos_err
+
+
+def test_rk4_matches_independent_integration_in_a_regular_wave(remus):
+    """The wave's acceleration on the hull: added mass and Froude-Krylov at the CB, strip
+    theory along it."""
+    traj, heading_err, pos_err = mujoco_and_reference(remus, 20.0, 0.01, "rk4", water=WAVE)
+    assert np.ptp(traj["roll_deg"]) > 0.5  # the wave rolls and sways the hull
     assert heading_err < 0.05, heading_err
     assert pos_err < 0.05, pos_err
 
