@@ -11,6 +11,7 @@ from auvsim.experiments.paper_plan import (
     CONTROLLERS,
     PAPER_SCENARIOS,
     PHYSICAL_SCENARIOS,
+    PHYSICAL_VARIANTS,
 )
 from auvsim.experiments.paper_report import paper_tables
 from auvsim.experiments.robustness import plant_errors
@@ -79,6 +80,54 @@ def test_report_tables_hold_the_runs_numbers(quick_report):
                 else:
                     assert float(cell) == pytest.approx(value, rel=1e-3, abs=1e-3)
     assert "ordering" in report and "Agreement and disagreement" in report
+
+
+def test_physical_section_sets_both_versions_side_by_side(quick_report):
+    report = (quick_report / "report.md").read_text()
+    by_key = nominal_metrics(json.loads((quick_report / "metrics.json").read_text()))
+    section = report.split("## The paper's tables with physical disturbances")[1]
+    section = section.split("\n## ")[0]
+    tables = paper_tables()
+    labels = tables["controllers"]["labels"]
+    shown = 0
+    for spec in (t for k, t in tables.items() if k.startswith("table")):
+        variants = PHYSICAL_VARIANTS.get(spec["scenario"])
+        if variants is None:
+            continue
+        shown += 1
+        versions = (spec["scenario"], *variants)
+        block = section.split(f"### {spec['title']}: paper-faithful and physical")[1]
+        block = block.split("###")[0]
+        header = " | ".join(f"{col} {v}" for col in spec["columns"] for v in versions)
+        assert f"| method | {header} |" in block
+        for controller in CONTROLLERS:
+            row = re.search(rf"^\| {re.escape(labels[controller])} \|(.*)$", block, re.M)
+            cells = iter(c.strip() for c in row.group(1).split("|"))
+            for col in spec["columns"]:
+                for v in versions:
+                    value, cell = by_key[(v, controller)][col], next(cells)
+                    if value is None:
+                        assert cell == "n/a"
+                    else:
+                        assert float(cell) == pytest.approx(value, rel=1e-3, abs=1e-3)
+        for col in spec["columns"]:
+            assert f"- {col}: the paper's ordering: {spec['scenario']} " in block
+            for v in variants:
+                assert f"Changed in {v} against {spec['scenario']}: " in block
+    assert shown == len(PHYSICAL_VARIANTS)
+
+
+def test_swaps_name_the_pairs_that_change_places():
+    from auvsim.experiments.paper_report import _swaps
+
+    base = {"pid": 3.0, "mfac": 2.0, "adrc": 1.0}
+    assert _swaps(base, {"pid": 30.0, "mfac": 20.0, "adrc": 10.0}, {}) == []
+    assert _swaps(base, {"pid": 1.0, "mfac": 2.0, "adrc": 3.0}, {"pid": "PID"}) == [
+        "PID/mfac",
+        "PID/adrc",
+        "mfac/adrc",
+    ]
+    assert _swaps(base, {"pid": 2.0, "mfac": 2.0, "adrc": 1.0}, {}) == ["pid/mfac"]  # a tie
 
 
 def test_beyond_section_holds_the_runs_numbers(quick_report):
