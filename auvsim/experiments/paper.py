@@ -20,6 +20,7 @@ from auvsim.experiments.paper_plan import (
     BEYOND_SCENARIOS,
     CONTROLLERS,
     PAPER_SCENARIOS,
+    PHYSICAL_SCENARIOS,
     quick_version,
 )
 from auvsim.experiments.paper_report import paper_tables, write_report
@@ -71,7 +72,7 @@ def run_all(
     nominal runs' trajectories are read back from there); and the Monte Carlo seeds
     1 .. seeds-1 of every table's scenario that has random parts (their summaries; seed 0 is
     the run above)."""
-    scenarios = PAPER_SCENARIOS + BEYOND_SCENARIOS
+    scenarios = PAPER_SCENARIOS + BEYOND_SCENARIOS + PHYSICAL_SCENARIOS
     duration = {s: load_scenario(s).duration_s for s in scenarios}
     jobs = [(s, c, vehicle_name, quick, None) for s in scenarios for c in CONTROLLERS]
     jobs += [

@@ -1,8 +1,9 @@
 """Scenarios as data: the paper's experiments (and users' own) in TOML files.
 
 A scenario names the run (duration, speed, rates, initial heading), the desired heading (a step
-schedule, a sine, or line-of-sight guidance along waypoints), the current, the disturbances
-(wave yaw moment, heading-sensor noise) and what to analyse. Every field is validated and a bad
+schedule, a sine, or line-of-sight guidance along waypoints), the current, the moving water
+(`water_tables`: depth profiles, shear, eddies, grids, seas), the disturbances (wave yaw
+moment, heading-sensor noise) and what to analyse. Every field is validated and a bad
 one is reported by name. The shipped scenarios live in auvsim/data/scenarios/.
 """
 
@@ -20,10 +21,12 @@ from auvsim.experiments.catalog import scenario_folder, shipped_scenarios
 from auvsim.experiments.guidance import SineProfile, StepProfile
 from auvsim.experiments.guidance3d import MAX_GLIDE_DEG, check_waypoints_ned
 from auvsim.experiments.sensor_tables import SENSOR_TABLES, SENSORS, read_sensors
+from auvsim.experiments.water_tables import WATER_SCHEMA, read_water
 from auvsim.navigation.specs import SensorSuite
 from auvsim.physics import currents as cu
 from auvsim.physics.currents import CurrentChange, CurrentSpec, GaussMarkov
 from auvsim.physics.disturbances import COMPONENTS_RANGE, PEAK_PERIOD_RANGE_S, WaveYawMoment
+from auvsim.physics.water.field import WaterSpec
 from auvsim.sim.simulation import (
     MAX_DEPTH_M,
     MAX_DT_S,
@@ -102,6 +105,7 @@ class Scenario:
     tuning_profile: str = "simulation"
     tags: tuple[str, ...] = field(default_factory=tuple)
     sensors: SensorSuite | None = None  # navigation sensors; None: [sensor]'s noisy heading
+    water: WaterSpec = field(default_factory=WaterSpec)  # moving water beyond `current`
 
 
 # -- the schema: every key of a scenario file, once (docs/scenarios.md is printed from it) ---
@@ -225,6 +229,13 @@ TOP = sc.Table(
             default=None,
             default_text="still water",
             table="current",
+        ),
+        sc.Subtable(
+            key="water",
+            doc="moving water beyond [current]: depth profiles, shears, eddies, a grid, a sea",
+            default=None,
+            default_text="none",
+            table="water",
         ),
         sc.Subtable(
             key="waves",
@@ -578,6 +589,7 @@ SCHEMA: tuple[sc.Table | sc.Variants, ...] = (
     GUIDANCE,
     CURRENT,
     GAUSS_MARKOV,
+    *WATER_SCHEMA,
     WAVES,
     SENSOR,
     SENSORS,
@@ -849,10 +861,11 @@ def _analysis(timing: _Timing, data: dict) -> Analysis:
     return Analysis(kind=kind, **v)
 
 
-def parse_scenario(data: object, source: str) -> Scenario:
-    """A scenario from the contents of a TOML file (source names the file in errors). Every
-    field and every rule across fields is checked here, before anything runs: a bad one is an
-    InputError naming the file, table and key and stating what is allowed."""
+def parse_scenario(data: object, source: str, folder: Path | None = None) -> Scenario:
+    """A scenario from the contents of a TOML file (source names the file in errors; folder
+    is the file's, where a water grid's relative path starts: the working folder if None).
+    Every field and every rule across fields is checked here, before anything runs: a bad one
+    is an InputError naming the file, table and key and stating what is allowed."""
     top = TOP.read(source, data)
     duration, period = top["duration_s"], top["control_period_s"]
     _check_time_steps(source, top["dt_s"], period)
@@ -867,6 +880,9 @@ def parse_scenario(data: object, source: str) -> Scenario:
     _check_mission(source, analysis.kind, guidance)
     sensor = SENSOR.read(source, top["sensor"] if top["sensor"] is not None else {})
     sensors = read_sensors(source, top["sensors"]) if top["sensors"] is not None else None
+    water = WaterSpec()
+    if top["water"] is not None:
+        water = read_water(source, top["water"], Path.cwd() if folder is None else folder)
     return Scenario(
         name=top["name"],
         description=top["description"],
@@ -888,6 +904,7 @@ def parse_scenario(data: object, source: str) -> Scenario:
         tuning_profile=top["tuning_profile"],
         tags=top["tags"],
         sensors=sensors,
+        water=water,
     )
 
 
@@ -908,6 +925,6 @@ def load_scenario(path_or_name: str | Path) -> Scenario:
         data = tomllib.loads(path.read_text(encoding="utf-8"))
     except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError) as exc:
         raise InputError(f"scenario file {source} is unreadable: {exc}") from None
-    return parse_scenario(data, source)
+    return parse_scenario(data, source, path.parent)
 
 
