@@ -22,20 +22,21 @@ from numba.extending import intrinsic
 
 MAX_FACTORS = 4
 # apply_layer's work space: 6 floats, the wrench f (6), the 6x6 block (36), a water sample
-# (18), a kind's sample (15), the strip wrench (6)
-SCRATCH_SIZE = 87
+# (18), a kind's sample (15), the strip wrench (6), the waves' station sums (12)
+SCRATCH_SIZE = 99
 MAX_LAYERS = 64  # rows of native_callback's table
 # One table row: the MjData's address, then the kernel's arguments (array addresses and sizes).
 FIELDS = (
-    "data", "time_offset", "xmat", "qvel", "nv", "qpos", "nq", "rudder_qpos", "stern_qpos",
-    "mass_matrix", "nm", "m_index", "qfrc", "axis", "nterms", "factors", "value", "basis",
-    "nbasis", "ma_mj", "kinds", "nkinds", "params", "nparams", "stations", "nstations", "vc",
-    "ac", "scalars", "extra", "nu_r", "wrench", "scratch", "strip",
+    "data", "model", "time_offset", "xmat", "qvel", "nv", "qpos", "nq", "rudder_qpos",
+    "stern_qpos", "mass_matrix", "nm", "m_index", "qfrc", "axis", "nterms", "factors", "value",
+    "basis", "nbasis", "ma_mj", "kinds", "nkinds", "params", "nparams", "plan", "stations",
+    "nstations", "vc", "ac", "scalars", "extra", "nu_r", "wrench", "scratch", "strip",
 )  # fmt: skip
 (
-    DATA, TIME_OFFSET, XMAT, QVEL, NV, QPOS, NQ, RUDDER_QPOS, STERN_QPOS, MASS_MATRIX, NM,
-    M_INDEX, QFRC, AXIS, NTERMS, FACTORS, VALUE, BASIS, NBASIS, MA_MJ, KINDS, NKINDS, PARAMS,
-    NPARAMS, STATIONS, NSTATIONS, VC, AC, SCALARS, EXTRA, NU_R, WRENCH, SCRATCH, STRIP,
+    DATA, MODEL, TIME_OFFSET, XMAT, QVEL, NV, QPOS, NQ, RUDDER_QPOS, STERN_QPOS, MASS_MATRIX,
+    NM, M_INDEX, QFRC, AXIS, NTERMS, FACTORS, VALUE, BASIS, NBASIS, MA_MJ, KINDS, NKINDS,
+    PARAMS, NPARAMS, PLAN, STATIONS, NSTATIONS, VC, AC, SCALARS, EXTRA, NU_R, WRENCH, SCRATCH,
+    STRIP,
 ) = range(len(FIELDS))  # fmt: skip
 
 # The compiled callback reaches the table and mj_factorM through two external symbols that
@@ -56,6 +57,29 @@ UNIFORM, POWER_LAW, LOG_PROFILE, TABLE, SHEAR, EDDY, GRID, WAVES = range(8)
 WATER_SAMPLE = 18
 KIND_SAMPLE = 15  # one kind's v, G, dv/dt before its tide factor
 WAVE_COLUMNS = 7  # amplitude, omega, k, cos beta, sin beta, phase, k * depth
+# A layer's plan (`water_plan`), chosen once at install from its water: which parts of the
+# evaluation the water needs. HAS_WAVES: the packed field has waves; FIELD_VARIES: some other
+# kind varies in space (without one, every station feels the same non-wave acceleration, so
+# strip theory adds nothing for it and the stations are not evaluated); FINITE_DEPTH: some
+# wave component has k d < inf.
+PLAN_SIZE = 3
+HAS_WAVES, FIELD_VARIES, FINITE_DEPTH = range(PLAN_SIZE)
+FULL_PLAN = np.ones(PLAN_SIZE, dtype=np.int64)  # everything evaluated (the tests' reference)
+
+
+def water_plan(kinds: np.ndarray, params: np.ndarray) -> np.ndarray:
+    """The plan (PLAN_SIZE int64 flags) of a packed field (kinds, params)."""
+    plan = np.zeros(PLAN_SIZE, dtype=np.int64)
+    for kind, offset, _ in kinds.tolist():
+        if kind == WAVES:
+            plan[HAS_WAVES] = 1
+            n = int(params[offset])
+            kd = params[offset + 1 : offset + 1 + WAVE_COLUMNS * n][WAVE_COLUMNS - 1 ::
+                                                                   WAVE_COLUMNS]  # fmt: skip
+            plan[FINITE_DEPTH] |= int(bool(np.isfinite(kd).any()))
+        elif kind != UNIFORM:
+            plan[FIELD_VARIES] = 1
+    return plan
 
 
 @numba.njit(cache=True, fastmath=False)
@@ -319,15 +343,21 @@ def material_acceleration(sample, extra_v, i):
 
 
 @numba.njit(cache=True, fastmath=False)
-def wave_strip(kinds, p, t, x0, y0, z0, ex, ey, ez, stations, acc):
-    """Add the waves' dv/dt (NED) at each hull station to acc (n, 3): station i at
-    (x0, y0, z0) + stations[i, 0] (ex, ey, ez). The stations are equally spaced, so along the
-    hull each component's phase advances by a fixed angle and its depth factors by fixed
-    ratios: one set of transcendentals per component, not per station."""
+def waves_on_hull(kinds, p, t, x0, y0, z0, ex, ey, ez, stations, finite_depth, out, sums):
+    """The waves at the CB (x0, y0, z0) and along the hull, in one sweep of the components:
+    adds their v to out[0:3] and their dv/dt to out[12:15] (as water_point's `_waves`), puts
+    that dv/dt in sums[9:12] too, and in sums[0:9] the station sums sum_j w_j a(x_j) of their
+    dv/dt (NED) with the weights w = rho A dx (0:3), (rho A + m_a) dx (3:6) and
+    x (rho A + m_a) dx (6:9); station j at
+    (x0, y0, z0) + stations[j, 0] (ex, ey, ez). The stations are equally spaced, so along the
+    hull a component's complex amplitude e^(-k z) e^(i theta) is multiplied by one fixed
+    complex ratio per station: three sines and cosines and three exponentials per component
+    (deep water), none per station. finite_depth: some component has k d < inf (its second
+    depth term, e^(k z - 2 k d), is then summed too; it is zero in deep water)."""
+    for i in range(12):
+        sums[i] = 0.0
     n = stations.shape[0]
-    if n == 0:
-        return
-    s0 = stations[0, 0]
+    s0 = stations[0, 0] if n > 0 else 0.0
     h = stations[1, 0] - s0 if n > 1 else 0.0
     for row in range(kinds.shape[0]):
         if kinds[row, 0] != WAVES:
@@ -337,23 +367,72 @@ def wave_strip(kinds, p, t, x0, y0, z0, ex, ey, ez, stations, acc):
             r = o + 1 + WAVE_COLUMNS * i
             a, w, kk, cb, sb = p[r], p[r + 1], p[r + 2], p[r + 3], p[r + 4]
             eps, kd = p[r + 5], p[r + 6]
-            aww = a * w * w
-            theta = kk * ((x0 + s0 * ex) * cb + (y0 + s0 * ey) * sb) - w * t + eps
+            aw, aww = a * w, a * w * w
+            # at the CB
+            theta = kk * (x0 * cb + y0 * sb) - w * t + eps
             c, s = math.cos(theta), math.sin(theta)
-            step = kk * h * (ex * cb + ey * sb)
-            cd, sd = math.cos(step), math.sin(step)
-            kz = kk * (z0 + s0 * ez)
-            e1, e2 = math.exp(-kz), math.exp(kz - 2.0 * kd)
-            den = 1.0 - math.exp(-2.0 * kd)
-            r1, r2 = math.exp(-kk * h * ez), math.exp(kk * h * ez)
+            f, g = _wave_factors(kk * z0, kd)
+            out[0] += aw * f * c * cb
+            out[1] += aw * f * c * sb
+            out[2] -= aw * g * s
+            sums[9] += aww * f * s * cb
+            sums[10] += aww * f * s * sb
+            sums[11] += aww * g * c
+            if n == 0:
+                continue
+            # along the hull: z_j = e^(-k z_j) e^(i theta_j) = z_0 rho^j (and the second depth
+            # term likewise with its own ratio), summed with the three weights
+            along = kk * (ex * cb + ey * sb)
+            theta0 = theta + s0 * along
+            zr, zi = math.cos(theta0), math.sin(theta0)
+            cd, sd = math.cos(h * along), math.sin(h * along)
+            e1 = math.exp(-kk * (z0 + s0 * ez))
+            r1 = math.exp(-kk * h * ez)
+            ar, ai = e1 * zr, e1 * zi  # the first depth term's complex amplitude at station 0
+            pr, pi = r1 * cd, r1 * sd
+            sa_r = sa_i = st_r = st_i = sx_r = sx_i = 0.0
             for j in range(n):
-                f, g = (e1 + e2) / den, (e1 - e2) / den
-                acc[j, 0] += aww * f * s * cb
-                acc[j, 1] += aww * f * s * sb
-                acc[j, 2] += aww * g * c
-                c, s = c * cd - s * sd, s * cd + c * sd
-                e1 *= r1
-                e2 *= r2
+                x, wa, wt = stations[j, 0], stations[j, 1], stations[j, 2]
+                sa_r += wa * ar
+                sa_i += wa * ai
+                st_r += wt * ar
+                st_i += wt * ai
+                sx_r += x * wt * ar
+                sx_i += x * wt * ai
+                ar, ai = ar * pr - ai * pi, ai * pr + ar * pi
+            if finite_depth:
+                e2 = math.exp(kk * (z0 + s0 * ez) - 2.0 * kd)
+                den = 1.0 - math.exp(-2.0 * kd)
+                br, bi = e2 * zr, e2 * zi
+                qr, qi = cd / r1, sd / r1
+                ta_r = ta_i = tt_r = tt_i = tx_r = tx_i = 0.0
+                for j in range(n):
+                    x, wa, wt = stations[j, 0], stations[j, 1], stations[j, 2]
+                    ta_r += wa * br
+                    ta_i += wa * bi
+                    tt_r += wt * br
+                    tt_i += wt * bi
+                    tx_r += x * wt * br
+                    tx_i += x * wt * bi
+                    br, bi = br * qr - bi * qi, bi * qr + br * qi
+                # cosh-like (e1 + e2) with sin for the horizontal, sinh-like (e1 - e2) with
+                # cos for the vertical
+                fa, ga = (sa_i + ta_i) / den, (sa_r - ta_r) / den
+                ft, gt = (st_i + tt_i) / den, (st_r - tt_r) / den
+                fx, gx = (sx_i + tx_i) / den, (sx_r - tx_r) / den
+            else:
+                fa, ga, ft, gt, fx, gx = sa_i, sa_r, st_i, st_r, sx_i, sx_r
+            sums[0] += aww * fa * cb
+            sums[1] += aww * fa * sb
+            sums[2] += aww * ga
+            sums[3] += aww * ft * cb
+            sums[4] += aww * ft * sb
+            sums[5] += aww * gt
+            sums[6] += aww * fx * cb
+            sums[7] += aww * fx * sb
+            sums[8] += aww * gx
+    for i in range(3):
+        out[12 + i] += sums[9 + i]
 
 
 @numba.njit(cache=True, fastmath=False)
@@ -433,6 +512,7 @@ def apply_layer(
     ma_mj,
     kinds,
     params,
+    plan,
     stations,
     vc_ned,
     ac_ned,
@@ -445,8 +525,9 @@ def apply_layer(
 ):
     """One evaluation of the layer at time t; writes qfrc (free-joint part) and d.M; fills
     nu_r, wrench. The water: the packed field (kinds, params) plus a uniform vc_ned, ac_ned
-    (a Gauss-Markov current, evaluated in Python). scalars = [displaced mass (kg), buoyancy
-    (N)]; stations (n, 3): x forward of the CB, axial weight rho A dx, transverse weight
+    (a Gauss-Markov current, evaluated in Python); plan (`water_plan`) says which parts the
+    water needs (FULL_PLAN evaluates all, to the same result). scalars = [displaced mass (kg),
+    buoyancy (N)]; stations (n, 3): x forward of the CB, axial weight rho A dx, transverse weight
     (rho A + m_a) dx, equally spaced; scratch (SCRATCH_SIZE) and strip_acc (n, 3): work
     space (no allocation here: the compiled callback runs it four times an RK4 step)."""
     displaced_mass, buoyancy = scalars[0], scalars[1]
@@ -454,7 +535,17 @@ def apply_layer(
     r = xmat
     px, py, pz = qpos[0], -qpos[1], -qpos[2]  # the body origin (the CB), NED
     sample, work = scratch[48:66], scratch[66:81]
-    water_point(kinds, params, t, px, py, pz, True, sample, work)
+    waves, varies = plan[HAS_WAVES] != 0, plan[FIELD_VARIES] != 0
+    water_point(kinds, params, t, px, py, pz, False, sample, work)
+    # the material acceleration of everything but the waves, at the CB
+    fa0 = material_acceleration(sample, vc_ned, 0)
+    fa1 = material_acceleration(sample, vc_ned, 1)
+    fa2 = material_acceleration(sample, vc_ned, 2)
+    ex, ey, ez = r[0], -r[3], -r[6]  # the body's x axis in NED
+    sums = scratch[87:99]
+    if waves:
+        waves_on_hull(kinds, params, t, px, py, pz, ex, ey, ez, stations,
+                      plan[FINITE_DEPTH] != 0, sample, sums)  # fmt: skip
     vw0 = sample[0] + vc_ned[0]
     vw1 = sample[1] + vc_ned[1]
     vw2 = sample[2] + vc_ned[2]
@@ -491,24 +582,24 @@ def apply_layer(
     wrench_kernel(nu_r, qpos[rudder_qpos], qpos[stern_qpos], axis, factors, value, basis, wrench)
     # Strip theory along the hull for the part of the water's acceleration that is not
     # uniform (the uniform part is the exact M_A and displaced-mass terms below): at station
-    # x the section feels rho A (axial) and rho A + m_a (across) times (a(x) - a(CB)).
+    # x the section feels rho A (axial) and rho A + m_a (across) times (a(x) - a(CB)). A
+    # field without gradients has the same acceleration at every station (no term), so only
+    # a varying field is evaluated station by station; the waves come as station sums.
     strip = scratch[81:87]
     for i in range(6):
         strip[i] = 0.0
     ns = stations.shape[0]
-    if ns > 0:
-        ex, ey, ez = r[0], -r[3], -r[6]  # the body's x axis in NED
+    if ns > 0 and varies:
         for j in range(ns):
             x = stations[j, 0]
             water_point(kinds, params, t, px + x * ex, py + x * ey, pz + x * ez, False,
                         sample, work)  # fmt: skip
             for i in range(3):
                 strip_acc[j, i] = material_acceleration(sample, vc_ned, i)
-        wave_strip(kinds, params, t, px, py, pz, ex, ey, ez, stations, strip_acc)
         for j in range(ns):
-            d0 = strip_acc[j, 0] - (an0 - ac_ned[0])
-            d1 = -(strip_acc[j, 1] - (an1 - ac_ned[1]))
-            d2 = -(strip_acc[j, 2] - (an2 - ac_ned[2]))
+            d0 = strip_acc[j, 0] - fa0
+            d1 = -(strip_acc[j, 1] - fa1)
+            d2 = -(strip_acc[j, 2] - fa2)
             # body FRD components of the difference
             b0 = r[0] * d0 + r[3] * d1 + r[6] * d2
             b1 = -(r[1] * d0 + r[4] * d1 + r[7] * d2)
@@ -519,6 +610,29 @@ def apply_layer(
             strip[2] += wt * b2
             strip[4] -= x * wt * b2
             strip[5] += x * wt * b1
+    if ns > 0 and waves:
+        # sum_j w_j (a(x_j) - a(CB)) = (station sum) - a(CB) sum_j w_j, per weight
+        wa_sum = wt_sum = wx_sum = 0.0
+        for j in range(ns):
+            wa_sum += stations[j, 1]
+            wt_sum += stations[j, 2]
+            wx_sum += stations[j, 0] * stations[j, 2]
+        for which in range(3):
+            weight = wa_sum if which == 0 else (wt_sum if which == 1 else wx_sum)
+            d0 = sums[3 * which] - weight * sums[9]
+            d1 = -(sums[3 * which + 1] - weight * sums[10])
+            d2 = -(sums[3 * which + 2] - weight * sums[11])
+            b0 = r[0] * d0 + r[3] * d1 + r[6] * d2
+            b1 = -(r[1] * d0 + r[4] * d1 + r[7] * d2)
+            b2 = -(r[2] * d0 + r[5] * d1 + r[8] * d2)
+            if which == 0:
+                strip[0] += b0
+            elif which == 1:
+                strip[1] += b1
+                strip[2] += b2
+            else:
+                strip[4] -= b2
+                strip[5] += b1
     # -M_A nudot_r in body components, with nudot = J qacc - [w x v; 0] (the body frame
     # rotates) and nudot_c = -w x nu_c + R^T a_c: the mass matrix takes -M_A J qacc, and the
     # rest is the passive force M_A [w x v_r + R^T a_c; 0].
@@ -646,6 +760,7 @@ def build_passive():
                 numba.carray(_float_array_at(t[MA_MJ]), (6, 6)),
                 numba.carray(_int_array_at(t[KINDS]), (t[NKINDS], 3)),
                 numba.carray(_float_array_at(t[PARAMS]), t[NPARAMS]),
+                numba.carray(_int_array_at(t[PLAN]), PLAN_SIZE),
                 numba.carray(_float_array_at(t[STATIONS]), (ns, 3)),
                 numba.carray(_float_array_at(t[VC]), 3),
                 numba.carray(_float_array_at(t[AC]), 3),

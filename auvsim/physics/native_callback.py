@@ -96,16 +96,17 @@ def _address(array: np.ndarray, dtype: type, shape: tuple[int, ...]) -> int:
     return int(array.ctypes.data)
 
 
-def register(data_address: int, time_offset: int, args: tuple) -> bool:
-    """Give MjData `data_address` a row for the kernel's argument tuple `args` (the Python
-    path's, same order, time excluded: the callback reads mjData.time at `time_offset` bytes
-    from the MjData's address); False if the table is full. The key is written last, so the
-    callback never sees half a row."""
+def register(data_address: int, model_address: int, time_offset: int, args: tuple) -> bool:
+    """Give MjData `data_address` (of MjModel `model_address`) a row for the kernel's argument
+    tuple `args` (the Python path's, same order, time excluded: the callback reads
+    mjData.time at `time_offset` bytes from the MjData's address); False if the table is
+    full. The key is written last, so the callback never sees half a row."""
     (xmat, qvel, qpos, rudder_qpos, stern_qpos, mass_matrix, m_index, qfrc, axis, factors,
-     value, basis, ma_mj, kinds, params, stations, vc, ac, scalars, extra, nu_r, wrench,
+     value, basis, ma_mj, kinds, params, plan, stations, vc, ac, scalars, extra, nu_r, wrench,
      scratch, strip) = args  # fmt: skip
     n, ns = len(axis), len(stations)
     row = np.zeros(len(k.FIELDS), dtype=np.int64)
+    row[k.MODEL] = model_address
     row[k.TIME_OFFSET] = time_offset
     row[k.XMAT] = _address(xmat, np.float64, (9,))
     row[k.QVEL], row[k.NV] = _address(qvel, np.float64, qvel.shape), len(qvel)
@@ -122,6 +123,7 @@ def register(data_address: int, time_offset: int, args: tuple) -> bool:
     row[k.MA_MJ] = _address(ma_mj, np.float64, (6, 6))
     row[k.KINDS], row[k.NKINDS] = _address(kinds, np.int64, (len(kinds), 3)), len(kinds)
     row[k.PARAMS], row[k.NPARAMS] = _address(params, np.float64, params.shape), len(params)
+    row[k.PLAN] = _address(plan, np.int64, (k.PLAN_SIZE,))
     row[k.STATIONS], row[k.NSTATIONS] = _address(stations, np.float64, (ns, 3)), ns
     row[k.VC], row[k.AC] = _address(vc, np.float64, (3,)), _address(ac, np.float64, (3,))
     row[k.SCALARS] = _address(scalars, np.float64, (2,))

@@ -27,7 +27,7 @@ from auvsim.physics.coefficients import BASIS, CoefficientSet
 from auvsim.physics.currents import CurrentField
 from auvsim.physics.frames import S6
 from auvsim.physics.hydrodynamics import PackedTerms
-from auvsim.physics.layer_kernel import SCRATCH_SIZE, apply_layer
+from auvsim.physics.layer_kernel import SCRATCH_SIZE, apply_layer, water_plan
 from auvsim.physics.water.field import WaterField, WaterSpec
 
 SUPPORTED_INTEGRATORS = {
@@ -55,7 +55,8 @@ class _Dispatcher:
             if key in self._layers:
                 raise RuntimeError("this MjData already has a hydrodynamic layer")
             if layer.native and not native_callback.register(
-                layer.data._address, native_callback.time_offset(layer.data), layer._args
+                layer.data._address, layer.model._address,
+                native_callback.time_offset(layer.data), layer._args,
             ):
                 layer.native = False  # the table is full: this one takes the Python callback
             self._layers[key] = layer
@@ -216,11 +217,13 @@ class HydrodynamicLayer:
         d, water = self.data, self.water
         self._water = water  # keeps the packed arrays alive for the native table
         self._scalars[:] = self._displaced_mass, self.buoyancy_n
+        self._plan = water_plan(water.kinds, water.params)  # what this water needs evaluated
         self._update = water.update if water.needs_python else None
         self._args = (
             self._xmat, d.qvel, d.qpos, self._rudder_qpos, self._stern_qpos, d.M,
             self._m_index, d.qfrc_passive, self._axis, self._factors, self._value, self._basis,
-            self._ma_mj, water.kinds, water.params, self.stations, water.extra_velocity,
+            self._ma_mj, water.kinds, water.params, self._plan,
+            self.stations, water.extra_velocity,
             water.extra_acceleration, self._scalars, self.extra_wrench, self.nu_r, self.wrench,
             self._scratch, self._strip,
         )  # fmt: skip
