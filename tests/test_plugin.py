@@ -284,18 +284,25 @@ def test_compiled_and_python_callbacks_agree_to_the_bit(remus, integrator, curre
     assert np.all(native[1] != 0.0)
 
 
-def test_a_plain_mjdata_gets_no_water_while_a_compiled_layer_is_installed(remus):
+def test_another_models_mjdata_gets_no_water_while_a_compiled_layer_is_installed(remus):
+    """An MjData of a model with no layer anywhere steps as with no callback at all; one of
+    the layered model itself is refused (tests/test_no_layer_guard.py)."""
     sim = Simulation(remus, CurrentSpec(0.5, 45.0))
-    m0, d0 = plain_copy(sim)
-    plain = mujoco.MjData(sim.model)  # same model, no layer
-    with sim.layer:
-        assert sim.layer.native and is_native(passive_callback())
-        for m, d in ((m0, d0), (sim.model, plain)):
+    runs = []
+    for installed in (True, False):
+        m, d = plain_copy(sim)
+        if installed:
+            sim.layer.install()
+            assert sim.layer.native and is_native(passive_callback())
+        try:
             set_motion(m, d)
             for _ in range(10):
                 mujoco.mj_step(m, d)
-    np.testing.assert_array_equal(plain.qacc, d0.qacc)
-    np.testing.assert_array_equal(plain.qpos, d0.qpos)
+        finally:
+            sim.layer.remove()
+        runs.append(d)
+    np.testing.assert_array_equal(runs[0].qacc, runs[1].qacc)
+    np.testing.assert_array_equal(runs[0].qpos, runs[1].qpos)
 
 
 def test_inputs_evaluated_in_python_select_the_python_callback(remus):

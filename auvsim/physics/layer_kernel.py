@@ -39,11 +39,22 @@ FIELDS = (
     STRIP,
 ) = range(len(FIELDS))  # fmt: skip
 
-# The compiled callback reaches the table and mj_factorM through two external symbols that
-# each process binds to its own addresses (llvmlite.binding.add_symbol) before the callback is
-# compiled or loaded from numba's cache: no address is baked into the cached machine code.
+# The compiled callback reaches the table, mj_factorM and mju_error through external symbols
+# that each process binds to its own addresses (llvmlite.binding.add_symbol) before the
+# callback is compiled or loaded from numba's cache: no address is baked into the cached
+# machine code.
 TABLE_SYMBOL = "auvsim_native_layer_table"
 FACTOR_SYMBOL = "mj_factorM"
+ERROR_SYMBOL = "mju_error"
+# What mju_error says (MuJoCo's Python bindings raise it as mujoco.FatalError) when the
+# compiled callback is asked to step an MjData of a model that has a layer in another MjData
+# but none in this one: unserved, it would be a bare hull, sinking.
+NO_LAYER_MESSAGE = (
+    "auvsim: this MjData has no hydrodynamic layer, but its model has one in another MjData "
+    "(a fresh MjData, e.g. through mujoco.rollout, or a removed layer): stepped, it would be "
+    "a bare hull sinking. Install its layer (HydrodynamicLayer.install) and step it through "
+    "auvsim.envs.batch.rollout or mj_step"
+)
 
 
 # --- the water: velocity, gradient and time derivative of a packed sum of kinds ----------
@@ -729,10 +740,23 @@ def _mj_factor_m(typingctx, m, d):
     return types.void(types.voidptr, types.voidptr), codegen
 
 
+@intrinsic
+def _no_layer_error(typingctx):
+    def codegen(context, builder, signature, args):
+        fnty = ir.FunctionType(ir.VoidType(), [cgutils.voidptr_t], var_arg=True)
+        function = cgutils.get_or_insert_function(builder.module, fnty, ERROR_SYMBOL)
+        message = context.insert_const_string(builder.module, NO_LAYER_MESSAGE)
+        builder.call(function, [builder.bitcast(message, cgutils.voidptr_t)])
+        return context.get_dummy_value()
+
+    return types.void(), codegen
+
+
 def build_passive():
     """Compile (or load from numba's cache) the passive callback, a numba cfunc. Use
-    `native_callback.native_callback()`, which binds the two external symbols first: unbound,
-    they fail at link time."""
+    `native_callback.native_callback()`, which binds the external symbols first: unbound,
+    they fail at link time. An MjData without a row whose model has a row for another MjData
+    is an error (mju_error, NO_LAYER_MESSAGE); any other model's MjData gets no water."""
 
     @numba.cfunc(types.void(types.voidptr, types.voidptr), nopython=True, cache=True)
     def passive(m, d):
@@ -773,5 +797,10 @@ def build_passive():
             )
             _mj_factor_m(m, d)
             return
+        model = _address_of(m)
+        for row in range(MAX_LAYERS):
+            if table[row, DATA] != 0 and table[row, MODEL] == model:
+                _no_layer_error()  # raises through MuJoCo: does not return to here
+                return
 
     return passive

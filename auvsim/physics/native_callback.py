@@ -6,7 +6,10 @@ whose inputs do not change from Python during a step (still water or a constant 
 disturbance callback) can instead be served by a numba cfunc that MuJoCo calls directly
 (`layer_kernel.build_passive`): it finds the layer's arrays in this module's process-wide table
 of addresses, keyed by the MjData's address, runs the same kernel as the Python path and
-refactors the mass matrix with MuJoCo's own mj_factorM.
+refactors the mass matrix with MuJoCo's own mj_factorM. Asked to step an MjData that has no
+row while its model has one (a fresh MjData of a layered model, e.g. through mujoco.rollout),
+it calls MuJoCo's mju_error, which the Python bindings raise as mujoco.FatalError: a silently
+sinking hull would be worse.
 
 The table holds raw addresses, so whoever writes a row must keep the arrays alive until the
 row is cleared: the dispatcher holds the layer, and the layer holds its arrays and its MjData.
@@ -46,11 +49,13 @@ def native_callback():
     None where MuJoCo's shared library cannot be found."""
     with _lock:
         if not _compiled:
-            factor_m = mujoco_function_address("mj_factorM")
-            if factor_m is None:
+            factor_m = mujoco_function_address(k.FACTOR_SYMBOL)
+            error = mujoco_function_address(k.ERROR_SYMBOL)
+            if factor_m is None or error is None:
                 _compiled.append(None)
             else:
                 llvmlite.binding.add_symbol(k.FACTOR_SYMBOL, factor_m)
+                llvmlite.binding.add_symbol(k.ERROR_SYMBOL, error)
                 llvmlite.binding.add_symbol(k.TABLE_SYMBOL, int(_TABLE.ctypes.data))
                 cfunc = k.build_passive()
                 _compiled.append((cfunc, cfunc.ctypes))

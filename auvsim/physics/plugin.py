@@ -27,7 +27,7 @@ from auvsim.physics.coefficients import BASIS, CoefficientSet
 from auvsim.physics.currents import CurrentField
 from auvsim.physics.frames import S6
 from auvsim.physics.hydrodynamics import PackedTerms
-from auvsim.physics.layer_kernel import SCRATCH_SIZE, apply_layer, water_plan
+from auvsim.physics.layer_kernel import NO_LAYER_MESSAGE, SCRATCH_SIZE, apply_layer, water_plan
 from auvsim.physics.water.field import WaterField, WaterSpec
 
 SUPPORTED_INTEGRATORS = {
@@ -81,6 +81,8 @@ class _Dispatcher:
         layer = self._layers.get(id(d))
         if layer is not None:
             layer.apply(m, d)
+        elif any(other.model is m for other in self._layers.values()):
+            raise RuntimeError(NO_LAYER_MESSAGE)  # as the compiled callback's mju_error
 
     @property
     def active(self) -> int:
