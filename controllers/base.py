@@ -191,17 +191,34 @@ class HeadingControllerBase(ABC):
     ) -> float:
         """One control period: measurements and applied rudder in, rudder command (rad) out."""
         # plain floats: numpy scalars would turn the scalar arithmetic below slow
-        desired_heading_rad = _finite("desired_heading_rad", desired_heading_rad)
-        heading_rad = _finite("heading_rad", heading_rad)
-        yaw_rate_rad_s = _finite("yaw_rate_rad_s", yaw_rate_rad_s)
-        applied_rudder_rad = _finite("applied_rudder_rad", applied_rudder_rad)
-        limit = self.params.rudder_limit_rad
-        sign = self.params.rudder_sign
-        error = angle_difference(desired_heading_rad, heading_rad)
+        try:
+            desired = float(desired_heading_rad)
+            heading_rad = float(heading_rad)
+            yaw_rate_rad_s = float(yaw_rate_rad_s)
+            applied_rudder_rad = float(applied_rudder_rad)
+            finite = (
+                math.isfinite(desired)
+                and math.isfinite(heading_rad)
+                and math.isfinite(yaw_rate_rad_s)
+                and math.isfinite(applied_rudder_rad)
+            )
+        except (TypeError, ValueError):
+            finite = False
+        if not finite:  # name the first bad input, in the order of the arguments
+            _finite("desired_heading_rad", desired_heading_rad)
+            _finite("heading_rad", heading_rad)
+            _finite("yaw_rate_rad_s", yaw_rate_rad_s)
+            _finite("applied_rudder_rad", applied_rudder_rad)
+        params = self.params
+        limit = params.rudder_limit_rad
+        sign = params.rudder_sign
+        error = angle_difference(desired, heading_rad)
         heading = self._unwrapper.update(heading_rad)
-        yaw_rate = clip(yaw_rate_rad_s, YAW_RATE_FULL_SCALE_RAD_S)
-        applied = sign * clip(applied_rudder_rad, limit)
-        command = clip(self._control(heading + error, heading, error, yaw_rate, applied), limit)
+        # clip() inlined: this stage runs every sample of every run
+        yaw_rate = max(-YAW_RATE_FULL_SCALE_RAD_S, min(YAW_RATE_FULL_SCALE_RAD_S, yaw_rate_rad_s))
+        applied = sign * max(-limit, min(limit, applied_rudder_rad))
+        command = self._control(heading + error, heading, error, yaw_rate, applied)
+        command = max(-limit, min(limit, command))
         self._signals["u"] = command
         return float(sign * command)
 

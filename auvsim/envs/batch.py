@@ -16,26 +16,19 @@ water it displaces, it sinks.
 """
 
 import itertools
-import threading
 from collections.abc import Sequence
 from concurrent.futures import Future, ThreadPoolExecutor
 
-import llvmlite.binding
 import mujoco
 import mujoco.rollout
 import numba
 import numpy as np
-from llvmlite import ir
 from numba import types
-from numba.core import cgutils
 from numba.extending import intrinsic
 
 from auvsim.errors import AuvsimError
 from auvsim.physics import native_callback
-
-STEP_SYMBOL = "mj_step"
-_bound: list[bool] = []
-_bind_lock = threading.Lock()
+from auvsim.sim.stepping import bind_mj_step, mj_step_at
 
 
 class NoLayerError(AuvsimError, RuntimeError):
@@ -79,17 +72,6 @@ def rollout(
 
 
 @intrinsic
-def _mj_step(typingctx, m, d):
-    def codegen(context, builder, signature, args):
-        fnty = ir.FunctionType(ir.VoidType(), [cgutils.voidptr_t, cgutils.voidptr_t])
-        function = cgutils.get_or_insert_function(builder.module, fnty, STEP_SYMBOL)
-        builder.call(function, [builder.inttoptr(a, cgutils.voidptr_t) for a in args])
-        return context.get_dummy_value()
-
-    return types.void(types.int64, types.int64), codegen
-
-
-@intrinsic
 def _float_array_at(typingctx, address):
     def codegen(context, builder, signature, args):
         return builder.inttoptr(args[0], context.get_value_type(types.CPointer(types.float64)))
@@ -105,18 +87,7 @@ def _step_chunk(models, datas, ctrls, nu, schedules, columns, lo, hi):  # pragma
         for k in range(schedules.shape[1]):
             ctrl[columns[0]] = schedules[i, k, 0]
             ctrl[columns[1]] = schedules[i, k, 1]
-            _mj_step(models[i], datas[i])
-
-
-def _bind_mj_step() -> None:
-    # the compiled code names mj_step; each process binds it to its own library's address
-    with _bind_lock:
-        if not _bound:
-            address = native_callback.mujoco_function_address(STEP_SYMBOL)
-            if address is None:
-                raise NoLayerError("MuJoCo's shared library (mj_step) cannot be found")
-            llvmlite.binding.add_symbol(STEP_SYMBOL, address)
-            _bound.append(True)
+            mj_step_at(models[i], datas[i])
 
 
 class BatchStepper:
@@ -125,7 +96,8 @@ class BatchStepper:
     points; other controls (the thrust) stay as set."""
 
     def __init__(self, columns: tuple[int, int], nthread: int = 2):
-        _bind_mj_step()
+        if not bind_mj_step():
+            raise NoLayerError("MuJoCo's shared library (mj_step) cannot be found")
         self._columns = np.array(columns, dtype=np.int64)
         self.nthread = nthread
         self._pool = ThreadPoolExecutor(nthread) if nthread > 0 else None

@@ -15,6 +15,7 @@ import mujoco
 import numpy as np
 
 from auvsim.errors import InputError, SimulationDiverged, require_finite, require_range
+from auvsim.physics import native_callback
 from auvsim.physics.currents import CurrentSpec
 from auvsim.physics.frames import (
     mujoco_quat_from_euler,
@@ -34,6 +35,7 @@ from auvsim.sim.state_kernel import (
     STATE_SIZE,
     sample_state,
 )
+from auvsim.sim.stepping import advance_compiled, bind_mj_step, servo_schedule
 from auvsim.sim.trajectory import Recorder, Trajectory
 from auvsim.vehicles.vehicle import Vehicle
 
@@ -147,10 +149,17 @@ class Simulation:
         self.autopilots = autopilots or Autopilots()
         m = self.model
         # MjData's arrays, bound once: each attribute access builds a new numpy view
-        self._qpos, self._qvel = self.data.qpos, self.data.qvel
+        self._qpos, self._qvel, self._ctrl = self.data.qpos, self.data.qvel, self.data.ctrl
         self._rudder_q = m.jnt_qposadr[m.joint("rudder").id]
         self._stern_q = m.jnt_qposadr[m.joint("stern_plane").id]
         self._act = {n: m.actuator(n).id for n in ("rudder_servo", "stern_plane_servo", "thrust")}
+        self._servo_columns = np.array(
+            [self._act["rudder_servo"], self._act["stern_plane_servo"]], dtype=np.int64
+        )
+        self._servo_steps = np.array(
+            [vehicle.spec.rudder.rate_rad_s * dt_s, vehicle.spec.stern_plane.rate_rad_s * dt_s]
+        )
+        self._model_address, self._data_address = m._address, self.data._address
 
     # -- state -------------------------------------------------------------------------------
     def reset(
@@ -256,9 +265,7 @@ class Simulation:
                 if stern_fn is not None:  # open loop instead of the depth hold
                     stern_cmd = stern_fn(s)
                 extras = extra_signals() if extra_signals is not None else None
-                record.store(
-                    k, k * h, s, asked, float(self.data.ctrl[thrust_index]), self.layer, extras
-                )
+                record.store(k, k * h, s, asked, float(self._ctrl[thrust_index]), self.layer, extras)
                 if k == n - 1:
                     break
                 self.advance(command, stern_cmd, substeps)
@@ -284,7 +291,7 @@ class Simulation:
         integrators and returns the stern-plane command."""
         ap, h, gains = self.autopilots, holds.control_period_s, holds.gains
         max_thrust = self.vehicle.spec.max_thrust_n
-        ctrl, ith = self.data.ctrl, self._act["thrust"]
+        ctrl, ith = self._ctrl, self._act["thrust"]
         if holds.thrust_n is None:  # speed hold
             err_u = holds.speed_mps - float(s.nu_r[0])
             thrust = (
@@ -308,26 +315,20 @@ class Simulation:
     def servo_schedule(self, command: float, stern_cmd: float, substeps: int) -> np.ndarray:
         """The rudder and stern-plane servo set points (rad) for each physics step of one
         control period, shape (substeps, 2): each slews toward its command at its rate."""
-        dt = self.model.opt.timestep
-        rudder_step = self.vehicle.spec.rudder.rate_rad_s * dt
-        stern_step = self.vehicle.spec.stern_plane.rate_rad_s * dt
-        ctrl = self.data.ctrl
-        r, p = float(ctrl[self._act["rudder_servo"]]), float(ctrl[self._act["stern_plane_servo"]])
-        rows = []  # a list, one array at the end: a numpy row write costs more than a step
-        for i in range(substeps):
-            r = _toward(r, command, rudder_step)
-            p = _toward(p, stern_cmd, stern_step)
-            if r == command and p == stern_cmd:
-                rows += [(r, p)] * (substeps - i)
-                break
-            rows.append((r, p))
-        return np.array(rows, dtype=float)
+        ctrl, (ir, isp) = self._ctrl, self._servo_columns
+        return servo_schedule(float(ctrl[ir]), float(ctrl[isp]), command, stern_cmd,
+                              *self._servo_steps, substeps)  # fmt: skip
 
     def advance(self, command: float, stern_cmd: float, substeps: int) -> None:
         """Step the physics through one control period with the servos slewing toward the
         rudder and stern-plane commands (the thrust as set by `hold`)."""
+        if self.layer.native and self.layer.installed and self._compiled_stepping():
+            advance_compiled(self._model_address, self._data_address, self._ctrl,
+                             self._servo_columns, command, stern_cmd, self._servo_steps,
+                             substeps)  # fmt: skip
+            return
         schedule = self.servo_schedule(command, stern_cmd, substeps)
-        ctrl, ir, isp = self.data.ctrl, self._act["rudder_servo"], self._act["stern_plane_servo"]
+        ctrl, (ir, isp) = self._ctrl, self._servo_columns
         for i in range(substeps):
             ctrl[ir], ctrl[isp] = schedule[i]
             if schedule[i, 0] == command and schedule[i, 1] == stern_cmd:
@@ -335,6 +336,13 @@ class Simulation:
                 mujoco.mj_step(self.model, self.data, substeps - i)
                 return
             mujoco.mj_step(self.model, self.data)
+
+    @staticmethod
+    def _compiled_stepping() -> bool:
+        """MuJoCo calls the compiled callback (no Python that could raise inside mj_step) and
+        the compiled code can call mj_step."""
+        callback = native_callback.native_callback()
+        return callback is not None and mujoco.get_mjcb_passive() is callback and bind_mj_step()
 
     def record_meta(self, control_period_s: float) -> dict:
         """What a trajectory of this simulation says about how it was made."""
@@ -396,8 +404,3 @@ class Simulation:
         raise SimulationDiverged(s.time_s, reason, state)
 
 
-def _toward(value: float, target: float, max_step: float) -> float:
-    """One step of a rate limiter: target itself once within reach."""
-    if abs(target - value) <= max_step:
-        return target
-    return value + max_step if target > value else value - max_step
