@@ -21,8 +21,12 @@ def angle_difference(a_rad: float, b_rad: float) -> float:
     """Wrapped difference a - b in (-pi, pi].
 
     Both angles are wrapped first, so the subtraction cannot overflow for any finite inputs.
+    (wrap_angle three times, inlined: this runs twice a control sample.)
     """
-    return wrap_angle(wrap_angle(a_rad) - wrap_angle(b_rad))
+    a = math.remainder(a_rad, TAU)
+    b = math.remainder(b_rad, TAU)
+    d = math.remainder((math.pi if a <= -math.pi else a) - (math.pi if b <= -math.pi else b), TAU)
+    return math.pi if d <= -math.pi else d
 
 
 class HeadingUnwrapper:

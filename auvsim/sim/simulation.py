@@ -58,6 +58,7 @@ MIN_DT_S, MAX_DT_S = 1e-4, 0.1
 _STILL = np.zeros(3)  # the water's velocity where there is no current
 MAX_SPEED_MPS = 50.0  # beyond this the state is taken as diverged
 MAX_RATE_RAD_S = 20.0
+_NATIVE: list = []  # the compiled passive callback once looked up (None: not available)
 
 
 RudderCommand = float | Callable[[Sample], float] | tuple[Sequence[float], Sequence[float]]
@@ -246,11 +247,15 @@ class Simulation:
         # before the layer goes in: designing the gains may compile the vehicle's model, which a
         # Python passive callback would be called for
         holds = self.holds(h, speed, depth_m, thrust_n)
-        with self.layer:
+        # bound once: attribute look-ups cost a few us a sample
+        sample, check, hold, advance, store = (self.sample, self.check, self.hold,
+                                               self.advance, record.store)  # fmt: skip
+        ctrl, layer = self._ctrl, self.layer
+        with layer:
             self.reset(heading_rad, speed, depth_m)
             for k in range(n):
-                s = self.sample()
-                self.check(s)
+                s = sample()
+                check(s)
                 asked = rudder_fn(s)
                 # type() first: an isinstance against the numbers ABC costs a few us a sample
                 real = type(asked) is float or isinstance(asked, numbers.Real)
@@ -261,14 +266,14 @@ class Simulation:
                     )
                 # the servo saturates; the record keeps what was asked
                 command = min(max(asked, -limit), limit)
-                stern_cmd = self.hold(s, holds)
+                stern_cmd = hold(s, holds)
                 if stern_fn is not None:  # open loop instead of the depth hold
                     stern_cmd = stern_fn(s)
                 extras = extra_signals() if extra_signals is not None else None
-                record.store(k, k * h, s, asked, float(self._ctrl[thrust_index]), self.layer, extras)
+                store(k, k * h, s, asked, float(ctrl[thrust_index]), layer, extras)
                 if k == n - 1:
                     break
-                self.advance(command, stern_cmd, substeps)
+                advance(command, stern_cmd, substeps)
                 if progress is not None:
                     progress(self.data.time)
         return record.trajectory
@@ -341,8 +346,9 @@ class Simulation:
     def _compiled_stepping() -> bool:
         """MuJoCo calls the compiled callback (no Python that could raise inside mj_step) and
         the compiled code can call mj_step."""
-        callback = native_callback.native_callback()
-        return callback is not None and mujoco.get_mjcb_passive() is callback and bind_mj_step()
+        if not _NATIVE:
+            _NATIVE.append(native_callback.native_callback() if bind_mj_step() else None)
+        return _NATIVE[0] is not None and mujoco.get_mjcb_passive() is _NATIVE[0]
 
     def record_meta(self, control_period_s: float) -> dict:
         """What a trajectory of this simulation says about how it was made."""

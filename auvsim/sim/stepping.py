@@ -28,6 +28,8 @@ _bind_lock = threading.Lock()
 def bind_mj_step() -> bool:
     """Bind the compiled code's mj_step to this process's MuJoCo library (once); False if the
     library cannot be found."""
+    if _bound:  # bound already: no lock on the per-sample path
+        return _bound[0]
     with _bind_lock:
         if not _bound:
             address = native_callback.mujoco_function_address(STEP_SYMBOL)

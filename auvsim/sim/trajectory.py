@@ -165,9 +165,10 @@ class Recorder:
         if extras:
             c = self.trajectory.columns
             for name, value in extras.items():
-                if name not in c:
-                    c[name] = np.full(len(self._table), np.nan)
-                c[name][k] = value
+                column = c.get(name)
+                if column is None:
+                    column = c[name] = np.full(len(self._table), np.nan)
+                column[k] = value
 
 
 def load_npz(path: Path, required: tuple[str, ...] = ("t_s",)) -> Trajectory:
