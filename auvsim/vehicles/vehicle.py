@@ -175,7 +175,6 @@ class Vehicle:
         self.coefficients: CoefficientSet = load_coefficients(self.folder / "hydrodynamics.toml")
         self.mjcf_path = mjcf_path(self.folder)
         self._model: mujoco.MjModel | None = None
-        self._compiled: tuple[tuple[int, int, int], mujoco.MjModel] | None = None
 
     @property
     def name(self) -> str:
@@ -195,15 +194,9 @@ class Vehicle:
         return hull_stations(hull, fins, self.coefficients.rho)
 
     def compile(self) -> mujoco.MjModel:
-        """A fresh MjModel of this vehicle (each simulation gets its own): a copy of the model
-        compiled from the MJCF file as it is now (compiling takes about 20 ms, a copy about
-        1 ms; mj_copyModel copies every array, so the copy is the compiled model)."""
+        """A fresh MjModel of this vehicle (each simulation gets its own)."""
         try:
-            stat = self.mjcf_path.stat()
-            key = (stat.st_mtime_ns, stat.st_size, stat.st_ino)
-            if self._compiled is None or self._compiled[0] != key:
-                self._compiled = (key, mujoco.MjModel.from_xml_path(str(self.mjcf_path)))
-            return copy.copy(self._compiled[1])
+            return mujoco.MjModel.from_xml_path(str(self.mjcf_path))
         except (ValueError, OSError) as exc:
             raise InputError(f"model file {self.mjcf_path} cannot be loaded: {exc}") from None
 
