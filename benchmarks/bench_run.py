@@ -74,7 +74,10 @@ def main() -> None:
     for name, values in (("bare mj_step", bare), ("with the layer", layer),
                          ("closed-loop run", runs)):  # fmt: skip
         median = statistics.median(values)
-        print(f"  {name:<16} {median:7.3f} s  {median / base:5.2f} x bare")
+        # each repeat's own ratio too: a shared machine's load drifts between repeats
+        ratios = sorted(v / b for v, b in zip(values, bare, strict=True))
+        print(f"  {name:<16} {median:7.3f} s  {median / base:5.2f} x bare  (per repeat: "
+              f"median {statistics.median(ratios):.2f}, {ratios[0]:.2f}-{ratios[-1]:.2f})")
     overhead = (statistics.median(runs) - statistics.median(layer)) / samples * 1e6
     print(f"  control loop's own cost: {overhead:.1f} us per control sample")
 
