@@ -14,6 +14,7 @@ at h: x = [w, q, theta, z, delta, delta_dot, int z].
 """
 
 import math
+import weakref
 from dataclasses import dataclass
 
 import numpy as np
@@ -137,7 +138,25 @@ def pendulum_frequency(vehicle: Vehicle) -> float:
     return math.sqrt(stiffness)
 
 
+# design() per vehicle object, by (h_s, targets), with the coefficients it was made from: every
+# run designs its holds, and the design (about 30 ms) would otherwise be a few percent of a
+# 400 s run. Weak keys: a vehicle that goes also takes its designs.
+_DESIGNS: "weakref.WeakKeyDictionary[Vehicle, dict]" = weakref.WeakKeyDictionary()
+
+
 def design(vehicle: Vehicle, h_s: float, targets: DepthPitchDesign) -> DepthPitchGains:
+    """`place_poles`, remembered for this vehicle object while its coefficients stay the
+    same object."""
+    key = (float(h_s), targets)
+    known = _DESIGNS.setdefault(vehicle, {}).get(key)
+    if known is not None and known[0] is vehicle.coefficients:
+        return known[1]
+    gains = place_poles(vehicle, h_s, targets)
+    _DESIGNS[vehicle][key] = (vehicle.coefficients, gains)
+    return gains
+
+
+def place_poles(vehicle: Vehicle, h_s: float, targets: DepthPitchDesign) -> DepthPitchGains:
     """Gains at the vehicle's nominal speed placing the two target pole pairs exactly on the
     sampled loop (servo and zero-order hold included).
 
