@@ -284,29 +284,22 @@ def _wave_factors(kz, kd):
 
 
 @numba.njit(cache=True, fastmath=False)
-def _airy(p, r, t, x, y, z, out, acc, at):
-    """The Airy component in params row r at one point: adds v to out[0:3] and dv/dt to
-    acc[at:at + 3]; returns its phase theta."""
-    a, w, kk, cb, sb, eps, kd = p[r], p[r + 1], p[r + 2], p[r + 3], p[r + 4], p[r + 5], p[r + 6]
-    theta = kk * (x * cb + y * sb) - w * t + eps
-    c, s = math.cos(theta), math.sin(theta)
-    f, g = _wave_factors(kk * z, kd)
-    aw, aww = a * w, a * w * w
-    out[0] += aw * f * c * cb
-    out[1] += aw * f * c * sb
-    out[2] -= aw * g * s
-    acc[at] += aww * f * s * cb
-    acc[at + 1] += aww * f * s * sb
-    acc[at + 2] += aww * g * c
-    return theta
-
-
-@numba.njit(cache=True, fastmath=False)
 def _waves(p, o, t, x, y, z, out):
     """Airy components at one point: adds v to out[0:3] and dv/dt to out[12:15]."""
     n = int(p[o])
     for i in range(n):
-        _airy(p, o + 1 + WAVE_COLUMNS * i, t, x, y, z, out, out, 12)
+        r = o + 1 + WAVE_COLUMNS * i
+        a, w, kk, cb, sb, eps, kd = p[r], p[r + 1], p[r + 2], p[r + 3], p[r + 4], p[r + 5], p[r + 6]
+        theta = kk * (x * cb + y * sb) - w * t + eps
+        c, s = math.cos(theta), math.sin(theta)
+        f, g = _wave_factors(kk * z, kd)
+        aw, aww = a * w, a * w * w
+        out[0] += aw * f * c * cb
+        out[1] += aw * f * c * sb
+        out[2] -= aw * g * s
+        out[12] += aww * f * s * cb
+        out[13] += aww * f * s * sb
+        out[14] += aww * g * c
 
 
 @numba.njit(cache=True, fastmath=False)
@@ -361,23 +354,6 @@ def material_acceleration(sample, extra_v, i):
 
 
 @numba.njit(cache=True, fastmath=False)
-def _station_sums(stations, ar, ai, pr, pi):
-    """sum_j w_j z_j for the stations' three weights (rho A dx, (rho A + m_a) dx and x times
-    the latter), z_0 = ar + i ai, z_(j+1) = z_j (pr + i pi): real and imaginary parts."""
-    sa_r = sa_i = st_r = st_i = sx_r = sx_i = 0.0
-    for j in range(stations.shape[0]):
-        x, wa, wt = stations[j, 0], stations[j, 1], stations[j, 2]
-        sa_r += wa * ar
-        sa_i += wa * ai
-        st_r += wt * ar
-        st_i += wt * ai
-        sx_r += x * wt * ar
-        sx_i += x * wt * ai
-        ar, ai = ar * pr - ai * pi, ai * pr + ar * pi
-    return sa_r, sa_i, st_r, st_i, sx_r, sx_i
-
-
-@numba.njit(cache=True, fastmath=False)
 def waves_on_hull(kinds, p, t, x0, y0, z0, ex, ey, ez, stations, finite_depth, out, sums):
     """The waves at the CB (x0, y0, z0) and along the hull, in one sweep of the components:
     adds their v to out[0:3] and their dv/dt to out[12:15] (as water_point's `_waves`), puts
@@ -400,9 +376,19 @@ def waves_on_hull(kinds, p, t, x0, y0, z0, ex, ey, ez, stations, finite_depth, o
         o = kinds[row, 1]
         for i in range(int(p[o])):
             r = o + 1 + WAVE_COLUMNS * i
-            theta = _airy(p, r, t, x0, y0, z0, out, sums, 9)  # at the CB
-            a, w, kk, cb, sb, kd = p[r], p[r + 1], p[r + 2], p[r + 3], p[r + 4], p[r + 6]
-            aww = a * w * w
+            a, w, kk, cb, sb = p[r], p[r + 1], p[r + 2], p[r + 3], p[r + 4]
+            eps, kd = p[r + 5], p[r + 6]
+            aw, aww = a * w, a * w * w
+            # at the CB
+            theta = kk * (x0 * cb + y0 * sb) - w * t + eps
+            c, s = math.cos(theta), math.sin(theta)
+            f, g = _wave_factors(kk * z0, kd)
+            out[0] += aw * f * c * cb
+            out[1] += aw * f * c * sb
+            out[2] -= aw * g * s
+            sums[9] += aww * f * s * cb
+            sums[10] += aww * f * s * sb
+            sums[11] += aww * g * c
             if n == 0:
                 continue
             # along the hull: z_j = e^(-k z_j) e^(i theta_j) = z_0 rho^j (and the second depth
@@ -415,13 +401,33 @@ def waves_on_hull(kinds, p, t, x0, y0, z0, ex, ey, ez, stations, finite_depth, o
             r1 = math.exp(-kk * h * ez)
             ar, ai = e1 * zr, e1 * zi  # the first depth term's complex amplitude at station 0
             pr, pi = r1 * cd, r1 * sd
-            sa_r, sa_i, st_r, st_i, sx_r, sx_i = _station_sums(stations, ar, ai, pr, pi)
+            sa_r = sa_i = st_r = st_i = sx_r = sx_i = 0.0
+            for j in range(n):
+                x, wa, wt = stations[j, 0], stations[j, 1], stations[j, 2]
+                sa_r += wa * ar
+                sa_i += wa * ai
+                st_r += wt * ar
+                st_i += wt * ai
+                sx_r += x * wt * ar
+                sx_i += x * wt * ai
+                ar, ai = ar * pr - ai * pi, ai * pr + ar * pi
             if finite_depth:
+                # the first term's loop again, by hand: a shared function for both (even with
+                # numba's inline="always") made the 200-component sea 10-25 % slower
                 e2 = math.exp(kk * (z0 + s0 * ez) - 2.0 * kd)
                 den = 1.0 - math.exp(-2.0 * kd)
                 br, bi = e2 * zr, e2 * zi
                 qr, qi = cd / r1, sd / r1
-                ta_r, ta_i, tt_r, tt_i, tx_r, tx_i = _station_sums(stations, br, bi, qr, qi)
+                ta_r = ta_i = tt_r = tt_i = tx_r = tx_i = 0.0
+                for j in range(n):
+                    x, wa, wt = stations[j, 0], stations[j, 1], stations[j, 2]
+                    ta_r += wa * br
+                    ta_i += wa * bi
+                    tt_r += wt * br
+                    tt_i += wt * bi
+                    tx_r += x * wt * br
+                    tx_i += x * wt * bi
+                    br, bi = br * qr - bi * qi, bi * qr + br * qi
                 # cosh-like (e1 + e2) with sin for the horizontal, sinh-like (e1 - e2) with
                 # cos for the vertical
                 fa, ga = (sa_i + ta_i) / den, (sa_r - ta_r) / den
