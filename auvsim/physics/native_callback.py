@@ -6,7 +6,10 @@ whose inputs do not change from Python during a step (still water or a constant 
 disturbance callback) can instead be served by a numba cfunc that MuJoCo calls directly
 (`layer_kernel.build_passive`): it finds the layer's arrays in this module's process-wide table
 of addresses, keyed by the MjData's address, runs the same kernel as the Python path and
-refactors the mass matrix with MuJoCo's own mj_factorM.
+refactors the mass matrix with MuJoCo's own mj_factorM. Asked to step an MjData that has no
+row while its model has one (a fresh MjData of a layered model, e.g. through mujoco.rollout),
+it calls MuJoCo's mju_error, which the Python bindings raise as mujoco.FatalError: a silently
+sinking hull would be worse.
 
 The table holds raw addresses, so whoever writes a row must keep the arrays alive until the
 row is cleared: the dispatcher holds the layer, and the layer holds its arrays and its MjData.
@@ -46,11 +49,13 @@ def native_callback():
     None where MuJoCo's shared library cannot be found."""
     with _lock:
         if not _compiled:
-            factor_m = mujoco_function_address("mj_factorM")
-            if factor_m is None:
+            factor_m = mujoco_function_address(k.FACTOR_SYMBOL)
+            error = mujoco_function_address(k.ERROR_SYMBOL)
+            if factor_m is None or error is None:
                 _compiled.append(None)
             else:
                 llvmlite.binding.add_symbol(k.FACTOR_SYMBOL, factor_m)
+                llvmlite.binding.add_symbol(k.ERROR_SYMBOL, error)
                 llvmlite.binding.add_symbol(k.TABLE_SYMBOL, int(_TABLE.ctypes.data))
                 cfunc = k.build_passive()
                 _compiled.append((cfunc, cfunc.ctypes))
@@ -96,16 +101,17 @@ def _address(array: np.ndarray, dtype: type, shape: tuple[int, ...]) -> int:
     return int(array.ctypes.data)
 
 
-def register(data_address: int, time_offset: int, args: tuple) -> bool:
-    """Give MjData `data_address` a row for the kernel's argument tuple `args` (the Python
-    path's, same order, time excluded: the callback reads mjData.time at `time_offset` bytes
-    from the MjData's address); False if the table is full. The key is written last, so the
-    callback never sees half a row."""
+def register(data_address: int, model_address: int, time_offset: int, args: tuple) -> bool:
+    """Give MjData `data_address` (of MjModel `model_address`) a row for the kernel's argument
+    tuple `args` (the Python path's, same order, time excluded: the callback reads
+    mjData.time at `time_offset` bytes from the MjData's address); False if the table is
+    full. The key is written last, so the callback never sees half a row."""
     (xmat, qvel, qpos, rudder_qpos, stern_qpos, mass_matrix, m_index, qfrc, axis, factors,
-     value, basis, ma_mj, kinds, params, stations, vc, ac, scalars, extra, nu_r, wrench,
+     value, basis, ma_mj, kinds, params, plan, stations, vc, ac, scalars, extra, nu_r, wrench,
      scratch, strip) = args  # fmt: skip
     n, ns = len(axis), len(stations)
     row = np.zeros(len(k.FIELDS), dtype=np.int64)
+    row[k.MODEL] = model_address
     row[k.TIME_OFFSET] = time_offset
     row[k.XMAT] = _address(xmat, np.float64, (9,))
     row[k.QVEL], row[k.NV] = _address(qvel, np.float64, qvel.shape), len(qvel)
@@ -122,6 +128,7 @@ def register(data_address: int, time_offset: int, args: tuple) -> bool:
     row[k.MA_MJ] = _address(ma_mj, np.float64, (6, 6))
     row[k.KINDS], row[k.NKINDS] = _address(kinds, np.int64, (len(kinds), 3)), len(kinds)
     row[k.PARAMS], row[k.NPARAMS] = _address(params, np.float64, params.shape), len(params)
+    row[k.PLAN] = _address(plan, np.int64, (k.PLAN_SIZE,))
     row[k.STATIONS], row[k.NSTATIONS] = _address(stations, np.float64, (ns, 3)), ns
     row[k.VC], row[k.AC] = _address(vc, np.float64, (3,)), _address(ac, np.float64, (3,))
     row[k.SCALARS] = _address(scalars, np.float64, (2,))

@@ -15,6 +15,7 @@ import mujoco
 import numpy as np
 
 from auvsim.errors import InputError, SimulationDiverged, require_finite, require_range
+from auvsim.physics import native_callback
 from auvsim.physics.currents import CurrentSpec
 from auvsim.physics.frames import (
     mujoco_quat_from_euler,
@@ -34,6 +35,7 @@ from auvsim.sim.state_kernel import (
     STATE_SIZE,
     sample_state,
 )
+from auvsim.sim.stepping import advance_compiled, bind_mj_step, servo_schedule
 from auvsim.sim.trajectory import Recorder, Trajectory
 from auvsim.vehicles.vehicle import Vehicle
 
@@ -56,6 +58,7 @@ MIN_DT_S, MAX_DT_S = 1e-4, 0.1
 _STILL = np.zeros(3)  # the water's velocity where there is no current
 MAX_SPEED_MPS = 50.0  # beyond this the state is taken as diverged
 MAX_RATE_RAD_S = 20.0
+_NATIVE: list = []  # the compiled passive callback once looked up (None: not available)
 
 
 RudderCommand = float | Callable[[Sample], float] | tuple[Sequence[float], Sequence[float]]
@@ -139,8 +142,9 @@ class Simulation:
         self.data = mujoco.MjData(self.model)
         self.water_spec = current if isinstance(current, WaterSpec) else WaterSpec.of(current)
         self.water = WaterField(self.water_spec)
-        # the stations only matter where the water's acceleration varies along the hull
-        stations = None if self.water.is_steady else vehicle.stations()
+        # the stations only matter where the water's acceleration can vary along the hull: a
+        # steady eddy's centripetal acceleration does too (the kernel's plan skips the rest)
+        stations = None if self.water.is_uniform else vehicle.stations()
         self.layer = HydrodynamicLayer(
             self.model, self.data, vehicle.coefficients, vehicle.spec.buoyancy_n,
             None if self.water_spec.is_still else self.water, disturbance, stations=stations,
@@ -148,10 +152,17 @@ class Simulation:
         self.autopilots = autopilots or Autopilots()
         m = self.model
         # MjData's arrays, bound once: each attribute access builds a new numpy view
-        self._qpos, self._qvel = self.data.qpos, self.data.qvel
+        self._qpos, self._qvel, self._ctrl = self.data.qpos, self.data.qvel, self.data.ctrl
         self._rudder_q = m.jnt_qposadr[m.joint("rudder").id]
         self._stern_q = m.jnt_qposadr[m.joint("stern_plane").id]
         self._act = {n: m.actuator(n).id for n in ("rudder_servo", "stern_plane_servo", "thrust")}
+        self._servo_columns = np.array(
+            [self._act["rudder_servo"], self._act["stern_plane_servo"]], dtype=np.int64
+        )
+        self._servo_steps = np.array(
+            [vehicle.spec.rudder.rate_rad_s * dt_s, vehicle.spec.stern_plane.rate_rad_s * dt_s]
+        )
+        self._model_address, self._data_address = m._address, self.data._address
 
     # -- state -------------------------------------------------------------------------------
     def reset(
@@ -245,11 +256,15 @@ class Simulation:
         # before the layer goes in: designing the gains may compile the vehicle's model, which a
         # Python passive callback would be called for
         holds = self.holds(h, speed, depth_m, thrust_n)
-        with self.layer:
+        # bound once: attribute look-ups cost a few us a sample
+        sample, check, hold, advance, store = (self.sample, self.check, self.hold,
+                                               self.advance, record.store)  # fmt: skip
+        ctrl, layer = self._ctrl, self.layer
+        with layer:
             self.reset(heading_rad, speed, depth_m)
             for k in range(n):
-                s = self.sample()
-                self.check(s)
+                s = sample()
+                check(s)
                 asked = rudder_fn(s)
                 # type() first: an isinstance against the numbers ABC costs a few us a sample
                 real = type(asked) is float or isinstance(asked, numbers.Real)
@@ -262,16 +277,14 @@ class Simulation:
                 command = min(max(asked, -limit), limit)
                 if pitch_command is not None:
                     holds.pitch_rad = require_finite("pitch command (rad)", pitch_command(s))
-                stern_cmd = self.hold(s if hold_input is None else hold_input(s), holds)
+                stern_cmd = hold(s if hold_input is None else hold_input(s), holds)
                 if stern_fn is not None:  # open loop instead of the depth hold
                     stern_cmd = stern_fn(s)
                 extras = extra_signals() if extra_signals is not None else None
-                record.store(
-                    k, k * h, s, asked, float(self.data.ctrl[thrust_index]), self.layer, extras
-                )
+                store(k, k * h, s, asked, float(ctrl[thrust_index]), layer, extras)
                 if k == n - 1:
                     break
-                self.advance(command, stern_cmd, substeps)
+                advance(command, stern_cmd, substeps)
                 if progress is not None:
                     progress(self.data.time)
         return record.trajectory
@@ -294,7 +307,7 @@ class Simulation:
         integrators and returns the stern-plane command."""
         ap, h, gains = self.autopilots, holds.control_period_s, holds.gains
         max_thrust = self.vehicle.spec.max_thrust_n
-        ctrl, ith = self.data.ctrl, self._act["thrust"]
+        ctrl, ith = self._ctrl, self._act["thrust"]
         if holds.thrust_n is None:  # speed hold
             err_u = holds.speed_mps - float(s.nu_r[0])
             thrust = (
@@ -322,26 +335,20 @@ class Simulation:
     def servo_schedule(self, command: float, stern_cmd: float, substeps: int) -> np.ndarray:
         """The rudder and stern-plane servo set points (rad) for each physics step of one
         control period, shape (substeps, 2): each slews toward its command at its rate."""
-        dt = self.model.opt.timestep
-        rudder_step = self.vehicle.spec.rudder.rate_rad_s * dt
-        stern_step = self.vehicle.spec.stern_plane.rate_rad_s * dt
-        ctrl = self.data.ctrl
-        r, p = float(ctrl[self._act["rudder_servo"]]), float(ctrl[self._act["stern_plane_servo"]])
-        rows = []  # a list, one array at the end: a numpy row write costs more than a step
-        for i in range(substeps):
-            r = _toward(r, command, rudder_step)
-            p = _toward(p, stern_cmd, stern_step)
-            if r == command and p == stern_cmd:
-                rows += [(r, p)] * (substeps - i)
-                break
-            rows.append((r, p))
-        return np.array(rows, dtype=float)
+        ctrl, (ir, isp) = self._ctrl, self._servo_columns
+        return servo_schedule(float(ctrl[ir]), float(ctrl[isp]), command, stern_cmd,
+                              *self._servo_steps, substeps)  # fmt: skip
 
     def advance(self, command: float, stern_cmd: float, substeps: int) -> None:
         """Step the physics through one control period with the servos slewing toward the
         rudder and stern-plane commands (the thrust as set by `hold`)."""
+        if self.layer.native and self.layer.installed and self._compiled_stepping():
+            advance_compiled(self._model_address, self._data_address, self._ctrl,
+                             self._servo_columns, command, stern_cmd, self._servo_steps,
+                             substeps)  # fmt: skip
+            return
         schedule = self.servo_schedule(command, stern_cmd, substeps)
-        ctrl, ir, isp = self.data.ctrl, self._act["rudder_servo"], self._act["stern_plane_servo"]
+        ctrl, (ir, isp) = self._ctrl, self._servo_columns
         for i in range(substeps):
             ctrl[ir], ctrl[isp] = schedule[i]
             if schedule[i, 0] == command and schedule[i, 1] == stern_cmd:
@@ -349,6 +356,14 @@ class Simulation:
                 mujoco.mj_step(self.model, self.data, substeps - i)
                 return
             mujoco.mj_step(self.model, self.data)
+
+    @staticmethod
+    def _compiled_stepping() -> bool:
+        """MuJoCo calls the compiled callback (no Python that could raise inside mj_step) and
+        the compiled code can call mj_step."""
+        if not _NATIVE:
+            _NATIVE.append(native_callback.native_callback() if bind_mj_step() else None)
+        return _NATIVE[0] is not None and mujoco.get_mjcb_passive() is _NATIVE[0]
 
     def record_meta(self, control_period_s: float) -> dict:
         """What a trajectory of this simulation says about how it was made."""
@@ -410,8 +425,3 @@ class Simulation:
         raise SimulationDiverged(s.time_s, reason, state)
 
 
-def _toward(value: float, target: float, max_step: float) -> float:
-    """One step of a rate limiter: target itself once within reach."""
-    if abs(target - value) <= max_step:
-        return target
-    return value + max_step if target > value else value - max_step

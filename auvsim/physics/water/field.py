@@ -135,17 +135,9 @@ class WaterField:
         return bool(self.python_currents)
 
     @property
-    def is_steady(self) -> bool:
-        """The same water at all times (the kernel reads no time dependence)."""
-        kinds = set(self.kinds[:, 0].tolist())
-        tides = bool((self.kinds[:, 2] >= 0).any())
-        steady_currents = all(c.is_constant for c in self.spec.currents)
-        grid_steady = all(len(p.time_s) == 1 for p in self.spec.parts
-                          if isinstance(p, wk.GriddedField))  # fmt: skip
-        drifting = any(p.drift_north_mps or p.drift_east_mps for p in self.spec.parts
-                       if isinstance(p, wk.LambOseenEddy))  # fmt: skip
-        return (steady_currents and grid_steady and not tides and not drifting
-                and lk.WAVES not in kinds)  # fmt: skip
+    def is_uniform(self) -> bool:
+        """The same water at every point (only uniform currents, however scheduled)."""
+        return bool((self.kinds[:, 0] == lk.UNIFORM).all())
 
     def update(self, t: float) -> None:
         self.extra_velocity[:] = 0.0
