@@ -22,6 +22,7 @@ from auvsim.progress import Progress
 from auvsim.vehicles.catalog import DEFAULT_VEHICLE, available_vehicles
 from auvsim.video.command import add_render_parser
 from auvsim.video.defaults import DEFAULT_FPS, DEFAULT_HEIGHT_PX, DEFAULT_WIDTH_PX
+from auvsim.viewer.command import add_view_parser
 
 if TYPE_CHECKING:
     import numpy as np
@@ -613,6 +614,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_plot)
 
     add_render_parser(sub)
+    add_view_parser(sub)
     return parser
 
 

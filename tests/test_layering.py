@@ -8,6 +8,7 @@ Floors, lowest first (auvsim/*/__init__.py says the same in words):
   video        auvsim.video
   experiments  auvsim.experiments
   envs         auvsim.envs
+  viewer       auvsim.viewer
   cli          auvsim.cli
 A module may import its own floor and those below. `controllers` imports nothing of auvsim and
 no simulator (they must run on a vehicle's computer), and only experiments, envs and the CLI
@@ -22,7 +23,9 @@ import networkx as nx
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
-FLOORS = ("base", "physics", "vehicles", "sim", "video", "experiments", "envs", "cli")
+FLOORS = (
+    "base", "physics", "vehicles", "sim", "video", "experiments", "envs", "viewer", "cli",
+)
 BASE_MODULES = {
     "auvsim",
     "auvsim.errors",

@@ -94,7 +94,7 @@ def prepare_job(
     width, height, fps, speed, n = check_video_settings(camera, width, height, fps, speed,
                                                         end - start)  # fmt: skip
     times = start + np.arange(n) * (speed / fps)
-    length = _length(vehicle)
+    length = hull_length_m(vehicle)
     spacing = SPACING_LENGTHS * length if len(columns) > 1 else 0.0
     offsets = lateral_offsets(list(columns.values()), spacing)
     tracks = [sample_track(label, colors[label], c, times, offset)
@@ -108,7 +108,7 @@ def prepare_job(
     )  # fmt: skip
 
 
-def _length(vehicle: Vehicle) -> float:
+def hull_length_m(vehicle: Vehicle) -> float:
     """The longest side of the hull geoms' bounding boxes."""
     m = vehicle.model
     body = m.body(HULL_BODY)
