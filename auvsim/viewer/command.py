@@ -32,9 +32,11 @@ def cmd_view(a: argparse.Namespace) -> int:
     from auvsim.experiments.scenarios import load_scenario
     from auvsim.vehicles.vehicle import load_vehicle
     from auvsim.viewer.live import LiveRun
-    from auvsim.viewer.window import Viewer, check_display
+    from auvsim.viewer.window import Viewer, check_display, check_options
 
-    check_display()  # before the scenario and MuJoCo load: a missing display costs nothing
+    # before the scenario and MuJoCo load: a missing display or a bad number costs nothing
+    check_display()
+    check_options(a.speed, a.duration_s)
     scenario = load_scenario(a.scenario)
     vehicle = load_vehicle(a.vehicle or scenario.vehicle or DEFAULT_VEHICLE)
     viewer = Viewer(LiveRun(scenario, a.controller, vehicle), a.speed, a.duration_s)

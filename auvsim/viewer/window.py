@@ -30,7 +30,7 @@ from auvsim.video.job import hull_length_m
 from auvsim.video.overlay import Connector, GeomLayer, Segments
 from auvsim.video.views import CHASE_DISTANCE_LENGTHS, CHASE_ELEVATION_DEG
 from auvsim.viewer.live import DEPTH_STEP_M, HEADING_STEP_DEG, LiveRun
-from auvsim.viewer.pacing import Pacer
+from auvsim.viewer.pacing import MAX_SPEED, MIN_SPEED, Pacer
 
 FRAMES_PER_S = 30.0  # wall-clock frames a second handed to the viewer
 TRAIL_POINTS = 600  # one a control period: a minute at 10 Hz
@@ -39,6 +39,7 @@ GRID_HALF_M = 40.0
 GRID_BELOW_M = 4.0
 GRID_RGBA = (0.25, 0.45, 0.6, 0.6)
 LINE_PX = 2.0
+TRAIL_LIGHTER, DESIRED_LIGHTER = 0.35, 0.6  # mixed with white (auvsim.video.colors.lighter)
 DEGREE = " deg"  # MuJoCo's font is ASCII
 # GLFW key codes (glfw.KEY_*), as the viewer hands them to the key callback
 KEY_RIGHT, KEY_LEFT, KEY_DOWN, KEY_UP, KEY_SPACE = 262, 263, 264, 265, 32
@@ -149,14 +150,20 @@ class TextPoster:
             self._handle.set_texts(texts)
 
 
+def check_options(speed: float, duration_s: float | None) -> None:
+    """The command's numbers, checked before anything loads."""
+    require_range("--speed", speed, MIN_SPEED, MAX_SPEED)
+    if duration_s is not None:
+        require_range("--duration-s", duration_s, 0.0, 1e6, low_open=True, unit="s")
+
+
 class Viewer:
     """The live run, its keys, its text and its geoms, driven by `run()`."""
 
     def __init__(self, live: LiveRun, speed: float = 1.0, duration_s: float | None = None):
+        check_options(speed, duration_s)
         self.live = live
         self.pacer = Pacer(speed)
-        if duration_s is not None:
-            require_range("--duration-s", duration_s, 0.0, 1e6, low_open=True, unit="s")
         self.duration_s = duration_s
         self.keys = KeyQueue()
         self.paused = False
@@ -221,13 +228,14 @@ class Viewer:
         here = self.live.sim.data.qpos[:3].copy()  # now, not at the last control sample
         out = []
         points = [*self.trail, here]
-        trail_rgba = np.array(with_alpha(self.rgba, 0.9))
+        # lighter than the hull, so the hull is the only thing in its own colour
+        trail_rgba = np.array(with_alpha(lighter(self.rgba, TRAIL_LIGHTER), 0.9))
         out += [Connector(line, a, b, trail_rgba, LINE_PX) for a, b in pairwise(points)]
         if math.isfinite(self.live.desired_rad):
             d = self.live.desired_rad
             ahead = S3 @ (3.0 * self.length_m * np.array([math.cos(d), math.sin(d), 0.0]))
-            out.append(Connector(line, here, here + ahead, np.array(lighter(self.rgba, 0.5)),
-                                 LINE_PX))  # fmt: skip
+            rgba = np.array(lighter(self.rgba, DESIRED_LIGHTER))
+            out.append(Connector(line, here, here + ahead, rgba, LINE_PX))
         out += self._grid(*s.position_ned_m)
         return out
 
@@ -273,6 +281,9 @@ class Viewer:
                 show_left_ui=False, show_right_ui=False,
             )  # fmt: skip
             window_threads = set(threading.enumerate()) - before
+            print(f"view: {live.scenario.name} with {live.controller_name} on "
+                  f"{live.vehicle.name}; close the window or press Ctrl-C to stop",
+                  file=sys.stderr, flush=True)  # fmt: skip
             self._texts = TextPoster(handle)
             try:
                 self._aim(handle)
@@ -315,7 +326,6 @@ class Viewer:
     def _frame_if_due(self, handle) -> None:
         t = self.live.sim.data.time
         if t + 1e-9 >= self._next_frame and handle.is_running():
-            self._next_frame = t + self.pacer.speed / FRAMES_PER_S
             self._frame(handle)
 
     def _frame(self, handle, paced: bool = True) -> None:
@@ -329,5 +339,5 @@ class Viewer:
             self.live.start()
             self.trail.clear()
             self.pacer.start(d.time)
-            self._next_frame = 0.0
         self._last_time = d.time
+        self._next_frame = d.time + self.pacer.speed / FRAMES_PER_S
