@@ -7,7 +7,7 @@ BIN    := $(VENV)/bin
 MAIN_STAMP := $(VENV)/.main-stamp
 TEST_STAMP := $(VENV)/.test-stamp
 
-.PHONY: setup setup-test paper paper-quick test lint bench models lock clean
+.PHONY: setup setup-test setup-system paper paper-quick test lint bench models lock clean
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -25,7 +25,28 @@ $(TEST_STAMP): pyproject.toml requirements/test.lock | $(BIN)/python
 
 setup: $(MAIN_STAMP)
 
-setup-test: $(TEST_STAMP)
+setup-test: setup-system $(TEST_STAMP)
+
+## The Debian packages the viewer's tests need (tests/test_viewer.py): an X server (Xvfb), a
+## key sender (xdotool) and the X and GL libraries that MuJoCo's GLFW window loads (GLFW itself
+## comes with the glfw wheel). Installed only where apt-get exists, as root, and only those
+## missing; elsewhere it says what to install and the Xvfb tests skip.
+SYSTEM_PACKAGES := xvfb xdotool libgl1 libglx-mesa0 libgl1-mesa-dri libegl1 libx11-6 \
+	libxrandr2 libxinerama1 libxcursor1 libxi6
+setup-system:
+	@missing=$$(for p in $(SYSTEM_PACKAGES); do \
+		dpkg-query -W -f='$${Status}' $$p 2>/dev/null | grep -q 'ok installed' || echo $$p; \
+	done); \
+	if [ -z "$$missing" ]; then exit 0; fi; \
+	if command -v apt-get >/dev/null 2>&1 && [ "$$(id -u)" = 0 ]; then \
+		echo "setup-system: installing $$missing"; \
+		{ apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq \
+			--no-install-recommends $$missing >/dev/null; } \
+		|| echo "setup-system: apt-get failed; the viewer's window tests will skip"; \
+	else \
+		echo "setup-system: missing Debian packages: $$missing (as root: apt-get install" \
+			"$$missing); the viewer's window tests will skip"; \
+	fi
 
 ## The main job: every paper scenario for every controller -> renders/paper/report.md
 ## (--force: it replaces its own earlier result; a folder with anything else is still refused)
