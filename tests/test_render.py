@@ -467,3 +467,15 @@ def test_top_view_frames_the_paths_between_text_box_and_scale_bar(remus, tmp_pat
     margin = (height - top_px - bottom_px) - (rows.max() - rows.min())
     assert margin == pytest.approx(0.15 * (rows.max() - rows.min()), rel=1e-6)
     assert rows.min() - top_px == pytest.approx(height - bottom_px - rows.max(), abs=1e-6)
+
+
+def test_top_view_of_a_large_run_shows_the_seabed(remus, gl, tmp_path):
+    """A 186 m x 186 m track puts the top camera about 300 m up. MuJoCo hides what lies beyond
+    about 0.7 of the far plane behind the skybox, so a far plane a fixed 100 m beyond the
+    camera's height showed only water. The seabed's red is that of its texture (about 0.3 x 255
+    lit), the water's deep colour has almost none (WATER_DEEP_RGB)."""
+    record = north_then_east(4.0, speed_mps=93.0)
+    path = render_trajectory_video(remus, record, tmp_path / "top.mp4", camera="top", width=160,
+                                   height=120, fps=1, show_progress=False)  # fmt: skip
+    middle = mediapy.read_video(path)[:, 40:80, 40:120].astype(float)
+    assert np.all(middle[..., 0].mean(axis=(1, 2)) > 30.0)  # water: about 1

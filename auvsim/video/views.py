@@ -20,6 +20,12 @@ CHASE_ELEVATION_DEG = -14.0  # looking down a little
 CHASE_SMOOTHING_S = 1.0  # time constant of the camera following the heading (sim seconds)
 TOP_MARGIN = 1.15  # the top view frames the whole path with this much room
 TOP_MIN_SIZE_M = 12.0
+# MuJoCo draws the skybox at about 0.7 of the far plane from the camera and hides whatever lies
+# beyond it (measured: a seabed straight below disappears once it is farther than 0.70 zfar;
+# tests/test_render.py). Nothing beyond the fog's end shows anyway, so the far plane is set at
+# twice that: a fixed margin (100 m beyond the top camera's height) hid the seabed of any view
+# from higher than about 220 m, a track of some 130 m and more.
+FAR_PLANE_PER_FOG_END = 2.0
 
 
 @dataclass(frozen=True)
@@ -73,7 +79,8 @@ def _chase_view(job: RenderJob) -> View:
         # MuJoCo's free camera looks along its azimuth, counter-clockwise from north about
         # up; a heading is clockwise from north.
         azimuth_deg=-np.degrees(heading), elevation_deg=CHASE_ELEVATION_DEG,
-        fog=Fog(float(distance.min()), far + 27.0), zfar_m=far + 60.0, tolerance_m=0.02,
+        fog=Fog(float(distance.min()), far + 27.0),
+        zfar_m=FAR_PLANE_PER_FOG_END * (far + 27.0), tolerance_m=0.02,
         desired_m=3.0 * length, arrow_m=0.6 * length, marker_m=0.0, current_ne_m=None,
         lift_m=0.45 * length, note="", metres_per_px=None,
     )  # fmt: skip
@@ -109,7 +116,7 @@ def _top_view(job: RenderJob, text_top: float, bar_bottom: float) -> View:
         distance_m=np.full(n, height),
         # Looking straight down with azimuth 0, the image's up is north and its right east.
         azimuth_deg=np.zeros(n), elevation_deg=-90.0,
-        fog=Fog(height, height + 20.0), zfar_m=height + 100.0,
+        fog=Fog(height, height + 20.0), zfar_m=FAR_PLANE_PER_FOG_END * (height + 20.0),
         tolerance_m=seen[0] / 2000, desired_m=seen[0] / 8, arrow_m=seen[0] / 6,
         # From high above the hull is tiny: an arrow marks each vehicle.
         marker_m=seen[0] / 14, current_ne_m=corner,
