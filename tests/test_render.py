@@ -479,3 +479,24 @@ def test_top_view_of_a_large_run_shows_the_seabed(remus, gl, tmp_path):
                                    height=120, fps=1, show_progress=False)  # fmt: skip
     middle = mediapy.read_video(path)[:, 40:80, 40:120].astype(float)
     assert np.all(middle[..., 0].mean(axis=(1, 2)) > 30.0)  # water: about 1
+
+
+def test_render_off_a_terminal_prints_progress_lines(gl, tmp_path):
+    """Off a terminal (a log, CI) `auvsim render` says how far it is, a line every
+    AUVSIM_PROGRESS_EVERY_S, as the other long commands do, and a last line at the end."""
+    import os
+    import subprocess
+    import sys
+
+    npz = tmp_path / "trajectory.npz"
+    np.savez(npz, **north_then_east(1.0).columns)
+    proc = subprocess.run(
+        [sys.executable, "-m", "auvsim.cli", "render", str(npz), "--out", str(tmp_path / "v.mp4"),
+         "--width", "32", "--height", "24", "--fps", "10", "--vehicle", "remus100"],
+        capture_output=True, text=True, env={**os.environ, "AUVSIM_PROGRESS_EVERY_S": "0"},
+        timeout=300,
+    )  # fmt: skip
+    assert proc.returncode == 0, proc.stderr
+    lines = proc.stderr.splitlines()
+    assert len(lines) >= 2 and all(x.startswith("render: ") for x in lines), proc.stderr
+    assert lines[-1].startswith("render: 11/11 frames (100 %)")  # 1 s at 10 fps: 11 frames

@@ -1,18 +1,17 @@
 """MP4 encoding of the frames: the ffmpeg of imageio-ffmpeg, a file that appears only when
-complete, and a progress bar."""
+complete, and the progress of the frames."""
 
 import os
-import sys
 import tempfile
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
-from tqdm import tqdm
 
 from auvsim.errors import AuvsimError
 from auvsim.outputs import publish
+from auvsim.progress import Progress
 
 
 def use_imageio_ffmpeg() -> None:
@@ -68,7 +67,12 @@ def _ffmpeg_failure(path: Path) -> Iterator[None]:
         raise AuvsimError(f"writing {path} failed: {exc}") from None
 
 
-def progress(total: int, show: bool) -> tqdm:
-    """A bar of frames on stderr, shown only when asked and stderr is a terminal."""
-    return tqdm(total=total, unit="frame", desc="render", leave=False,
-                disable=not (show and sys.stderr.isatty()))  # fmt: skip
+@contextmanager
+def progress(total: int, show: bool) -> Iterator[Callable[[], None]]:
+    """Frames done, on stderr when asked (auvsim.progress: a bar on a terminal, elsewhere a
+    line every AUVSIM_PROGRESS_EVERY_S); yields the call that counts one frame."""
+    if not show:
+        yield lambda: None
+        return
+    with Progress(total, "render", "frames") as frames:
+        yield frames.advance

@@ -59,8 +59,8 @@ def render_trajectory_video(
 
     camera "chase" follows behind and above the vehicle, "top" looks straight down with north
     up and east to the right, framing the whole path. speed > 1 plays the run faster.
-    desired_path is a sequence of (north, east) points in metres. show_progress shows a
-    progress bar when stderr is a terminal.
+    desired_path is a sequence of (north, east) points in metres. show_progress reports the
+    frames on stderr (a bar on a terminal, else a line every AUVSIM_PROGRESS_EVERY_S).
     """
     colors = {vehicle.name: tuple(vehicle.spec.rgba)}
     job = prepare_job(
@@ -134,7 +134,7 @@ def render_job(job: RenderJob, stats: RenderStats | None = None) -> Path:
         frame = np.empty((job.height, job.width, 3), dtype=np.uint8)
         done = np.searchsorted(trails.static_done_s, job.times_s, side="right")
         with atomic_video(job.path, (job.height, job.width), job.fps) as add_frame, \
-                progress(len(job.times_s), job.show_progress) as bar_of_frames:  # fmt: skip
+                progress(len(job.times_s), job.show_progress) as frame_done:  # fmt: skip
             stats.setup_s += time.perf_counter() - t0
             for k in range(len(job.times_s)):
                 t1 = time.perf_counter()
@@ -158,7 +158,7 @@ def render_job(job: RenderJob, stats: RenderStats | None = None) -> Path:
                 add_frame(frame)
                 stats.render_s += t2 - t1
                 stats.encode_s += time.perf_counter() - t2
-                bar_of_frames.update()
+                frame_done()
             t3 = time.perf_counter()
         stats.encode_s += time.perf_counter() - t3  # ffmpeg finishing the file
         stats.frames += len(job.times_s)
