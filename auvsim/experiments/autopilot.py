@@ -3,9 +3,35 @@
 import math
 from collections.abc import Callable
 
+from auvsim.errors import InputError
 from auvsim.sim.sample import Sample
 from auvsim.vehicles.vehicle import Vehicle
 from controllers import HeadingController
+
+# The units of the registered controllers' inner signals (controllers/*.py; docs/controllers.md),
+# in their internal frame (heading-positive: a positive rudder turns the heading up). A signal
+# is recorded as the column ctrl_<name>_<unit>. The ESO's z3 estimates the total disturbance f
+# of psi_ddot = f + b0 u, so it and u0 (which z3 is subtracted from) are accelerations; phi is
+# MFAC's pseudo-partial derivative, heading per rudder; a is the fuzzy factor of rho.
+SIGNAL_UNITS = {
+    "e": "rad", "u": "rad", "p": "rad", "i": "rad", "d": "rad",  # error, command, PID terms
+    "v1": "rad", "v2": "rad_s",  # tracking differentiator
+    "z1": "rad", "z2": "rad_s", "z3": "rad_s2", "u0": "rad_s2",  # ESO and ADRC's law
+    "phi": "rad_per_rad", "y": "rad", "y_ref": "rad", "u_mfac": "rad",  # MFAC
+    "a": "nondim", "delta_a": "nondim",  # the fuzzy factor and its last change
+}  # fmt: skip
+
+
+def signal_column(name: str, controller: object) -> str:
+    """The record's column of a controller's inner signal: its unit from the controller's own
+    `signal_units` mapping if it has one, else SIGNAL_UNITS; refused without a unit."""
+    unit = getattr(controller, "signal_units", {}).get(name) or SIGNAL_UNITS.get(name)
+    if unit is None:
+        raise InputError(
+            f"controller signal {name!r} has no unit: give the controller a `signal_units` "
+            f"dict {{signal: unit}} (e.g. {{{name!r}: 'rad'}}); known: {', '.join(SIGNAL_UNITS)}"
+        )
+    return f"ctrl_{name}_{unit}"
 
 
 def rudder_sign(vehicle: Vehicle) -> int:
@@ -46,6 +72,8 @@ class HeadingAutopilot:
         """Desired heading and the controller's inner signals, for the trajectory record."""
         out = dict(self._last)
         for k, v in self.controller.signals.items():
-            name = self._names.get(k) or self._names.setdefault(k, f"ctrl_{k}")
+            name = self._names.get(k)
+            if name is None:  # made once a signal
+                name = self._names[k] = signal_column(k, self.controller)
             out[name] = v
         return out

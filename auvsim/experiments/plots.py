@@ -117,7 +117,7 @@ def td_figure(traj: Trajectory, path: Path) -> Path:
     fig, ax = plt.subplots(figsize=(7, 4))
     t = traj["t_s"]
     ax.plot(t, traj["desired_heading_deg"], "k--", label="desired heading")
-    ax.plot(t, np.degrees(traj["ctrl_v1"]), color="tab:green", label="TD output v1")
+    ax.plot(t, np.degrees(traj["ctrl_v1_rad"]), color="tab:green", label="TD output v1")
     ax.set_xlim(0, 40)
     ax.set_xlabel("time (s)")
     ax.set_ylabel("heading (deg)")
@@ -135,7 +135,8 @@ def eso_figure(traj: Trajectory, b0: float, rudder_sign: int, path: Path) -> Pat
     f_true = np.gradient(r, t) - b0 * rudder_sign * np.radians(traj["rudder_deg"])
     fig, ax = plt.subplots(figsize=(7, 4))
     ax.plot(t, np.degrees(f_true), color="k", lw=1, label="true total disturbance")
-    ax.plot(t, np.degrees(traj["ctrl_z3"]), color="tab:green", lw=1.2, label="ESO estimate z3")
+    z3 = np.degrees(traj["ctrl_z3_rad_s2"])
+    ax.plot(t, z3, color="tab:green", lw=1.2, label="ESO estimate z3")
     ax.set_xlim(0, 60)
     ax.set_xlabel("time (s)")
     ax.set_ylabel("disturbance (deg/s^2)")
