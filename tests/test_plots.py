@@ -49,3 +49,39 @@ def test_tracking_figures_have_an_error_panel():
     expected = pid["desired_heading_deg"] - pid["heading_unwrapped_deg"]
     assert np.allclose(errors[0].get_ydata(), expected)
     assert len(heading_axes(runs, "test").axes) == 2
+
+
+def long_straight_run() -> "Trajectory":
+    """500 m north with 5 m of drift east: the shape that squeezed the track panel."""
+    from auvsim.sim.trajectory import Trajectory
+
+    t = np.arange(0.0, 334.0, 1.0)
+    zeros = np.zeros_like(t)
+    return Trajectory({
+        "t_s": t, "x_m": 1.5 * t, "y_m": 5.0 * t / t[-1], "z_m": zeros + 10.0,
+        "heading_unwrapped_deg": zeros, "desired_heading_deg": zeros, "rudder_deg": zeros,
+        "rudder_cmd_deg": zeros, "pitch_deg": zeros,
+    }, {})  # fmt: skip
+
+
+def test_the_track_panel_keeps_its_size_for_a_long_thin_track(tmp_path, monkeypatch):
+    """North up at equal scale, the track's panel stays a large box (the limits widen to keep
+    the scale equal, not the box narrowing to a sliver): at least a third of the figure's
+    width and half its height."""
+    from auvsim.experiments import plots
+
+    figures = []
+    monkeypatch.setattr(plots.plt, "close", figures.append)
+    plots.run_figure(long_straight_run(), tmp_path / "run.png")
+    fig = figures[0]
+    fig.canvas.draw()
+    (track,) = [ax for ax in fig.axes if ax.get_xlabel() == "east (m)"]
+    box = track.get_position()
+    assert box.width >= 1 / 3 and box.height >= 0.5, box
+    # equal scale: a metre east is as long on the page as a metre north (matplotlib leaves a
+    # mismatch under 0.5 % alone)
+    width_in, height_in = fig.get_size_inches() * (box.width, box.height)
+    (x0, x1), (y0, y1) = track.get_xlim(), track.get_ylim()
+    assert width_in / (x1 - x0) == pytest.approx(height_in / (y1 - y0), rel=0.006)
+    # and the whole track is in view
+    assert x0 <= 0.0 and x1 >= 5.0 and y0 <= 0.0 and y1 >= 1.5 * 333

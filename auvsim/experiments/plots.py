@@ -202,7 +202,14 @@ def run_figure(traj: Trajectory, path: Path, title: str = "") -> Path:
     """One run at a glance: heading (and the desired heading if recorded), rudder, the track
     north-up, depth and pitch. The format follows the file's suffix (PNG, SVG or PDF); the file
     appears whole or not at all."""
-    fig, ((ah, at), (ar, ad)) = plt.subplots(2, 2, figsize=(11, 7))
+    # The track has a column of its own beside the three time series, and keeps its equal
+    # scale by widening its limits, not by shrinking its box: in a quarter of the figure a
+    # long straight run was drawn in a sliver a few pixels wide.
+    fig, axes = plt.subplot_mosaic(
+        [["heading", "track"], ["rudder", "track"], ["depth", "track"]],
+        figsize=(13, 8), width_ratios=(1.2, 1.0),
+    )  # fmt: skip
+    ah, ar, ad, at = (axes[k] for k in ("heading", "rudder", "depth", "track"))
     t = traj["t_s"]
     ah.plot(t, traj["heading_unwrapped_deg"], lw=1.2, label="heading")
     if "desired_heading_deg" in traj.columns:
@@ -213,7 +220,8 @@ def run_figure(traj: Trajectory, path: Path, title: str = "") -> Path:
     ar.set(ylabel="rudder (deg; + turns to port)", xlabel="time (s)")
     at.plot(traj["y_m"], traj["x_m"], lw=1.2)
     at.plot(traj["y_m"][:1], traj["x_m"][:1], "go", label="start")
-    at.set(xlabel="east (m)", ylabel="north (m)", aspect="equal")
+    at.set(xlabel="east (m)", ylabel="north (m)")
+    at.set_aspect("equal", adjustable="datalim")
     ad.plot(t, traj["z_m"], lw=1.2, color="tab:brown", label="depth")
     ad.invert_yaxis()
     ad.set(ylabel="depth (m)", xlabel="time (s)")
