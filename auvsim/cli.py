@@ -20,6 +20,7 @@ from auvsim.outputs import (
 )
 from auvsim.progress import Progress
 from auvsim.vehicles.catalog import DEFAULT_VEHICLE, available_vehicles
+from auvsim.video.backend import check_mujoco_gl
 from auvsim.video.command import add_render_parser
 from auvsim.video.defaults import DEFAULT_FPS, DEFAULT_HEIGHT_PX, DEFAULT_WIDTH_PX
 from auvsim.viewer.command import add_view_parser
@@ -621,6 +622,7 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
+        check_mujoco_gl()  # before anything imports MuJoCo, which raises on a bad value
         return args.func(args)
     except AuvsimError as exc:
         print(f"auvsim: error: {exc}", file=sys.stderr)

@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 from auvsim.experiments.plots import LABELS, heading_axes
+from auvsim.sim.trajectory import Trajectory
 
 
 def step_runs() -> dict[str, dict[str, np.ndarray]]:
@@ -51,10 +52,8 @@ def test_tracking_figures_have_an_error_panel():
     assert len(heading_axes(runs, "test").axes) == 2
 
 
-def long_straight_run() -> "Trajectory":
+def long_straight_run() -> Trajectory:
     """500 m north with 5 m of drift east: the shape that squeezed the track panel."""
-    from auvsim.sim.trajectory import Trajectory
-
     t = np.arange(0.0, 334.0, 1.0)
     zeros = np.zeros_like(t)
     return Trajectory({

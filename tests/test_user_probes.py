@@ -319,3 +319,18 @@ def test_light_commands_load_no_physics(argv):
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT)
     assert done.returncode == 0, done.stderr
     assert done.stdout.strip().splitlines()[-1] == "[]"
+
+
+@pytest.mark.parametrize("value", ["foo", "EGLL"])
+def test_an_unknown_mujoco_gl_is_a_clear_error(value, tmp_path):
+    """MuJoCo itself raises a RuntimeError on import: the command names the values instead."""
+    proc = subprocess.run(
+        [sys.executable, "-m", "auvsim.cli", "simulate", "--duration-s", "1",
+         "--out", str(tmp_path / "o")],
+        capture_output=True, text=True, env={**os.environ, "MUJOCO_GL": value},
+    )  # fmt: skip
+    assert proc.returncode == 2, proc.stderr
+    assert "Traceback" not in proc.stderr
+    assert f"MUJOCO_GL={value!r}" in proc.stderr
+    assert all(name in proc.stderr for name in ("egl", "osmesa", "glfw"))
+    assert not (tmp_path / "o").exists()

@@ -20,9 +20,16 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-from auvsim.errors import AuvsimError
+from auvsim.errors import AuvsimError, InputError
 
 PACKAGES = {"egl": "libegl1 libopengl0 libgl1-mesa-dri", "osmesa": "libosmesa6"}
+# What MuJoCo 4's `import mujoco` accepts in MUJOCO_GL on Linux (its rendering/classic/
+# gl_context.py; any other value makes the import raise a RuntimeError), its own spellings of
+# "the default" and "no GL" included.
+MUJOCO_GL_ACCEPTED = frozenset({
+    "egl", "osmesa", "glfw", "glx", "", "enable", "enabled", "on", "true", "1",
+    "disable", "disabled", "off", "false", "0",
+})  # fmt: skip
 BACKENDS = ("egl", "osmesa")  # tried in this order
 
 
@@ -32,6 +39,20 @@ class GLUnavailable(AuvsimError):
 
 class NoGLBackend(AuvsimError):
     """No GL backend can create an off-screen context, here or in a subprocess."""
+
+
+def check_mujoco_gl(environ: "os._Environ[str] | dict[str, str]" = os.environ) -> None:
+    """Refuse an MUJOCO_GL that MuJoCo would fail to import with, naming the useful values
+    (checked on Linux, where these are MuJoCo's; elsewhere MuJoCo's own list applies)."""
+    value = environ.get("MUJOCO_GL")
+    if value is None or not sys.platform.startswith("linux"):
+        return
+    if value.strip().lower() not in MUJOCO_GL_ACCEPTED:
+        raise InputError(
+            f"MUJOCO_GL={value!r} is not a GL backend MuJoCo knows: use egl (off-screen, the "
+            "default), osmesa (off-screen in software) or glfw (a window on a display), or "
+            "unset it"
+        )
 
 
 def loaded_backend() -> str:
