@@ -369,6 +369,7 @@ def load_tuned_output(path: Path) -> dict:
 
 def cmd_tune(a: argparse.Namespace) -> int:
     import controllers
+    from auvsim.experiments.scenarios import load_scenario
     from auvsim.experiments.tuned import tuned_file
     from auvsim.experiments.tuning import TuningSetup, tune_all, write_tuned
 
@@ -383,6 +384,7 @@ def cmd_tune(a: argparse.Namespace) -> int:
     require_workers(a.workers)
     # the workers load the vehicle from its folder: a user's folder, not the shipped namesake
     setup = TuningSetup(str(vehicle.folder), a.profile, a.budget, a.initial, a.seed, a.scenario)
+    load_scenario(setup.scenario_name)  # a bad --scenario stops here, not in the workers
     out = tuned_file() if a.install else a.out
     load_tuned_output(out)
     out.parent.mkdir(parents=True, exist_ok=True)

@@ -231,3 +231,24 @@ def test_screened_out_points_do_not_count_against_the_budget(tmp_path, monkeypat
     simulated = [b for b in asked if b <= 0.02]
     assert len(simulated) == 20 == result["evaluations"]
     assert result["screened_out"] == len(asked) - 20 > 0
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [(["--budget", "0"], "initial (64) must be in [2, budget = 0)"),
+     (["--budget", "10", "--initial", "1"], "initial (1) must be in [2, budget = 10)"),
+     (["--scenario", "no_such_scenario"], "no_such_scenario")],
+)  # fmt: skip
+def test_tune_checks_every_input_before_it_starts(args, message, tmp_path):
+    """A bad number or scenario is refused before the start line: nothing says it began."""
+    import subprocess
+    import sys
+
+    proc = subprocess.run(
+        [sys.executable, "-m", "auvsim.cli", "tune", "--out", str(tmp_path / "t.toml"), *args],
+        capture_output=True, text=True, timeout=300,
+    )  # fmt: skip
+    assert proc.returncode == 2, proc.stderr
+    assert message in proc.stderr
+    assert proc.stderr.startswith("auvsim: error: "), proc.stderr
+    assert list(tmp_path.iterdir()) == []

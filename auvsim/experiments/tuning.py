@@ -78,6 +78,19 @@ class TuningSetup:
     seed: int = 0
     scenario: str | None = None  # default: the profile's tuning scenario
 
+    def __post_init__(self) -> None:
+        # checked when the setup is made, before anything starts (auvsim tune prints a start
+        # line only after)
+        for name in ("budget", "initial"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int):
+                raise InputError(f"tuning: {name} must be a whole number, got {value!r}")
+        if self.initial >= self.budget or self.initial < 2:
+            raise InputError(
+                f"tuning: initial ({self.initial}) must be in [2, budget = {self.budget}) "
+                "(--initial, --budget)"
+            )
+
     @property
     def scenario_name(self) -> str:
         if self.scenario is not None:
@@ -199,10 +212,6 @@ def tune_controller(
     progress: Callable[[str, int, float], None] | None = None,
     base_parameters: dict[str, float] | None = None,
 ) -> dict:
-    if setup.initial >= setup.budget or setup.initial < 2:
-        raise InputError(
-            f"tuning: initial ({setup.initial}) must be in [2, budget = {setup.budget})"
-        )
     vehicle = load_vehicle(setup.vehicle)
     scenario = load_scenario(setup.scenario_name)
     plant = screen_plant(vehicle, scenario)
