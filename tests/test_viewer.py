@@ -353,18 +353,23 @@ def test_the_window_shows_the_vehicle_in_its_colour(xserver, sailfish):
         proc.communicate(timeout=60)
 
 
-@needs_xvfb
-def test_keys_in_the_window_move_the_set_points(xserver):
+def press(display: str, *keys: str) -> None:
+    """Keys typed into the viewer's window (X test events to the focused window)."""
     if shutil.which("xdotool") is None:
         pytest.skip("xdotool is not installed (make setup-system installs it)")
-    proc = start_view(xserver, ["heading_change", "--controller", "pid", "--duration-s", "20"])
-    wait_for_window(proc)
-    env = {**os.environ, "DISPLAY": xserver}
+    env = {**os.environ, "DISPLAY": display}
     found = subprocess.run(["xdotool", "search", "--sync", "--name", "MuJoCo"], env=env,
                            capture_output=True, text=True, timeout=60)  # fmt: skip
-    win = found.stdout.split()[0]
-    subprocess.run(["xdotool", "windowfocus", "--sync", win, "key", "Up", "key", "Up",
-                    "key", "Right"], env=env, check=True, timeout=60)  # fmt: skip
+    typed = [word for key in keys for word in ("key", key)]
+    subprocess.run(["xdotool", "windowfocus", "--sync", found.stdout.split()[0], *typed],
+                   env=env, check=True, timeout=60)  # fmt: skip
+
+
+@needs_xvfb
+def test_keys_in_the_window_move_the_set_points(xserver):
+    proc = start_view(xserver, ["heading_change", "--controller", "pid", "--duration-s", "20"])
+    wait_for_window(proc)
+    press(xserver, "Up", "Up", "Right")
     out, err = proc.communicate(timeout=120)
     assert proc.returncode == 0, err
     summary = json.loads(out)
@@ -374,6 +379,24 @@ def test_keys_in_the_window_move_the_set_points(xserver):
     assert summary["desired_heading_deg"] == pytest.approx(30.0 + HEADING_STEP_DEG)
     # paced: never ahead of the wall clock (under load it may be behind)
     assert summary["real_time_factor"] <= 1.05
+
+
+@needs_xvfb
+def test_backspace_restarts_the_run(xserver):
+    """MuJoCo's reset key: the run starts again from the scenario's state, set points too,
+    and runs its whole duration from there, whole control periods only."""
+    proc = start_view(xserver, ["heading_change", "--controller", "pid", "--duration-s", "12"])
+    wait_for_window(proc)
+    press(xserver, "Up")
+    time.sleep(3.0)
+    press(xserver, "BackSpace")
+    start = time.monotonic()
+    out, err = proc.communicate(timeout=120)
+    assert proc.returncode == 0, err
+    summary = json.loads(out)
+    assert summary["t_s"] == pytest.approx(12.0, abs=1e-9)
+    assert summary["depth_set_m"] == load_scenario("heading_change").depth_m
+    assert time.monotonic() - start > 12.0 / 1.05  # the 12 s ran after the restart
 
 
 @needs_xvfb

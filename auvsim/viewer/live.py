@@ -98,9 +98,10 @@ class LiveRun:
         self.holds.depth_m = depth
 
     # -- stepping ----------------------------------------------------------------------------
-    def step(self, after_physics_step: Callable[[], None] | None = None) -> Sample:
+    def step(self, after_physics_step: Callable[[], bool] | None = None) -> Sample:
         """One control period from the current sample; after_physics_step is called after
-        each physics step (the viewer draws there). Returns the next sample."""
+        each physics step (the viewer draws there), and a true return ends the period there
+        (the run was restarted). Returns the next sample."""
         sim, s = self.sim, self.sample
         sim.check(s)
         asked = self.autopilot(s)
@@ -112,7 +113,7 @@ class LiveRun:
         for rudder, stern_plane in schedule.tolist():
             ctrl[ir], ctrl[isp] = rudder, stern_plane
             mujoco.mj_step(sim.model, sim.data)
-            if after_physics_step is not None:
-                after_physics_step()
+            if after_physics_step is not None and after_physics_step():
+                break
         self.sample = sim.sample()
         return self.sample

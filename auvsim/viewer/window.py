@@ -47,6 +47,7 @@ KEYS_HELP = (
     f"Left / Right   desired heading -/+ {HEADING_STEP_DEG:g}{DEGREE}\n"
     f"Up / Down      depth -/+ {DEPTH_STEP_M:g} m\n"
     "Space          pause\n"
+    "Backspace      restart\n"
     "mouse          orbit, zoom (the camera follows the vehicle)"
 )
 
@@ -323,21 +324,24 @@ class Viewer:
             cam.elevation = CHASE_ELEVATION_DEG
             cam.azimuth = -math.degrees(self.live.sample.heading_rad)
 
-    def _frame_if_due(self, handle) -> None:
+    def _frame_if_due(self, handle) -> bool:
         t = self.live.sim.data.time
-        if t + 1e-9 >= self._next_frame and handle.is_running():
-            self._frame(handle)
+        return t + 1e-9 >= self._next_frame and handle.is_running() and self._frame(handle)
 
-    def _frame(self, handle, paced: bool = True) -> None:
+    def _frame(self, handle, paced: bool = True) -> bool:
+        """Draw and hand the state to the viewer; True if the viewer reset it (Backspace) and
+        the run was restarted."""
         d = self.live.sim.data
         if paced:
             self.pacer.wait(d.time)
         self.draw(handle, self._texts)
         handle.sync()
-        if d.time < self._last_time - 1e-9:  # the viewer reset the data (Backspace): restart
+        restarted = d.time < self._last_time - 1e-9
+        if restarted:  # the viewer reset the data (its Backspace): the run from its start
             self.pacer.stop(self._last_time)
             self.live.start()
             self.trail.clear()
             self.pacer.start(d.time)
         self._last_time = d.time
         self._next_frame = d.time + self.pacer.speed / FRAMES_PER_S
+        return restarted
