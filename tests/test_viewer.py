@@ -293,15 +293,28 @@ def xserver():
     proc.wait(timeout=10)
 
 
-def start_view(display, args):
-    env = {**os.environ, "DISPLAY": display}
-    return subprocess.Popen(
-        [sys.executable, "-m", "auvsim.cli", "view", *args], env=env, cwd=ROOT,
-        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-        # a shell's background job (CI may run so) ignores SIGINT, and a child inherits that:
-        # give the command the terminal's default, as a user's Ctrl-C meets it
-        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
-    )  # fmt: skip
+@pytest.fixture
+def start_view():
+    """Starts `auvsim view` on a display; whatever is still running at the end is killed."""
+    started = []
+
+    def start(display, args):
+        env = {**os.environ, "DISPLAY": display}
+        proc = subprocess.Popen(
+            [sys.executable, "-m", "auvsim.cli", "view", *args], env=env, cwd=ROOT,
+            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+            # a shell's background job (CI may run so) ignores SIGINT, and a child inherits
+            # that: give the command the terminal's default, as a user's Ctrl-C meets it
+            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+        )  # fmt: skip
+        started.append(proc)
+        return proc
+
+    yield start
+    for proc in started:
+        if proc.poll() is None:
+            proc.kill()
+            proc.communicate(timeout=30)
 
 
 def wait_for_window(proc) -> None:
@@ -328,29 +341,25 @@ def grab(display) -> np.ndarray:
 
 
 @needs_xvfb
-def test_the_window_shows_the_vehicle_in_its_colour(xserver, sailfish):
+def test_the_window_shows_the_vehicle_in_its_colour(xserver, sailfish, start_view):
     proc = start_view(xserver, ["heading_change", "--controller", "pid", "--duration-s", "40"])
-    try:
-        wait_for_window(proc)
-        rgba = sailfish.model.geom_rgba[sailfish.model.geom("hull").id]
-        best, frame = 0, None
-        deadline = time.monotonic() + 60
-        while time.monotonic() < deadline and best < 1000:
-            time.sleep(0.5)
-            image = grab(xserver)
-            count = hull_pixels(image, rgba)
-            if count > best:
-                best, frame = count, image
-        assert frame is not None, "the screen stayed without the vehicle's colour"
-        # not blank: a good share of the screen drawn, in many colours
-        drawn = frame[..., :3].sum(axis=2) > 30
-        assert drawn.mean() > 0.01  # a black background: grid, hull and text are a few %
-        assert len(np.unique(frame.reshape(-1, frame.shape[-1]), axis=0)) > 50
-        # the hull: about 150 x 25 pixels at 2.4 hull lengths in this window
-        assert best >= 1000, f"{best} pixels in the hull's colour"
-    finally:
-        proc.send_signal(signal.SIGINT)
-        proc.communicate(timeout=60)
+    wait_for_window(proc)
+    rgba = sailfish.model.geom_rgba[sailfish.model.geom("hull").id]
+    best, frame = 0, None
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline and best < 1000:
+        time.sleep(0.5)
+        image = grab(xserver)
+        count = hull_pixels(image, rgba)
+        if count > best:
+            best, frame = count, image
+    assert frame is not None, "the screen stayed without the vehicle's colour"
+    # not blank: a good share of the screen drawn, in many colours
+    drawn = frame[..., :3].sum(axis=2) > 30
+    assert drawn.mean() > 0.01  # a black background: grid, hull and text are a few %
+    assert len(np.unique(frame.reshape(-1, frame.shape[-1]), axis=0)) > 50
+    # the hull: about 150 x 25 pixels at 2.4 hull lengths in this window
+    assert best >= 1000, f"{best} pixels in the hull's colour"
 
 
 def press(display: str, *keys: str) -> None:
@@ -366,7 +375,7 @@ def press(display: str, *keys: str) -> None:
 
 
 @needs_xvfb
-def test_keys_in_the_window_move_the_set_points(xserver):
+def test_keys_in_the_window_move_the_set_points(xserver, start_view):
     proc = start_view(xserver, ["heading_change", "--controller", "pid", "--duration-s", "20"])
     wait_for_window(proc)
     press(xserver, "Up", "Up", "Right")
@@ -382,7 +391,7 @@ def test_keys_in_the_window_move_the_set_points(xserver):
 
 
 @needs_xvfb
-def test_backspace_restarts_the_run(xserver):
+def test_backspace_restarts_the_run(xserver, start_view):
     """MuJoCo's reset key: the run starts again from the scenario's state, set points too,
     and runs its whole duration from there, whole control periods only."""
     proc = start_view(xserver, ["heading_change", "--controller", "pid", "--duration-s", "12"])
@@ -400,7 +409,7 @@ def test_backspace_restarts_the_run(xserver):
 
 
 @needs_xvfb
-def test_ctrl_c_closes_the_window_and_exits_130(xserver):
+def test_ctrl_c_closes_the_window_and_exits_130(xserver, start_view):
     proc = start_view(xserver, ["heading_change", "--controller", "pid"])
     wait_for_window(proc)
     time.sleep(2.0)
