@@ -175,7 +175,7 @@ def test_tune_writes_outside_the_package_by_default():
 def test_tune_refuses_to_replace_a_file_it_did_not_write(tmp_path, capsys):
     foreign = tmp_path / "params.toml"
     foreign.write_text("my = 1\n")
-    refused(["tune", "--controller", "pid", "--budget", "2", "--initial", "1",
+    refused(["tune", "--controller", "pid", "--budget", "3", "--initial", "2",
              "--out", str(foreign)], capsys, "was not written by `auvsim tune`")  # fmt: skip
     assert foreign.read_text() == "my = 1\n"
 

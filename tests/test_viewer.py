@@ -179,7 +179,7 @@ def test_a_pause_is_left_out_of_the_reached_speed():
 
 @pytest.mark.parametrize(("speed", "duration"), [(0.0, None), (1e3, None), (1.0, -1.0)])
 def test_bad_numbers_are_refused_with_their_range(speed, duration):
-    with pytest.raises(InputError, match=r"(--speed|--duration-s) must be in [[(].*[])]"):
+    with pytest.raises(InputError, match=r"(--speed|--duration-s) must be in [(\[].*[)\]]"):
         window.check_options(speed, duration)
 
 
