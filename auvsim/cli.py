@@ -21,8 +21,10 @@ from auvsim.outputs import (
 )
 from auvsim.progress import Progress
 from auvsim.vehicles.catalog import DEFAULT_VEHICLE, available_vehicles
+from auvsim.video.backend import check_mujoco_gl
 from auvsim.video.command import add_render_parser
 from auvsim.video.defaults import DEFAULT_FPS, DEFAULT_HEIGHT_PX, DEFAULT_WIDTH_PX
+from auvsim.viewer.command import add_view_parser
 from auvsim.workers import MAX_WORKERS, SCHEDULER_ENV, require_workers, scheduler_address
 
 if TYPE_CHECKING:
@@ -453,6 +455,7 @@ def load_tuned_output(path: Path) -> dict:
 
 def cmd_tune(a: argparse.Namespace) -> int:
     import controllers
+    from auvsim.experiments.scenarios import load_scenario
     from auvsim.experiments.tuned import tuned_file
     from auvsim.experiments.tuning import TuningSetup, tune_all, write_tuned
 
@@ -467,6 +470,7 @@ def cmd_tune(a: argparse.Namespace) -> int:
     require_workers(a.workers)
     # the workers load the vehicle from its folder: a user's folder, not the shipped namesake
     setup = TuningSetup(str(vehicle.folder), a.profile, a.budget, a.initial, a.seed, a.scenario)
+    load_scenario(setup.scenario_name)  # a bad --scenario stops here, not in the workers
     out = tuned_file() if a.install else a.out
     load_tuned_output(out)
     out.parent.mkdir(parents=True, exist_ok=True)
@@ -727,12 +731,14 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_plot)
 
     add_render_parser(sub)
+    add_view_parser(sub)
     return parser
 
 
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
+        check_mujoco_gl()  # before anything imports MuJoCo, which raises on a bad value
         return args.func(args)
     except AuvsimError as exc:
         print(f"auvsim: error: {exc}", file=sys.stderr)

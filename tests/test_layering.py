@@ -9,6 +9,7 @@ Floors, lowest first (auvsim/*/__init__.py says the same in words):
   video        auvsim.video
   experiments  auvsim.experiments
   envs         auvsim.envs
+  viewer       auvsim.viewer
   cli          auvsim.cli
 A module may import its own floor and those below. `controllers` imports nothing of auvsim and
 no simulator (they must run on a vehicle's computer), and only experiments, envs and the CLI
@@ -23,7 +24,10 @@ import networkx as nx
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
-FLOORS = ("base", "physics", "vehicles", "sim", "navigation", "video", "experiments", "envs", "cli")
+FLOORS = (
+    "base", "physics", "vehicles", "sim", "navigation", "video", "experiments", "envs",
+    "viewer", "cli",
+)
 BASE_MODULES = {
     "auvsim",
     "auvsim.errors",

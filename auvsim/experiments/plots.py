@@ -119,7 +119,7 @@ def td_figure(traj: Trajectory, path: Path) -> Path:
     fig, ax = plt.subplots(figsize=(7, 4))
     t = traj["t_s"]
     ax.plot(t, traj["desired_heading_deg"], "k--", label="desired heading")
-    ax.plot(t, np.degrees(traj["ctrl_v1"]), color="tab:green", label="TD output v1")
+    ax.plot(t, np.degrees(traj["ctrl_v1_rad"]), color="tab:green", label="TD output v1")
     ax.set_xlim(0, 40)
     ax.set_xlabel("time (s)")
     ax.set_ylabel("heading (deg)")
@@ -137,7 +137,8 @@ def eso_figure(traj: Trajectory, b0: float, rudder_sign: int, path: Path) -> Pat
     f_true = np.gradient(r, t) - b0 * rudder_sign * np.radians(traj["rudder_deg"])
     fig, ax = plt.subplots(figsize=(7, 4))
     ax.plot(t, np.degrees(f_true), color="k", lw=1, label="true total disturbance")
-    ax.plot(t, np.degrees(traj["ctrl_z3"]), color="tab:green", lw=1.2, label="ESO estimate z3")
+    z3 = np.degrees(traj["ctrl_z3_rad_s2"])
+    ax.plot(t, z3, color="tab:green", lw=1.2, label="ESO estimate z3")
     ax.set_xlim(0, 60)
     ax.set_xlabel("time (s)")
     ax.set_ylabel("disturbance (deg/s^2)")
@@ -258,7 +259,14 @@ def run_figure(traj: Trajectory, path: Path, title: str = "") -> Path:
     """One run at a glance: heading (and the desired heading if recorded), rudder, the track
     north-up, depth and pitch. The format follows the file's suffix (PNG, SVG or PDF); the file
     appears whole or not at all."""
-    fig, ((ah, at), (ar, ad)) = plt.subplots(2, 2, figsize=(11, 7))
+    # The track has a column of its own beside the three time series, and keeps its equal
+    # scale by widening its limits, not by shrinking its box: in a quarter of the figure a
+    # long straight run was drawn in a sliver a few pixels wide.
+    fig, axes = plt.subplot_mosaic(
+        [["heading", "track"], ["rudder", "track"], ["depth", "track"]],
+        figsize=(13, 8), width_ratios=(1.2, 1.0),
+    )  # fmt: skip
+    ah, ar, ad, at = (axes[k] for k in ("heading", "rudder", "depth", "track"))
     t = traj["t_s"]
     ah.plot(t, traj["heading_unwrapped_deg"], lw=1.2, label="heading")
     if "desired_heading_deg" in traj.columns:
@@ -269,7 +277,8 @@ def run_figure(traj: Trajectory, path: Path, title: str = "") -> Path:
     ar.set(ylabel="rudder (deg; + turns to port)", xlabel="time (s)")
     at.plot(traj["y_m"], traj["x_m"], lw=1.2)
     at.plot(traj["y_m"][:1], traj["x_m"][:1], "go", label="start")
-    at.set(xlabel="east (m)", ylabel="north (m)", aspect="equal")
+    at.set(xlabel="east (m)", ylabel="north (m)")
+    at.set_aspect("equal", adjustable="datalim")
     ad.plot(t, traj["z_m"], lw=1.2, color="tab:brown", label="depth")
     ad.invert_yaxis()
     ad.set(ylabel="depth (m)", xlabel="time (s)")
