@@ -176,11 +176,12 @@ def run_paper(
             _comparison_video(staging, vehicle, results)
         seconds = time.perf_counter() - start
         shown = workers or default_workers()
-        verdicts = write_report(staging, vehicle.name, results, robust, quick, seconds, shown)
         by_key = monte_carlo(every_run, seeded)
         orderings = mc.paper_orderings(by_key, paper_tables())
-        with (staging / "report.md").open("a") as f:  # after the one-seed tables
-            f.write("\n" + mc.paper_section(by_key, paper_tables(), orderings, n))
+        verdicts = write_report(
+            staging, vehicle.name, results, robust, quick, seconds, shown,
+            mc.paper_section(by_key, paper_tables(), orderings, n),
+        )  # fmt: skip
         metrics = {
             "vehicle": vehicle.name,
             "quick": quick,

@@ -147,6 +147,7 @@ def write_report(
     quick: bool,
     seconds: float,
     workers: int,
+    monte_carlo_section: str = "",
 ) -> dict:
     tables = paper_tables()
     labels = tables["controllers"]["labels"]
@@ -178,6 +179,8 @@ def write_report(
     parts.append(physical_section(tables, labels, by_key, quick))
     parts.append(beyond_section(by_key, labels, quick))
     parts.append(robustness_section(by_key, robust, labels))
+    if monte_carlo_section:
+        parts.append(monte_carlo_section)
     parts.append("## Figures\n")
     for fig in sorted((out / "figures").glob("*.png")):
         parts.append(f"![{fig.stem}](figures/{fig.name})\n")
