@@ -106,3 +106,22 @@ def test_a_threaded_rollout_of_a_fresh_mjdata_ends_the_process_with_the_message(
     assert done.returncode != 0
     assert "stepped bare hulls" not in done.stdout
     assert NEEDLE in done.stdout + done.stderr
+
+
+def test_the_callback_reads_mujocos_clock_where_mujoco_keeps_it():
+    """The offset found for mjData.time is where MuJoCo's own stepping advances the clock, for
+    MjData of two different models (one search a process serves them all)."""
+    import ctypes
+
+    from auvsim.physics.native_callback import time_offset
+
+    for xml in ('<mujoco><worldbody><body><freejoint/><geom size="1"/></body></worldbody>'
+                '</mujoco>', '<mujoco><option timestep="0.003"/><worldbody><body><joint/>'
+                '<geom type="capsule" size=".1" fromto="0 0 0 1 0 0"/></body></worldbody></mujoco>'):  # fmt: skip
+        model = mujoco.MjModel.from_xml_string(xml)
+        data = mujoco.MjData(model)
+        offset = time_offset(data)
+        for _ in range(7):
+            mujoco.mj_step(model, data)
+        clock = ctypes.c_double.from_address(data._address + offset).value
+        assert clock == data.time == pytest.approx(7 * model.opt.timestep, rel=1e-12)

@@ -63,36 +63,57 @@ def native_callback():
     return None if entry is None else entry[1]
 
 
+CHUNK_DOUBLES = 32
+MAX_TIME_OFFSET = 1 << 23  # bytes; mjData.time sits about 157 kB in (MuJoCo 4.0.1)
+
+
 _time_offset: list[int] = []
 
 
 def time_offset(data: mujoco.MjData) -> int:
-    """Byte offset of mjData.time in the C struct, found once per process by writing three
-    distinct values to `data.time` and reading the struct back: the Python bindings expose
-    the struct's address but not its layout, and the layout moves between MuJoCo versions.
-    The search reads forward in 4 kB pages and stops at the page that holds the field, so it
-    never reads past the struct (mjData has many fields after `time`)."""
+    """Byte offset of mjData.time in the C struct, found once per process: the Python bindings
+    expose the struct's address but not its layout, which moves between MuJoCo versions.
+
+    With a first probe value in `data.time`, the struct is read forward in chunks of
+    CHUNK_DOUBLES doubles until a chunk holds that value; each such place is confirmed with
+    two more probes. So the search reads at most a chunk (256 bytes) past the field, and mjData
+    has more than that after `time` (energy, then its many array pointers): reading whole
+    4 kB pages ran past the end of the struct's memory in some processes (a segfault)."""
     with _lock:
         if not _time_offset:
             saved = data.time
-            probes = (0.123456789012345, 98765.4321, -3.25e-7)
-            page, found = 512, None  # doubles per page
-            for end in range(page, 1 << 20, page):
-                view = np.frombuffer((ctypes.c_double * end).from_address(data._address),
-                                     dtype=np.float64)  # fmt: skip
-                hits = None
-                for probe in probes:
-                    data.time = probe
-                    here = set(np.flatnonzero(view == probe).tolist())
-                    hits = here if hits is None else hits & here
-                if hits:
-                    found = min(hits) * 8
-                    break
-            data.time = saved
+            first, *others = (0.123456789012345, 98765.4321, -3.25e-7)
+            found = None
+            try:
+                data.time = first
+                for start in range(0, MAX_TIME_OFFSET // 8, CHUNK_DOUBLES):
+                    chunk = _doubles(data._address + 8 * start, CHUNK_DOUBLES)
+                    for i in np.flatnonzero(chunk == first).tolist():
+                        if _holds_time(data, 8 * (start + i), others):
+                            found = 8 * (start + i)
+                            break
+                        data.time = first
+                    if found is not None:
+                        break
+            finally:
+                data.time = saved
             if found is None:
                 raise RuntimeError("mjData.time not found in the MjData struct")
             _time_offset.append(found)
         return _time_offset[0]
+
+
+def _doubles(address: int, n: int) -> np.ndarray:
+    return np.frombuffer((ctypes.c_double * n).from_address(address), dtype=np.float64)
+
+
+def _holds_time(data: mujoco.MjData, offset: int, probes: list[float]) -> bool:
+    """Every probe written to data.time appears at `offset` (bytes into the struct)."""
+    for probe in probes:
+        data.time = probe
+        if _doubles(data._address + offset, 1)[0] != probe:
+            return False
+    return True
 
 
 def _address(array: np.ndarray, dtype: type, shape: tuple[int, ...]) -> int:
