@@ -105,6 +105,20 @@ def test_seed_zero_is_the_scenario_and_other_seeds_change_each_random_part():
     assert mc.random_parts(load_scenario("heading_change")) == ()
 
 
+def test_seeds_change_the_irregular_sea_and_the_navigation_sensors_too():
+    """Found by attack: a seed left the sea's phases and the sensors' noise as they were, so a
+    Monte Carlo over them measured one sea and one noise sequence N times."""
+    sea = load_scenario("path_tracking_sea")
+    assert "irregular sea" in mc.random_parts(sea)
+    assert mc.seeded(sea, 0) == sea
+    phases = {tuple(p.seed for p in mc.seeded(sea, k).water.parts) for k in range(3)}
+    assert len(phases) == 3
+    sensed = load_scenario("path_tracking_sensors")
+    assert "navigation sensors" in mc.random_parts(sensed)
+    assert mc.seeded(sensed, 0) == sensed
+    assert len({mc.seeded(sensed, k).sensors.seed for k in range(3)}) == 3
+
+
 def test_the_latin_hypercube_puts_one_plant_in_each_stratum_of_each_factor():
     m = 7
     plants = mc.latin_plants(m)

@@ -115,9 +115,10 @@ def test_the_callback_reads_mujocos_clock_where_mujoco_keeps_it():
 
     from auvsim.physics.native_callback import time_offset
 
-    for xml in ('<mujoco><worldbody><body><freejoint/><geom size="1"/></body></worldbody>'
-                '</mujoco>', '<mujoco><option timestep="0.003"/><worldbody><body><joint/>'
-                '<geom type="capsule" size=".1" fromto="0 0 0 1 0 0"/></body></worldbody></mujoco>'):  # fmt: skip
+    free = '<mujoco><worldbody><body><freejoint/><geom size="1"/></body></worldbody></mujoco>'
+    hinged = ('<mujoco><option timestep="0.003"/><worldbody><body><joint/><geom type="capsule" '
+              'size=".1" fromto="0 0 0 1 0 0"/></body></worldbody></mujoco>')  # fmt: skip
+    for xml in (free, hinged):
         model = mujoco.MjModel.from_xml_string(xml)
         data = mujoco.MjData(model)
         offset = time_offset(data)

@@ -26,6 +26,7 @@ from auvsim.experiments.runner import RunResult, run_scenario
 from auvsim.experiments.scenarios import Scenario, load_scenario
 from auvsim.experiments.tuned import tuned_parameters
 from auvsim.outputs import atomic_write, keep_for_resume, result_set
+from auvsim.physics.water.waves import IrregularSea
 from auvsim.vehicles.vehicle import load_vehicle
 from auvsim.workers import Task, forget_done, run_batch, spec_digest
 
@@ -43,8 +44,12 @@ def random_parts(s: Scenario) -> tuple[str, ...]:
     parts = []
     if s.waves is not None:
         parts.append("waves")
+    if any(isinstance(p, IrregularSea) for p in s.water.parts):
+        parts.append("irregular sea")
     if s.heading_noise_deg > 0.0:
         parts.append("heading noise")
+    if s.sensors is not None:
+        parts.append("navigation sensors")
     if s.current.gauss_markov is not None:
         parts.append("current variation")
     return tuple(parts)
@@ -64,7 +69,13 @@ def seeded(s: Scenario, k: int) -> Scenario:
     current = s.current
     if gm is not None:
         current = replace(current, gauss_markov=replace(gm, seed=derived_seed(gm.seed, k)))
-    return replace(s, waves=waves, current=current, noise_seed=derived_seed(s.noise_seed, k))
+    water = replace(s.water, parts=tuple(
+        replace(p, seed=derived_seed(p.seed, k)) if isinstance(p, IrregularSea) else p
+        for p in s.water.parts
+    ))  # fmt: skip
+    sensors = s.sensors and replace(s.sensors, seed=derived_seed(s.sensors.seed, k))
+    return replace(s, waves=waves, current=current, water=water, sensors=sensors,
+                   noise_seed=derived_seed(s.noise_seed, k))  # fmt: skip
 
 
 def latin_plants(m: int, seed: int = PLANT_SEED) -> list[robustness.PlantError]:
