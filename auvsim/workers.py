@@ -70,11 +70,23 @@ def spec_digest(spec: dict) -> str:
 
 
 def scheduler_address(flag: str | None) -> str | None:
-    """The cluster to use: --scheduler, else DASK_SCHEDULER_ADDRESS, else None (embedded)."""
+    """The cluster to use: --scheduler, else DASK_SCHEDULER_ADDRESS, else None (embedded);
+    an address not of the form [scheme://]host:port is refused, naming where it came from."""
+    source = "--scheduler" if flag is not None else SCHEDULER_ENV
     address = flag if flag is not None else os.environ.get(SCHEDULER_ENV) or None
-    if address is not None and not address.strip():
-        raise InputError("--scheduler must be a scheduler address such as tcp://host:8786")
-    return address
+    if address is None:
+        return None
+    from distributed.comm.addressing import parse_address, parse_host_port
+
+    try:
+        _, location = parse_address(address.strip(), strict=False)
+        host, port = parse_host_port(location)
+        if not host or port is None:
+            raise ValueError("no host or port")
+    except (ValueError, TypeError) as exc:
+        raise InputError(f"{source} must be a scheduler address such as tcp://host:8786, got "
+                         f"{address!r} ({exc})") from None  # fmt: skip
+    return address.strip()
 
 
 def default_workers() -> int:
@@ -97,9 +109,9 @@ def client(workers: int | None = None, scheduler: str | None = None) -> Iterator
     if scheduler is not None:
         try:
             c = Client(scheduler, timeout="10s")
-        except (OSError, TimeoutError) as exc:
-            raise InputError(f"--scheduler {scheduler}: no Dask scheduler answers ({exc})"
-                             ) from None  # fmt: skip
+        except Exception as exc:  # whatever answers there (or nothing), it is no scheduler
+            raise InputError(f"no Dask scheduler answers at {scheduler} "
+                             f"({type(exc).__name__}: {exc})") from None  # fmt: skip
         with c:
             yield c
         return
@@ -108,7 +120,8 @@ def client(workers: int | None = None, scheduler: str | None = None) -> Iterator
         threads_per_worker=1,
         processes=True,
         host="127.0.0.1",  # the embedded cluster listens on loopback only
-        dashboard_address=":0",  # any free port: a fixed one may be another cluster's
+        # on loopback too, any free port: a fixed one may be another cluster's
+        dashboard_address="127.0.0.1:0",
         silence_logs=logging.ERROR,
     )
     with cluster, Client(cluster) as c:

@@ -185,6 +185,19 @@ def test_the_scheduler_comes_from_the_flag_then_the_environment(monkeypatch):
     assert scheduler_address(None) is None
 
 
+@pytest.mark.parametrize("address", ["nonsense", "http://[::1", "tcp://host", ":8786"])
+def test_a_scheduler_address_of_the_wrong_form_is_refused_naming_its_source(monkeypatch, address):
+    """Found by attack: these gave a ValueError traceback, and the environment variable's
+    address was blamed on a --scheduler flag never given."""
+    from auvsim.errors import InputError
+
+    with pytest.raises(InputError, match="--scheduler must be a scheduler address"):
+        scheduler_address(address)
+    monkeypatch.setenv("DASK_SCHEDULER_ADDRESS", address)
+    with pytest.raises(InputError, match="DASK_SCHEDULER_ADDRESS must be a scheduler address"):
+        scheduler_address(None)
+
+
 def test_an_unreachable_scheduler_is_a_clear_error(tmp_path):
     from auvsim.errors import InputError
 
