@@ -123,3 +123,26 @@ def test_files_without_velocities_or_origin_are_refused(tmp_path):
         load_grid(geo)
     with pytest.raises(InputError, match="does not exist"):
         load_grid(tmp_path / "missing.nc")
+
+
+@pytest.mark.parametrize("fill, message", [(np.nan, "no finite value"), (np.inf, "infinite")])
+def test_a_grid_of_no_water_or_of_infinite_water_is_refused(tmp_path, fill, message):
+    """Found by attack: an all-NaN grid ran as still water, and inf became 1.8e308 m/s."""
+    path, _ = write(tmp_path / "g.nc")
+    with xr.open_dataset(path) as ds:
+        bad = ds.load()
+    bad["v"][:] = fill
+    bad.to_netcdf(tmp_path / "bad.nc")
+    with pytest.raises(InputError, match=message):
+        load_grid(tmp_path / "bad.nc")
+
+
+def test_land_in_a_grid_is_still_water(tmp_path):
+    path, _ = write(tmp_path / "g.nc")
+    with xr.open_dataset(path) as ds:
+        land = ds.load()
+    land["v"][:, :, 0, 0] = np.nan
+    land.to_netcdf(tmp_path / "land.nc")
+    grid = load_grid(tmp_path / "land.nc")
+    assert np.isfinite(grid.u_north).all()
+    assert (grid.u_north[:, :, 0, 0] == 0.0).all() and (grid.u_north[:, :, 1, 1] != 0.0).all()

@@ -88,8 +88,12 @@ def load_grid(path: str | Path, origin_lat_deg: float | None = None,
                              "time, depth, x/y or lon/lat")  # fmt: skip
         present = [d for d in order if d is not None]
         shape = [1 if d is None else ds.sizes[d] for d in order]
-        arrays = [np.nan_to_num(v.transpose(*present).values.astype(float)).reshape(shape)
-                  for v in (u_n, u_e)]  # fmt: skip
+        raw = [v.transpose(*present).values.astype(float).reshape(shape) for v in (u_n, u_e)]
+        if any(np.isinf(a).any() for a in raw):
+            raise InputError(f"{path}: the velocity holds infinite values")
+        if not all(np.isfinite(a).any() for a in raw):
+            raise InputError(f"{path}: the velocity has no finite value (all NaN: no water)")
+        arrays = [np.nan_to_num(a, nan=0.0) for a in raw]
         axes = []
         for axis, dim in zip(("time", "depth", *horizontal), order, strict=True):
             if dim is None:
