@@ -1,5 +1,6 @@
 """Plants that differ from the design vehicle (auvsim.experiments.robustness)."""
 
+import numpy as np
 import pytest
 
 from auvsim.experiments.robustness import PlantError, plant_errors, robustness_scenario
@@ -31,5 +32,12 @@ def test_the_controller_is_designed_for_the_vehicle_and_the_plant_is_simulated(s
     perturbed = run_scenario(scenario, "pid", sailfish, None, weak_rudder.plant(sailfish), "weak")
     assert perturbed.parameters == nominal.parameters  # the same tuned controller ...
     assert perturbed.plant == "weak" and nominal.plant == "nominal"
-    # ... on a plant that answers less to the rudder: slower to turn
-    assert perturbed.metrics["rising_time_s"] > nominal.metrics["rising_time_s"] * 1.1
+    # ... on a plant that answers less to the rudder. While both rudders still slew alike (the
+    # first half second), the motion is linear in the rudder's force: the yaw rate is 0.7 of
+    # the nominal's. (A rising-time comparison held for the first tuned PID, not for every
+    # tuning: it is the controller's answer, not the plant's.)
+    early = slice(1, 6)
+    n_rate, p_rate = nominal.trajectory["r_dps"][early], perturbed.trajectory["r_dps"][early]
+    rudders = nominal.trajectory["rudder_deg"][early], perturbed.trajectory["rudder_deg"][early]
+    assert np.allclose(*rudders, atol=1e-3)
+    assert np.allclose(p_rate / n_rate, 0.7, rtol=0.01)
