@@ -323,3 +323,21 @@ def test_a_current_only_scenario_is_unchanged():
         s = load_scenario(name)
         assert s.water.is_still
         assert isinstance(s.current, CurrentSpec)
+
+
+def test_the_run_record_says_what_water_the_hull_moved_in(tmp_path):
+    """Found by a newcomer: a run with --water left no trace of it in its files."""
+    import json
+
+    from auvsim.physics.water import kinds as wk
+    from auvsim.physics.water.field import WaterSpec
+    from auvsim.sim.simulation import Simulation
+    from auvsim.vehicles.vehicle import load_vehicle
+
+    shear = wk.LinearShear(0.3, 90.0, 0.01)
+    traj = Simulation(load_vehicle("sailfish"), WaterSpec((shear,))).run(1.0, rudder=0.0)
+    traj.save(tmp_path / "r", "run")
+    meta = json.loads((tmp_path / "r" / "run.json").read_text())
+    assert meta["water"] == [repr(shear)]
+    still = Simulation(load_vehicle("sailfish")).run(1.0, rudder=0.0)
+    assert still.meta["water"] == []

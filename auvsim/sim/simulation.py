@@ -373,6 +373,9 @@ class Simulation:
             "control_period_s": control_period_s,
             "integrator": self.integrator,
             "frames": "earth NED (x north, y east, z down), body FRD; heading clockwise from north",
+            # every part of the water the hull moved in (a scenario's, a --water file's), so two
+            # result folders can be told apart
+            "water": [repr(part) for part in self.water_spec.parts],
         }
 
     @staticmethod
