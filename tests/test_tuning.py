@@ -199,7 +199,7 @@ def test_the_search_draws_b0_from_the_vehicles_range_and_spends_the_budget(tmp_p
     scenario.write_text(SHORT_STEP)
     asked: list[float] = []
 
-    def stand_in(scenario, vehicle, name, params, plant=None) -> float:
+    def stand_in(scenario, vehicle, name, params, plant=None, tracking=None) -> float:
         asked.append(params["b0"])
         return (math.log(params["b0"]) + 3.0) ** 2
 
@@ -221,7 +221,7 @@ def test_screened_out_points_do_not_count_against_the_budget(tmp_path, monkeypat
     scenario.write_text(SHORT_STEP)
     asked: list[float] = []
 
-    def stand_in(scenario, vehicle, name, params, plant=None) -> float:
+    def stand_in(scenario, vehicle, name, params, plant=None, tracking=None) -> float:
         asked.append(params["b0"])
         return tuning.UNSTABLE_COST + 1.5 if params["b0"] > 0.02 else params["b0"]
 
@@ -252,3 +252,138 @@ def test_tune_checks_every_input_before_it_starts(args, message, tmp_path):
     assert message in proc.stderr
     assert proc.stderr.startswith("auvsim: error: "), proc.stderr
     assert list(tmp_path.iterdir()) == []
+
+
+def _synthetic(t, desired, heading, rudder, overshoot_deg=0.0):
+    from types import SimpleNamespace
+
+    traj = {
+        "t_s": np.asarray(t, dtype=float),
+        "desired_heading_deg": np.asarray(desired, dtype=float),
+        "heading_unwrapped_deg": np.asarray(heading, dtype=float),
+        "rudder_deg": np.asarray(rudder, dtype=float),
+    }
+    return SimpleNamespace(trajectory=traj, metrics={"overshoot_deg": overshoot_deg})
+
+
+def test_step_cost_parts_against_hand_computed_values():
+    """t = 0..4 s, |error| 30, 20, 10, 0, 0 deg: ITAE = trapezoid of t |e| = 10 + 20 + 10 = 40
+    deg s^2, / T^2 = 2.5; rudder travel 29.6 + 24.6 + 24.7 + 59.5 = 138.4 deg in 4 s; second
+    half t >= 2 s: 2 of its 3 samples within 0.5 deg of the 30 deg limit."""
+    from auvsim.experiments import tuning
+    from auvsim.vehicles.vehicle import load_vehicle
+
+    run = _synthetic(range(5), [30.0] * 5, [0, 10, 20, 30, 30], [0, 29.6, 5, 29.7, -29.8], 0.4)
+    parts = tuning.step_cost_parts(run, load_vehicle("sailfish"))
+    assert parts == pytest.approx({
+        "itae": 2.5,
+        "overshoot": 0.4,
+        "rudder_travel": tuning.RUDDER_WEIGHT_PER_DEG_S * 138.4 / 4,
+        "at_limit": tuning.LIMIT_WEIGHT * 2 / 3,
+    })  # fmt: skip
+
+
+def test_tracking_cost_parts_against_hand_computed_values():
+    """Errors 0, 1, 1, -1, 0 deg: RMSE sqrt(3/5); rudder travel 2 + 4 + 4 + 27.8 = 37.8 deg in
+    4 s; 1 sample of 5 within 0.5 deg of the limit (the whole run counts: no turn to exclude).
+    The error is taken across the heading wrap (desired 359 deg, heading 1 deg: 2 deg)."""
+    from auvsim.experiments import tuning
+    from auvsim.vehicles.vehicle import load_vehicle
+
+    run = _synthetic(range(5), [0, 1, 2, 1, 0], [0, 0, 1, 2, 0], [0, 2, -2, 2, 29.8])
+    parts = tuning.tracking_cost_parts(run, load_vehicle("sailfish"))
+    assert parts == pytest.approx({
+        "tracking_rmse": tuning.TRACKING_RMSE_WEIGHT * math.sqrt(3 / 5),
+        "tracking_rudder_travel": tuning.TRACKING_RUDDER_WEIGHT_PER_DEG_S * 37.8 / 4,
+        "tracking_at_limit": tuning.LIMIT_WEIGHT * 1 / 5,
+    })  # fmt: skip
+    wrapped = _synthetic(range(2), [359.0, 359.0], [1.0, 1.0], [0.0, 0.0])
+    rmse = tuning.tracking_cost_parts(wrapped, load_vehicle("sailfish"))["tracking_rmse"]
+    assert rmse == pytest.approx(tuning.TRACKING_RMSE_WEIGHT * 2.0)
+
+
+def test_a_chattering_rudder_costs_more_than_a_smooth_one_with_the_same_error():
+    """The reverted retune's failure (rudder +-2.7 deg at a 0.8 s period on the sine): same
+    heading error, the rudder smooth or with that chatter on top; both parts' rudder terms
+    must tell them apart, by about the chatter's travel (4 * 2.7 deg per 0.8 s)."""
+    from auvsim.experiments import tuning
+    from auvsim.vehicles.vehicle import load_vehicle
+
+    vehicle = load_vehicle("sailfish")
+    t = np.arange(0.0, 100.0 + 1e-9, 0.1)
+    desired = 8.797 * np.sin(2 * np.pi * t / 100.0)
+    heading = 8.797 * np.sin(2 * np.pi * (t - 0.5) / 100.0)
+    smooth = 0.5 * np.cos(2 * np.pi * t / 100.0)
+    chatter = smooth + 2.7 * np.sign(np.sin(2 * np.pi * t / 0.8 + 0.1))
+    for parts in (tuning.tracking_cost_parts, tuning.step_cost_parts):
+        calm = parts(_synthetic(t, desired, heading, smooth), vehicle)
+        shaky = parts(_synthetic(t, desired, heading, chatter), vehicle)
+        error_keys = {"tracking_rmse", "itae", "overshoot"}
+        assert {k: v for k, v in calm.items() if k in error_keys} == pytest.approx(
+            {k: v for k, v in shaky.items() if k in error_keys}
+        )
+        weight = (
+            tuning.TRACKING_RUDDER_WEIGHT_PER_DEG_S
+            if parts is tuning.tracking_cost_parts
+            else tuning.RUDDER_WEIGHT_PER_DEG_S
+        )
+        extra = sum(shaky.values()) - sum(calm.values())
+        assert extra == pytest.approx(weight * 4 * 2.7 / 0.8, rel=0.05)
+
+
+def test_the_tracking_part_runs_one_period_of_the_tracking_scenarios_sine():
+    from auvsim.experiments import tuning
+    from auvsim.experiments.scenarios import load_scenario
+
+    full = load_scenario("tracking")
+    short = tuning.tracking_scenario("simulation")
+    assert short.reference == full.reference
+    assert short.duration_s == pytest.approx(tuning.TRACKING_PERIODS * full.reference.period_s)
+    assert short.analysis.window_s == pytest.approx((0.0, short.duration_s))
+    assert tuning.tracking_scenario("lake") is None  # the lake profile's cost is unchanged
+
+
+# the reverted session-4 retune of the Sailfish simulation profile (git history, commit
+# cb03e42's parent): ADRC+MFAC, and the fuzzy version on top of it, which chatters on the sine
+REVERTED_ADRC_MFAC = {
+    "b0": 0.11695990284060774,
+    "eso_w0": 9.703814638202573,
+    "eta": 0.5508134700414421,
+    "lambda_": 0.11055248741032933,
+    "lead_s": 8.756095200999717,
+    "mu": 0.8410692216717597,
+    "phi1": 0.425291802089695,
+    "rho": 0.49107902534632963,
+    "td_h0_factor": 3.002292337725988,
+    "td_r": 0.024221319116661484,
+}
+REVERTED_FUZZY = {
+    **REVERTED_ADRC_MFAC,
+    "a_max": 1.7312809604637065,
+    "a_min": 0.8762855753405815,
+    "k_a": 0.037570745502452686,
+    "k_e": 8.479613206823524,
+    "k_ec": 118.81781848581362,
+}
+
+
+def test_the_tracking_part_ranks_the_reverted_chattering_set_below_its_base():
+    """The step cost alone preferred the fuzzy set that chatters on the sine to its own
+    ADRC+MFAC base (which is how the reverted retune picked it); with the tracking part it
+    costs more, through the rudder travel on the sine."""
+    from auvsim.experiments import tuning
+    from auvsim.experiments.scenarios import load_scenario
+    from auvsim.vehicles.vehicle import load_vehicle
+
+    vehicle, scenario = load_vehicle("sailfish"), load_scenario("tuning")
+    plant, tracking = tuning.screen_plant(vehicle, scenario), tuning.tracking_scenario("simulation")
+    base = tuning.tuning_cost_parts(
+        scenario, vehicle, "adrc-mfac", REVERTED_ADRC_MFAC, plant, tracking
+    )
+    fuzzy = tuning.tuning_cost_parts(
+        scenario, vehicle, "fuzzy-adrc-mfac", REVERTED_FUZZY, plant, tracking
+    )
+    step_keys = ("itae", "overshoot", "rudder_travel", "at_limit")
+    assert sum(fuzzy[k] for k in step_keys) < sum(base[k] for k in step_keys)
+    assert sum(fuzzy.values()) > sum(base.values())
+    assert fuzzy["tracking_rudder_travel"] > 3 * base["tracking_rudder_travel"]

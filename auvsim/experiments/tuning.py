@@ -11,7 +11,11 @@ Procedure (docs/experiments.md):
   run's second half with the rudder within 0.5 deg of its limit (a limit cycle pays for the
   time it spends there; holding a heading in the waves does not go there), with ITAE the
   integral of t |psi_d - psi| dt in deg s^2 over the run of length T, overshoot in deg, rudder
-  travel in deg; a run that diverges or fails costs 1e6;
+  travel in deg; a run that diverges or fails costs 1e6; the simulation profile adds a
+  tracking part from one period of the `tracking` scenario's sine: heading RMSE (deg) +
+  1.0 * rudder travel per second + 10 * the share of the run at the rudder limit (the step
+  cannot see a rudder that chatters on a slowly moving reference: the reverted session-4
+  retune did);
 - search space: each controller's own tuning ranges (controllers.tuning_ranges), except b0:
   the vehicle's own rudder gain g = |K1/B2| of its linear yaw model at the scenario's speed,
   from g / B0_FACTOR to g * B0_FACTOR; log-scaled where a range spans a decade or more and
@@ -44,6 +48,7 @@ from scipy.stats import qmc
 import controllers
 from auvsim.errors import AuvsimError, InputError
 from auvsim.experiments.autopilot import rudder_sign
+from auvsim.experiments.guidance import SineProfile
 from auvsim.experiments.runner import RunResult, run_scenario, unwrapped_desired_deg
 from auvsim.experiments.scenarios import Scenario, load_scenario
 from auvsim.experiments.stability import LinearPlant, closed_loop_radius, rudder_gain, yaw_plant
@@ -61,6 +66,13 @@ CMA_SIGMA0 = 0.25  # initial step of CMA-ES in the unit cube
 # The budget counts simulated runs; a screened-out point costs no simulation (milliseconds), so
 # it does not count, up to this many times the budget in all (points asked for).
 SCREENED_CAP = 20
+# The simulation profile's cost adds a short run of the `tracking` sine (the step cannot see a
+# rudder that chatters while following a slowly moving reference; docs/experiments.md gives
+# how the weights were chosen): heading RMSE in deg, rudder travel in deg/s, time at the limit.
+TRACKING_SCENARIOS = {"simulation": "tracking"}
+TRACKING_PERIODS = 1
+TRACKING_RMSE_WEIGHT = 1.0  # per deg
+TRACKING_RUDDER_WEIGHT_PER_DEG_S = 1.0  # per deg/s
 
 
 PROFILE_SCENARIOS = {"simulation": "tuning", "lake": "tuning_lake"}
@@ -161,35 +173,89 @@ def second_half_at_limit(result: RunResult, vehicle: Vehicle) -> float:
     return float(np.mean(rudder[late] >= limit))
 
 
+def rudder_travel_per_s(result: RunResult) -> float:
+    """Total rudder travel over the run per second of run, deg/s."""
+    t, rudder = result.trajectory["t_s"], result.trajectory["rudder_deg"]
+    return float(np.sum(np.abs(np.diff(rudder)))) / (t[-1] - t[0])
+
+
+def step_cost_parts(result: RunResult, vehicle: Vehicle) -> dict[str, float]:
+    """The step run's weighted parts of J (each already multiplied by its weight)."""
+    traj = result.trajectory
+    t = traj["t_s"]
+    error = np.abs(unwrapped_desired_deg(traj) - traj["heading_unwrapped_deg"])
+    duration = t[-1] - t[0]
+    return {
+        "itae": float(np.trapezoid(t * error, t)) / duration**2,
+        "overshoot": float(result.metrics["overshoot_deg"]),
+        "rudder_travel": RUDDER_WEIGHT_PER_DEG_S * rudder_travel_per_s(result),
+        "at_limit": LIMIT_WEIGHT * second_half_at_limit(result, vehicle),
+    }
+
+
+def tracking_cost_parts(result: RunResult, vehicle: Vehicle) -> dict[str, float]:
+    """The tracking run's weighted parts of J: heading RMSE, rudder travel per second (a
+    chattering rudder pays here, where the step's error cannot see it) and the share of the
+    whole run at the rudder limit (following a slow sine never needs the limit)."""
+    traj = result.trajectory
+    error = unwrapped_desired_deg(traj) - traj["heading_unwrapped_deg"]
+    limit = math.degrees(vehicle.spec.rudder.limit_rad) - LIMIT_MARGIN_DEG
+    return {
+        "tracking_rmse": TRACKING_RMSE_WEIGHT * float(np.sqrt(np.mean(error**2))),
+        "tracking_rudder_travel": TRACKING_RUDDER_WEIGHT_PER_DEG_S * rudder_travel_per_s(result),
+        "tracking_at_limit": LIMIT_WEIGHT * float(np.mean(np.abs(traj["rudder_deg"]) >= limit)),
+    }
+
+
+def tracking_scenario(profile: str) -> Scenario | None:
+    """The profile's short tracking run (TRACKING_PERIODS periods of its sine), or None."""
+    if profile not in TRACKING_SCENARIOS:
+        return None
+    base = load_scenario(TRACKING_SCENARIOS[profile])
+    if not isinstance(base.reference, SineProfile):
+        raise InputError(f"tuning: scenario {base.name!r} must have a sine reference")
+    duration = base.reference.start_s + TRACKING_PERIODS * base.reference.period_s
+    analysis = replace(base.analysis, window_s=(0.0, duration))
+    return replace(base, duration_s=duration, analysis=analysis)
+
+
+def tuning_cost_parts(
+    scenario: Scenario,
+    vehicle: Vehicle,
+    name: str,
+    params: dict[str, float],
+    plant: LinearPlant | None = None,
+    tracking: Scenario | None = None,
+) -> dict[str, float]:
+    """J's weighted parts of one parameter set (J is their sum); with a plant, screened first
+    (radius >= 1: not simulated, one part `unstable`); with a tracking scenario, its parts too;
+    a failed or non-finite run has the one part `failed`."""
+    try:
+        if plant is not None:
+            radius = spectral_radius(plant, vehicle, scenario, name, params)
+            if not radius < 1.0:
+                return {"unstable": UNSTABLE_COST + min(radius, 1e3)}
+        parts = step_cost_parts(run_scenario(scenario, name, vehicle, params), vehicle)
+        if tracking is not None:
+            result = run_scenario(tracking, name, vehicle, params)
+            parts.update(tracking_cost_parts(result, vehicle))
+    except (AuvsimError, ValueError, FloatingPointError):
+        return {"failed": FAILED_COST}
+    if not all(math.isfinite(v) for v in parts.values()):
+        return {"failed": FAILED_COST}
+    return parts
+
+
 def tuning_cost(
     scenario: Scenario,
     vehicle: Vehicle,
     name: str,
     params: dict[str, float],
     plant: LinearPlant | None = None,
+    tracking: Scenario | None = None,
 ) -> float:
-    """J of one parameter set; with a plant, screened first (radius >= 1: not simulated)."""
-    try:
-        if plant is not None:
-            radius = spectral_radius(plant, vehicle, scenario, name, params)
-            if not radius < 1.0:
-                return UNSTABLE_COST + min(radius, 1e3)
-        result = run_scenario(scenario, name, vehicle, params)
-    except (AuvsimError, ValueError, FloatingPointError):
-        return FAILED_COST
-    traj = result.trajectory
-    t = traj["t_s"]
-    error = np.abs(unwrapped_desired_deg(traj) - traj["heading_unwrapped_deg"])
-    duration = t[-1] - t[0]
-    itae = float(np.trapezoid(t * error, t)) / duration**2
-    travel = result.metrics["rudder_travel_deg"] / duration
-    cost = (
-        itae
-        + result.metrics["overshoot_deg"]
-        + RUDDER_WEIGHT_PER_DEG_S * travel
-        + LIMIT_WEIGHT * second_half_at_limit(result, vehicle)
-    )
-    return cost if math.isfinite(cost) else FAILED_COST
+    """J of one parameter set: the sum of its parts (tuning_cost_parts)."""
+    return float(sum(tuning_cost_parts(scenario, vehicle, name, params, plant, tracking).values()))
 
 
 def clean_step_check(
@@ -207,6 +273,17 @@ def clean_step_check(
     }
 
 
+def tracking_check(
+    tracking: Scenario, vehicle: Vehicle, name: str, params: dict[str, float]
+) -> dict[str, float]:
+    """The tracking part's run, reported unweighted: heading RMSE and rudder travel per second."""
+    result = run_scenario(tracking, name, vehicle, params)
+    return {
+        "rmse_deg": result.metrics["rmse_deg"],
+        "rudder_travel_deg_s": rudder_travel_per_s(result),
+    }
+
+
 def tune_controller(
     setup: TuningSetup,
     name: str,
@@ -216,6 +293,9 @@ def tune_controller(
     vehicle = load_vehicle(setup.vehicle)
     scenario = load_scenario(setup.scenario_name)
     plant = screen_plant(vehicle, scenario)
+    # the profile's own tuning scenario gets the profile's tracking part; a scenario named on
+    # the command line is tuned on its own step cost
+    tracking = tracking_scenario(setup.profile) if setup.scenario is None else None
     ranges = dict(controllers.tuning_ranges(name))
     if "b0" in ranges:
         ranges["b0"] = b0_range(vehicle, scenario)
@@ -230,7 +310,8 @@ def tune_controller(
 
     def cost(x: np.ndarray) -> float:
         x = np.clip(x, 0.0, 1.0)
-        value = tuning_cost(scenario, vehicle, name, {**fixed, **space.params(x)}, plant)
+        params = {**fixed, **space.params(x)}
+        value = tuning_cost(scenario, vehicle, name, params, plant, tracking)
         history.append(value)
         if not UNSTABLE_COST <= value < FAILED_COST:
             simulated.append(value)
@@ -264,7 +345,13 @@ def tune_controller(
         if len(values) == es.popsize:
             es.tell(xs, values)
     parameters = {**fixed, **space.params(best["x"])}
+    checks = (
+        {}
+        if tracking is None
+        else {"tracking": tracking_check(tracking, vehicle, name, parameters)}
+    )
     return {
+        **checks,
         "controller": name,
         "parameters": parameters,
         "tuned_over": space.names,
@@ -363,6 +450,13 @@ def write_tuned(path: Path, setup: TuningSetup, results: list[dict], existing: d
             **{r["controller"]: r["clean_step"]["rudder_std_last_quarter_deg"] for r in results},
         },
     }
+    for key, part in (
+        ("tracking_rmse_deg", "rmse_deg"),
+        ("tracking_rudder_travel_deg_s", "rudder_travel_deg_s"),
+    ):
+        tracked = {r["controller"]: r["tracking"][part] for r in results if "tracking" in r}
+        if tracked or key in old:
+            meta[vehicle_name][setup.profile][key] = {**old.get(key, {}), **tracked}
     lines = [
         TUNED_HEADER,
         "# rerun the tuner (its procedure: auvsim/experiments/tuning.py, docs/experiments.md).",
@@ -376,7 +470,14 @@ def write_tuned(path: Path, setup: TuningSetup, results: list[dict], existing: d
                 f"initial = {m['initial']}",
                 f"seed = {m['seed']}",
             ]
-            for key in ("cost", "radius", "clean_step_at_limit", "clean_step_rudder_std_deg"):
+            for key in (
+                "cost",
+                "radius",
+                "clean_step_at_limit",
+                "clean_step_rudder_std_deg",
+                "tracking_rmse_deg",
+                "tracking_rudder_travel_deg_s",
+            ):
                 if key in m:
                     cells = ", ".join(f"{q(c)} = {float(v)!r}" for c, v in m[key].items())
                     lines.append(f"{key} = {{ {cells} }}")
