@@ -1,11 +1,15 @@
-"""Test helpers: vehicle variants built in a temporary folder from modified data files."""
+"""Test helpers: vehicle variants built in a temporary folder from modified data files, and a
+scenario whose layer needs the Python callback."""
 
+import dataclasses
 import shutil
 import tomllib
 from pathlib import Path
 
 import numpy as np
 
+from auvsim.experiments.scenarios import Scenario, load_scenario
+from auvsim.physics.currents import CurrentSpec, GaussMarkov
 from auvsim.vehicles.build_models import write_generated
 from auvsim.vehicles.vehicle import Vehicle, models_root
 
@@ -70,3 +74,12 @@ def diagonal_added_mass_only(vehicle: Vehicle) -> dict[str, float]:
 
 def heading_error_deg(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return (np.asarray(a) - np.asarray(b) + 180.0) % 360.0 - 180.0
+
+
+def python_water(name: str) -> Scenario:
+    """The shipped scenario in a Gauss-Markov current: drawn block by block in Python, so its
+    layer needs the Python callback (every other water and the wave yaw moment are
+    compiled)."""
+    gm = GaussMarkov(speed_sigma_mps=0.05, direction_sigma_deg=5.0, tau_s=60.0)
+    current = CurrentSpec(0.2, 45.0, gauss_markov=gm)
+    return dataclasses.replace(load_scenario(name), current=current)

@@ -10,6 +10,7 @@ from auvsim.envs.batch import BatchStepper, NoLayerError, rollout
 from auvsim.envs.gym_env import AuvEnv
 from auvsim.envs.task import DOMAIN, Randomisation, Task
 from auvsim.envs.vector import AuvVectorEnv
+from tests.helpers import python_water
 
 WATER = Randomisation(current_speed_mps=(0.0, 0.3), initial_heading_deg=30.0, plant=0.2)
 
@@ -48,10 +49,21 @@ def test_batched_vector_env_is_the_single_env_to_the_bit(num_envs, nthread):
     vector.close()
 
 
-def test_vector_env_with_waves_steps_serially_and_identically():
-    """Waves need the Python callback: those vehicles step one by one, the same bits."""
+def test_vector_env_with_waves_is_batched_and_identical():
+    """The synthetic wave yaw moment is evaluated in the compiled kernel: those vehicles are
+    batched too, the same bits as single envs."""
     vector = AuvVectorEnv(3, "path_tracking", randomisation=DOMAIN, duration_s=2.0)
     compare_with_singles(vector, "path_tracking", DOMAIN, 12)
+    assert all(t.persistent for t in vector.tasks)
+    vector.close()
+
+
+def test_vector_env_with_python_water_steps_serially_and_identically():
+    """A layer that needs the Python callback: those vehicles step one by one, the same bits."""
+    scenario = python_water("path_tracking")
+    waves_only = Randomisation(wave_fraction=(0.0, 0.15), initial_heading_deg=30.0, plant=0.2)
+    vector = AuvVectorEnv(3, scenario, randomisation=waves_only, duration_s=2.0)
+    compare_with_singles(vector, scenario, waves_only, 12)
     assert not any(t.persistent for t in vector.tasks)
     vector.close()
 
@@ -116,9 +128,9 @@ def test_batch_stepper_refuses_unserved_data_and_a_python_callback():
         with pytest.raises(NoLayerError, match=r"MjData \[1\]"):
             stepper.step(models, data, schedules)
         sims[1].layer.install()
-        waves = Task("lake_40")
-        waves.reset(np.random.default_rng(0))
-        with waves.sim.layer:  # a layer needing Python: the callback is no longer compiled
+        python = Task(python_water("tracking"))
+        python.reset(np.random.default_rng(0))
+        with python.sim.layer:  # a layer needing Python: the callback is no longer compiled
             with pytest.raises(NoLayerError, match="not the compiled one"):
                 stepper.step(models, data, schedules)
         assert data[0].time == pytest.approx(0.1)  # refused steps did not run

@@ -1,6 +1,7 @@
 """The lake-condition stand-ins: the wave yaw moment (its size, spectrum, seeding, and that the
 layer applies it) and the heading-sensor noise."""
 
+import dataclasses
 import math
 
 import numpy as np
@@ -71,3 +72,47 @@ def test_scenario_wave_size_and_heading_noise(sailfish):
     noise = t["measured_heading_deg"] - t["heading_deg"]  # both at the same sample
     noise = (noise + 180.0) % 360.0 - 180.0
     assert np.std(noise) == pytest.approx(0.3, rel=0.15)
+
+
+def test_the_compiled_callback_evaluates_the_wave_moment(sailfish):
+    """A WaveSampler no longer needs the Python callback: the kernel's sum (compiled, in
+    component order) equals numpy's np.dot of np.sin to 1e-12 of sum |a_i| (the two differ
+    only in the order of the sum and the last bit of each sine), at many times."""
+    import mujoco
+
+    sampler = WaveYawMoment(std_nm=25.0, peak_period_s=4.0, components=200, seed=5).sampler()
+    scale = float(np.sum(np.abs(sampler.amplitudes)))
+    sim = Simulation(sailfish, disturbance=sampler)
+    with sim.layer:
+        assert sim.layer.native
+        sim.reset(0.3, 1.5)
+        for t in np.linspace(0.0, 3600.0, 97):
+            sim.data.time = t
+            mujoco.mj_forward(sim.model, sim.data)
+            assert abs(sim.layer.extra_wrench[5] - sampler.yaw_moment(t)) <= 1e-12 * scale, t
+
+
+def test_lake_40_runs_alike_through_the_compiled_and_the_numpy_moment(monkeypatch):
+    """60 s of lake_40 with PID: the compiled wave moment against the former path (the same
+    sampler called from Python, numpy's sum written into the layer's extra wrench). The
+    moments differ in the last bits only, so every recorded column agrees to 1e-9 (relative
+    or absolute)."""
+    from auvsim.physics.disturbances import WaveSampler
+
+    scenario = dataclasses.replace(load_scenario("lake_40"), duration_s=60.0)
+    compiled = run_scenario(scenario, "pid").trajectory
+
+    def numpy_sampler(self: WaveYawMoment):  # a plain callable: the layer calls it in Python
+        inner = WaveSampler(self)
+        return lambda t, wrench: inner(t, wrench)
+
+    monkeypatch.setattr(WaveYawMoment, "sampler", numpy_sampler)
+    numpy_path = run_scenario(scenario, "pid").trajectory
+    assert len(numpy_path) == len(compiled) == round(60.0 / scenario.control_period_s) + 1
+    for column in compiled.columns:
+        np.testing.assert_allclose(
+            compiled[column], numpy_path[column], rtol=1e-9, atol=1e-9, err_msg=column
+        )
+    # teeth: the waves do act (without them the heading differs by far more)
+    calm = run_scenario(dataclasses.replace(scenario, waves=None), "pid").trajectory
+    assert np.max(np.abs(calm["heading_deg"] - compiled["heading_deg"])) > 1e-3

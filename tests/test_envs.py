@@ -20,6 +20,7 @@ from auvsim.envs.task import DOMAIN, NOMINAL, Randomisation, Task
 from auvsim.errors import InputError
 from auvsim.experiments.runner import run_scenario
 from auvsim.experiments.scenarios import load_scenario
+from tests.helpers import python_water
 
 
 def short(name: str, duration_s: float = 40.0):
@@ -189,12 +190,13 @@ def test_wrong_kind_of_scenario_is_refused():
 
 
 def test_envs_leave_no_python_callback_installed_and_release_their_layers():
-    """A layer needing Python (waves) is installed for its periods only: one left installed
-    would break compiling any other model. A compiled one stays until close or collection."""
+    """A layer needing Python (a Gauss-Markov current) is installed for its periods only: one
+    left installed would break compiling any other model. A compiled one stays until close or
+    collection."""
     from auvsim.physics.plugin import DISPATCHER
 
     before = DISPATCHER.active
-    waves = HeadingEnv("lake_40", duration_s=5.0)
+    waves = HeadingEnv(python_water("lake_40"), duration_s=5.0)
     waves.reset(seed=0)
     waves.step(np.array([0.1]))
     assert DISPATCHER.active == before

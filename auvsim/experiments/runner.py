@@ -191,7 +191,9 @@ def scenario_simulation(scenario: Scenario, plant: Vehicle) -> Simulation:
     water = scenario.current
     if not scenario.water.is_still:
         water = WaterSpec.of(scenario.current) + scenario.water
-    return Simulation(plant, water, dt_s=scenario.dt_s, disturbance=disturbance)
+    seabed = scenario.sensors.seabed_depth_m if scenario.sensors is not None else None
+    return Simulation(plant, water, dt_s=scenario.dt_s, disturbance=disturbance,
+                      seabed_depth_m=seabed)  # fmt: skip
 
 
 def desired_heading(

@@ -36,7 +36,11 @@ class WaveYawMoment:
 
 
 class WaveSampler:
-    """N(t) = sum a_i sin(w_i t + phi_i); fills a body-frame (FRD) wrench's yaw component."""
+    """N(t) = sum a_i sin(w_i t + phi_i); fills a body-frame (FRD) wrench's yaw component.
+
+    A layer given a WaveSampler as its disturbance evaluates `rows` in its compiled kernel
+    (`layer_kernel.apply_layer`), so the compiled callback serves it; `yaw_moment` is the
+    same sum in numpy (the reference the kernel is tested against)."""
 
     def __init__(self, spec: WaveYawMoment):
         rng = np.random.default_rng(spec.seed)
@@ -48,6 +52,10 @@ class WaveSampler:
         self.amplitudes = a * spec.std_nm * math.sqrt(2.0)
         self.frequencies = w
         self.phases = rng.uniform(0.0, 2.0 * math.pi, spec.components)
+        # (n, 3) contiguous rows amplitude, angular frequency, phase: the kernel's input
+        self.rows = np.ascontiguousarray(
+            np.column_stack([self.amplitudes, self.frequencies, self.phases])
+        )
 
     def yaw_moment(self, t: float) -> float:
         return float(np.dot(self.amplitudes, np.sin(self.frequencies * t + self.phases)))

@@ -31,12 +31,13 @@ FIELDS = (
     "stern_qpos", "mass_matrix", "nm", "m_index", "qfrc", "axis", "nterms", "factors", "value",
     "basis", "nbasis", "ma_mj", "kinds", "nkinds", "params", "nparams", "plan", "stations",
     "nstations", "vc", "ac", "scalars", "extra", "nu_r", "wrench", "scratch", "strip",
+    "yaw", "nyaw", "wave_work", "nwave",
 )  # fmt: skip
 (
     DATA, MODEL, TIME_OFFSET, XMAT, QVEL, NV, QPOS, NQ, RUDDER_QPOS, STERN_QPOS, MASS_MATRIX,
     NM, M_INDEX, QFRC, AXIS, NTERMS, FACTORS, VALUE, BASIS, NBASIS, MA_MJ, KINDS, NKINDS,
     PARAMS, NPARAMS, PLAN, STATIONS, NSTATIONS, VC, AC, SCALARS, EXTRA, NU_R, WRENCH, SCRATCH,
-    STRIP,
+    STRIP, YAW, NYAW, WAVE_WORK, NWAVE,
 ) = range(len(FIELDS))  # fmt: skip
 
 # The compiled callback reaches the table, mj_factorM and mju_error through external symbols
@@ -68,6 +69,9 @@ UNIFORM, POWER_LAW, LOG_PROFILE, TABLE, SHEAR, EDDY, GRID, WAVES = range(8)
 WATER_SAMPLE = 18
 KIND_SAMPLE = 15  # one kind's v, G, dv/dt before its tide factor
 WAVE_COLUMNS = 7  # amplitude, omega, k, cos beta, sin beta, phase, k * depth
+# waves_on_hull's work rows per component: two depth terms' (amplitude at station 0, ratio)
+# as real and imaginary parts (8), and each term's three complex station sums (12)
+WAVE_WORK_ROWS = 20
 # A layer's plan (`water_plan`), chosen once at install from its water: which parts of the
 # evaluation the water needs. HAS_WAVES: the packed field has waves; FIELD_VARIES: some other
 # kind varies in space (without one, every station feels the same non-wave acceleration, so
@@ -354,22 +358,30 @@ def material_acceleration(sample, extra_v, i):
 
 
 @numba.njit(cache=True, fastmath=False)
-def waves_on_hull(kinds, p, t, x0, y0, z0, ex, ey, ez, stations, finite_depth, out, sums):
-    """The waves at the CB (x0, y0, z0) and along the hull, in one sweep of the components:
-    adds their v to out[0:3] and their dv/dt to out[12:15] (as water_point's `_waves`), puts
-    that dv/dt in sums[9:12] too, and in sums[0:9] the station sums sum_j w_j a(x_j) of their
-    dv/dt (NED) with the weights w = rho A dx (0:3), (rho A + m_a) dx (3:6) and
-    x (rho A + m_a) dx (6:9); station j at
+def waves_on_hull(kinds, p, t, x0, y0, z0, ex, ey, ez, stations, finite_depth, out, sums, work):
+    """The waves at the CB (x0, y0, z0) and along the hull: adds their v to out[0:3] and their
+    dv/dt to out[12:15] (as water_point's `_waves`), puts that dv/dt in sums[9:12] too, and in
+    sums[0:9] the station sums sum_j w_j a(x_j) of their dv/dt (NED) with the weights
+    w = rho A dx (0:3), (rho A + m_a) dx (3:6) and x (rho A + m_a) dx (6:9); station j at
     (x0, y0, z0) + stations[j, 0] (ex, ey, ez). The stations are equally spaced, so along the
     hull a component's complex amplitude e^(-k z) e^(i theta) is multiplied by one fixed
     complex ratio per station: three sines and cosines and three exponentials per component
     (deep water), none per station. finite_depth: some component has k d < inf (its second
-    depth term, e^(k z - 2 k d), is then summed too; it is zero in deep water)."""
+    depth term, e^(k z - 2 k d), is then summed too; it is zero in deep water, and without it
+    the depth factor is e^(-k z) itself, as `_wave_factors` gives at k d = inf).
+
+    In three passes over the components, with work (WAVE_WORK_ROWS, number of components) rows:
+    each component's amplitudes at station 0 and its ratios; then the stations, each one
+    sweeping every component (independent lanes in contiguous rows, which LLVM vectorises: a
+    component's own recurrence from station to station is a chain of dependent multiplies, so
+    one component at a time left the core waiting); then each component's sums weighted into
+    sums. Each component's arithmetic is that of a one-component sweep, in the same order."""
     for i in range(12):
         sums[i] = 0.0
     n = stations.shape[0]
     s0 = stations[0, 0] if n > 0 else 0.0
     h = stations[1, 0] - s0 if n > 1 else 0.0
+    c_ = 0  # the component's column in work
     for row in range(kinds.shape[0]):
         if kinds[row, 0] != WAVES:
             continue
@@ -382,7 +394,10 @@ def waves_on_hull(kinds, p, t, x0, y0, z0, ex, ey, ez, stations, finite_depth, o
             # at the CB
             theta = kk * (x0 * cb + y0 * sb) - w * t + eps
             c, s = math.cos(theta), math.sin(theta)
-            f, g = _wave_factors(kk * z0, kd)
+            if finite_depth:
+                f, g = _wave_factors(kk * z0, kd)
+            else:
+                f = g = math.exp(-kk * z0)
             out[0] += aw * f * c * cb
             out[1] += aw * f * c * sb
             out[2] -= aw * g * s
@@ -392,42 +407,67 @@ def waves_on_hull(kinds, p, t, x0, y0, z0, ex, ey, ez, stations, finite_depth, o
             if n == 0:
                 continue
             # along the hull: z_j = e^(-k z_j) e^(i theta_j) = z_0 rho^j (and the second depth
-            # term likewise with its own ratio), summed with the three weights
+            # term likewise with its own ratio)
             along = kk * (ex * cb + ey * sb)
             theta0 = theta + s0 * along
             zr, zi = math.cos(theta0), math.sin(theta0)
             cd, sd = math.cos(h * along), math.sin(h * along)
             e1 = math.exp(-kk * (z0 + s0 * ez))
             r1 = math.exp(-kk * h * ez)
-            ar, ai = e1 * zr, e1 * zi  # the first depth term's complex amplitude at station 0
-            pr, pi = r1 * cd, r1 * sd
-            sa_r = sa_i = st_r = st_i = sx_r = sx_i = 0.0
-            for j in range(n):
-                x, wa, wt = stations[j, 0], stations[j, 1], stations[j, 2]
-                sa_r += wa * ar
-                sa_i += wa * ai
-                st_r += wt * ar
-                st_i += wt * ai
-                sx_r += x * wt * ar
-                sx_i += x * wt * ai
-                ar, ai = ar * pr - ai * pi, ai * pr + ar * pi
+            work[0, c_], work[1, c_] = e1 * zr, e1 * zi  # first term at station 0
+            work[2, c_], work[3, c_] = r1 * cd, r1 * sd  # its ratio
             if finite_depth:
-                # the first term's loop again, by hand: a shared function for both (even with
-                # numba's inline="always") made the 200-component sea 10-25 % slower
                 e2 = math.exp(kk * (z0 + s0 * ez) - 2.0 * kd)
+                work[4, c_], work[5, c_] = e2 * zr, e2 * zi
+                work[6, c_], work[7, c_] = cd / r1, sd / r1
+            c_ += 1
+    if n > 0:
+        _station_sums(kinds, p, stations, finite_depth, c_, sums, work)
+    for i in range(3):
+        out[12 + i] += sums[9 + i]
+
+
+@numba.njit(cache=True, fastmath=False)
+def _station_sums(kinds, p, stations, finite_depth, nc, sums, work):
+    """waves_on_hull's second and third passes (its nc components' rows filled)."""
+    n = stations.shape[0]
+    terms = 2 if finite_depth else 1
+    for term in range(terms):
+        # one depth term's station sums: rows 8 + 6 term .. (real, imaginary) x 3 weights
+        ar, ai, pr, pi = work[4 * term], work[4 * term + 1], work[4 * term + 2], work[4 * term + 3]
+        q = 8 + 6 * term
+        sa_r, sa_i, st_r, st_i = work[q], work[q + 1], work[q + 2], work[q + 3]
+        sx_r, sx_i = work[q + 4], work[q + 5]
+        for c in range(nc):
+            sa_r[c] = sa_i[c] = st_r[c] = st_i[c] = sx_r[c] = sx_i[c] = 0.0
+        for j in range(n):
+            x, wa, wt = stations[j, 0], stations[j, 1], stations[j, 2]
+            xw = x * wt
+            for c in range(nc):
+                zr, zi = ar[c], ai[c]
+                sa_r[c] += wa * zr
+                sa_i[c] += wa * zi
+                st_r[c] += wt * zr
+                st_i[c] += wt * zi
+                sx_r[c] += xw * zr
+                sx_i[c] += xw * zi
+                ar[c] = zr * pr[c] - zi * pi[c]
+                ai[c] = zi * pr[c] + zr * pi[c]
+    c_ = 0
+    for row in range(kinds.shape[0]):
+        if kinds[row, 0] != WAVES:
+            continue
+        o = kinds[row, 1]
+        for i in range(int(p[o])):
+            r = o + 1 + WAVE_COLUMNS * i
+            a, w, cb, sb, kd = p[r], p[r + 1], p[r + 3], p[r + 4], p[r + 6]
+            aww = a * w * w
+            sa_r, sa_i, st_r, st_i = work[8, c_], work[9, c_], work[10, c_], work[11, c_]
+            sx_r, sx_i = work[12, c_], work[13, c_]
+            if finite_depth:
                 den = 1.0 - math.exp(-2.0 * kd)
-                br, bi = e2 * zr, e2 * zi
-                qr, qi = cd / r1, sd / r1
-                ta_r = ta_i = tt_r = tt_i = tx_r = tx_i = 0.0
-                for j in range(n):
-                    x, wa, wt = stations[j, 0], stations[j, 1], stations[j, 2]
-                    ta_r += wa * br
-                    ta_i += wa * bi
-                    tt_r += wt * br
-                    tt_i += wt * bi
-                    tx_r += x * wt * br
-                    tx_i += x * wt * bi
-                    br, bi = br * qr - bi * qi, bi * qr + br * qi
+                ta_r, ta_i, tt_r, tt_i = work[14, c_], work[15, c_], work[16, c_], work[17, c_]
+                tx_r, tx_i = work[18, c_], work[19, c_]
                 # cosh-like (e1 + e2) with sin for the horizontal, sinh-like (e1 - e2) with
                 # cos for the vertical
                 fa, ga = (sa_i + ta_i) / den, (sa_r - ta_r) / den
@@ -444,8 +484,13 @@ def waves_on_hull(kinds, p, t, x0, y0, z0, ex, ey, ez, stations, finite_depth, o
             sums[6] += aww * fx * cb
             sums[7] += aww * fx * sb
             sums[8] += aww * gx
-    for i in range(3):
-        out[12 + i] += sums[9 + i]
+            c_ += 1
+
+
+def wave_components(kinds: np.ndarray, params: np.ndarray) -> int:
+    """How many wave components a packed field (kinds, params) has: the columns of the work
+    rows `waves_on_hull` needs."""
+    return sum(int(params[offset]) for kind, offset, _ in kinds.tolist() if kind == WAVES)
 
 
 @numba.njit(cache=True, fastmath=False)
@@ -535,6 +580,8 @@ def apply_layer(
     wrench,
     scratch,
     strip_acc,
+    yaw_rows,
+    wave_work,
 ):
     """One evaluation of the layer at time t; writes qfrc (free-joint part) and d.M; fills
     nu_r, wrench. The water: the packed field (kinds, params) plus a uniform vc_ned, ac_ned
@@ -542,8 +589,17 @@ def apply_layer(
     water needs (FULL_PLAN evaluates all, to the same result). scalars = [displaced mass (kg),
     buoyancy (N)]; stations (n, 3): x forward of the CB, axial weight rho A dx, transverse weight
     (rho A + m_a) dx, equally spaced; scratch (SCRATCH_SIZE) and strip_acc (n, 3): work
-    space (no allocation here: the compiled callback runs it four times an RK4 step)."""
+    space (no allocation here: the compiled callback runs it four times an RK4 step);
+    yaw_rows (n, 3): the synthetic wave yaw moment's components (amplitude N m, angular
+    frequency rad/s, phase rad; `disturbances.WaveSampler`), sum a sin(w t + phi) written to
+    extra_frd[5] (none: extra_frd is the caller's); wave_work (WAVE_WORK_ROWS, number of wave
+    components): `waves_on_hull`'s work space."""
     displaced_mass, buoyancy = scalars[0], scalars[1]
+    if yaw_rows.shape[0] > 0:
+        moment = 0.0
+        for i in range(yaw_rows.shape[0]):
+            moment += yaw_rows[i, 0] * math.sin(yaw_rows[i, 1] * t + yaw_rows[i, 2])
+        extra_frd[5] = moment
     # MuJoCo world NWU / body FLU -> NED / FRD is diag(1, -1, -1) in both frames.
     r = xmat
     px, py, pz = qpos[0], -qpos[1], -qpos[2]  # the body origin (the CB), NED
@@ -558,7 +614,7 @@ def apply_layer(
     sums = scratch[87:99]
     if waves:
         waves_on_hull(kinds, params, t, px, py, pz, ex, ey, ez, stations,
-                      plan[FINITE_DEPTH] != 0, sample, sums)  # fmt: skip
+                      plan[FINITE_DEPTH] != 0, sample, sums, wave_work)  # fmt: skip
     vw0 = sample[0] + vc_ned[0]
     vw1 = sample[1] + vc_ned[1]
     vw2 = sample[2] + vc_ned[2]
@@ -796,6 +852,8 @@ def build_passive():
                 numba.carray(_float_array_at(t[WRENCH]), 6),
                 numba.carray(_float_array_at(t[SCRATCH]), SCRATCH_SIZE),
                 numba.carray(_float_array_at(t[STRIP]), (ns, 3)),
+                numba.carray(_float_array_at(t[YAW]), (t[NYAW], 3)),
+                numba.carray(_float_array_at(t[WAVE_WORK]), (WAVE_WORK_ROWS, t[NWAVE])),
             )
             _mj_factor_m(m, d)
             return

@@ -2,11 +2,12 @@
 
 Entering Python from MuJoCo's callback, finding the layer and unboxing the kernel's 20
 arguments cost more than the hydrodynamics themselves (benchmarks/bench_physics.py). A layer
-whose inputs do not change from Python during a step (still water or a constant current, no
-disturbance callback) can instead be served by a numba cfunc that MuJoCo calls directly
-(`layer_kernel.build_passive`): it finds the layer's arrays in this module's process-wide table
-of addresses, keyed by the MjData's address, runs the same kernel as the Python path and
-refactors the mass matrix with MuJoCo's own mj_factorM. Asked to step an MjData that has no
+whose inputs do not change from Python during a step (any packed water; no disturbance
+callback but the synthetic wave yaw moment, which the kernel evaluates itself) can instead be
+served by a numba cfunc that MuJoCo calls directly (`layer_kernel.build_passive`): it finds the
+layer's arrays in this module's process-wide table of addresses, keyed by the MjData's
+address, runs the same kernel as the Python path and refactors the mass matrix with MuJoCo's
+own mj_factorM. Asked to step an MjData that has no
 row while its model has one (a fresh MjData of a layered model, e.g. through mujoco.rollout),
 it calls MuJoCo's mju_error, which the Python bindings raise as mujoco.FatalError: a silently
 sinking hull would be worse.
@@ -129,7 +130,7 @@ def register(data_address: int, model_address: int, time_offset: int, args: tupl
     full. The key is written last, so the callback never sees half a row."""
     (xmat, qvel, qpos, rudder_qpos, stern_qpos, mass_matrix, m_index, qfrc, axis, factors,
      value, basis, ma_mj, kinds, params, plan, stations, vc, ac, scalars, extra, nu_r, wrench,
-     scratch, strip) = args  # fmt: skip
+     scratch, strip, yaw, wave_work) = args  # fmt: skip
     n, ns = len(axis), len(stations)
     row = np.zeros(len(k.FIELDS), dtype=np.int64)
     row[k.MODEL] = model_address
@@ -158,6 +159,10 @@ def register(data_address: int, model_address: int, time_offset: int, args: tupl
     row[k.WRENCH] = _address(wrench, np.float64, (6,))
     row[k.SCRATCH] = _address(scratch, np.float64, (k.SCRATCH_SIZE,))
     row[k.STRIP] = _address(strip, np.float64, (ns, 3))
+    row[k.YAW], row[k.NYAW] = _address(yaw, np.float64, (len(yaw), 3)), len(yaw)
+    nwave = wave_work.shape[1]
+    row[k.WAVE_WORK] = _address(wave_work, np.float64, (k.WAVE_WORK_ROWS, nwave))
+    row[k.NWAVE] = nwave
     with _lock:
         free = np.flatnonzero(_TABLE[:, k.DATA] == 0)
         if len(free) == 0:

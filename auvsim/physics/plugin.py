@@ -25,9 +25,17 @@ from auvsim.errors import InputError
 from auvsim.physics import native_callback
 from auvsim.physics.coefficients import BASIS, CoefficientSet
 from auvsim.physics.currents import CurrentField
+from auvsim.physics.disturbances import WaveSampler
 from auvsim.physics.frames import S6
 from auvsim.physics.hydrodynamics import PackedTerms
-from auvsim.physics.layer_kernel import NO_LAYER_MESSAGE, SCRATCH_SIZE, apply_layer, water_plan
+from auvsim.physics.layer_kernel import (
+    NO_LAYER_MESSAGE,
+    SCRATCH_SIZE,
+    WAVE_WORK_ROWS,
+    apply_layer,
+    water_plan,
+    wave_components,
+)  # fmt: skip
 from auvsim.physics.water.field import WaterField, WaterSpec
 
 SUPPORTED_INTEGRATORS = {
@@ -221,27 +229,33 @@ class HydrodynamicLayer:
         self._scalars[:] = self._displaced_mass, self.buoyancy_n
         self._plan = water_plan(water.kinds, water.params)  # what this water needs evaluated
         self._update = water.update if water.needs_python else None
+        # the synthetic wave yaw moment is evaluated in the kernel; any other disturbance is
+        # Python, called before each evaluation
+        compiled = isinstance(self.disturbance, WaveSampler)
+        self._yaw = self.disturbance.rows if compiled else np.zeros((0, 3))
+        self._python_disturbance = None if compiled else self.disturbance
         self._args = (
             self._xmat, d.qvel, d.qpos, self._rudder_qpos, self._stern_qpos, d.M,
             self._m_index, d.qfrc_passive, self._axis, self._factors, self._value, self._basis,
             self._ma_mj, water.kinds, water.params, self._plan,
             self.stations, water.extra_velocity,
             water.extra_acceleration, self._scalars, self.extra_wrench, self.nu_r, self.wrench,
-            self._scratch, self._strip,
+            self._scratch, self._strip, self._yaw,
+            np.zeros((WAVE_WORK_ROWS, wave_components(water.kinds, water.params))),
         )  # fmt: skip
         # Nothing to evaluate in Python between steps: MuJoCo can call compiled code directly.
         self.native = (
             self.allow_native
             and self._update is None
-            and self.disturbance is None
+            and self._python_disturbance is None
             and native_callback.native_callback() is not None
         )
 
     def apply(self, m: mujoco.MjModel, d: mujoco.MjData) -> None:
         if self._update is not None:
             self._update(d.time)
-        if self.disturbance is not None:
-            self.disturbance(d.time, self.extra_wrench)
+        if self._python_disturbance is not None:
+            self._python_disturbance(d.time, self.extra_wrench)
         apply_layer(d.time, *self._args)
         mujoco.mj_factorM(m, d)
 

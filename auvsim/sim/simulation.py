@@ -21,7 +21,7 @@ from auvsim.physics.frames import (
     mujoco_quat_from_euler,
 )
 from auvsim.physics.plugin import HydrodynamicLayer
-from auvsim.physics.water.field import WaterField, WaterSpec
+from auvsim.physics.water.field import WaterField, WaterSpec, check_hull_above
 from auvsim.sim.depth_pitch import DepthPitchDesign, DepthPitchGains, scheduled_gains
 from auvsim.sim.sample import Sample
 from auvsim.sim.state_kernel import (
@@ -119,7 +119,10 @@ class Simulation:
         integrator: str = "rk4",
         autopilots: Autopilots | None = None,
         disturbance: Callable[[float, np.ndarray], None] | None = None,
+        seabed_depth_m: float | None = None,
     ):
+        """seabed_depth_m: a flat seabed (m) beyond the water's own stated depths (a scenario's
+        sensors seabed_depth_m): the hull must stay above it too."""
         if not isinstance(vehicle, Vehicle):
             raise TypeError(f"vehicle must be a Vehicle (load_vehicle(name)), got {vehicle!r}")
         if not isinstance(current, CurrentSpec | WaterSpec | None):
@@ -149,6 +152,16 @@ class Simulation:
             self.model, self.data, vehicle.coefficients, vehicle.spec.buoyancy_n,
             None if self.water_spec.is_still else self.water, disturbance, stations=stations,
         )  # fmt: skip
+        # the water ends at its shallowest stated depth (a profile's or a finite wave's): the
+        # hull must stay above it (refused at the start, a stop during a run)
+        self._hull_radius_m = vehicle.hull_radius_m
+        self._seabeds = self.water_spec.seabeds()
+        if seabed_depth_m is not None:
+            self._seabeds.append(("sensors seabed_depth_m",
+                                  require_range("seabed_depth_m", seabed_depth_m, 0.0, None,
+                                                low_open=True, unit="m")))  # fmt: skip
+        self._deepest_cb_m = min([d for _, d in self._seabeds], default=math.inf)
+        self._deepest_cb_m -= self._hull_radius_m
         self.autopilots = autopilots or Autopilots()
         m = self.model
         # MjData's arrays, bound once: each attribute access builds a new numpy view
@@ -171,6 +184,7 @@ class Simulation:
         """Straight and level at the given heading and depth, moving at speed through the
         water (the current's velocity added over ground)."""
         speed = self.vehicle.spec.nominal_speed_mps if speed_mps is None else speed_mps
+        check_hull_above(depth_m, self._hull_radius_m, self._seabeds, MIN_DEPTH_M)
         d = self.data
         mujoco.mj_resetData(self.model, d)
         d.qpos[0:3] = [0.0, 0.0, -depth_m]
@@ -402,17 +416,20 @@ class Simulation:
     def check(self, s: Sample) -> None:
         """Raise SimulationDiverged if the state is non-finite or physically absurd."""
         speed, rate, finite = s.state[SPEED], s.state[RATE], s.state[FINITE] == 1.0
-        if finite and speed <= MAX_SPEED_MPS and rate <= MAX_RATE_RAD_S:
+        depth = s.position_ned_m[2]
+        if (finite and speed <= MAX_SPEED_MPS and rate <= MAX_RATE_RAD_S
+                and depth < self._deepest_cb_m):  # fmt: skip
             return
-        reason = (
-            "non-finite state"
-            if not finite
-            else (
-                f"speed {speed:.3g} m/s > {MAX_SPEED_MPS}"
-                if speed > MAX_SPEED_MPS
-                else f"angular rate {rate:.3g} rad/s > {MAX_RATE_RAD_S}"
-            )
-        )
+        if not finite:
+            reason = "non-finite state"
+        elif speed > MAX_SPEED_MPS:
+            reason = f"speed {speed:.3g} m/s > {MAX_SPEED_MPS}"
+        elif rate > MAX_RATE_RAD_S:
+            reason = f"angular rate {rate:.3g} rad/s > {MAX_RATE_RAD_S}"
+        else:
+            field, seabed = min(self._seabeds, key=lambda fd: fd[1])
+            reason = (f"the hull (CB depth {depth:.4g} m + radius {self._hull_radius_m:g} m) "
+                      f"reached the bottom of the water, {field} = {seabed:g} m")  # fmt: skip
         state = {
             "x_m": s.position_ned_m[0],
             "y_m": s.position_ned_m[1],

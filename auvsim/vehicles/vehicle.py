@@ -193,6 +193,13 @@ class Vehicle:
         hull, fins = load_geometry(self.folder / "geometry.toml")
         return hull_stations(hull, fins, self.coefficients.rho)
 
+    @property
+    def hull_radius_m(self) -> float:
+        """The hull's largest radius (half its diameter; the fins reach further, the hull's
+        own envelope does not)."""
+        hull, _ = load_geometry(self.folder / "geometry.toml")
+        return hull.diameter_m / 2.0
+
     def compile(self) -> mujoco.MjModel:
         """A fresh MjModel of this vehicle (each simulation gets its own)."""
         try:

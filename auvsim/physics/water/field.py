@@ -14,6 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from auvsim.errors import InputError
 from auvsim.physics import layer_kernel as lk
 from auvsim.physics.currents import CurrentField, CurrentSpec
 from auvsim.physics.water import kinds as wk
@@ -53,6 +54,30 @@ class WaterSpec:
 
     def __add__(self, other: "WaterSpec") -> "WaterSpec":
         return WaterSpec(self.parts + other.parts)
+
+    def seabeds(self) -> list[tuple[str, float]]:
+        """(field, depth m) of every part that states a finite water depth: a depth profile
+        or a finite-depth wave (the water ends there: below it the fields are not defined)."""
+        names = {wk.PowerLawProfile: "power_law water_depth_m",
+                 wk.LogProfile: "log_profile water_depth_m",
+                 ww.RegularWave: "regular wave water_depth_m",
+                 ww.IrregularSea: "sea water_depth_m"}  # fmt: skip
+        return [(names[type(p)], float(p.water_depth_m)) for p in self.parts
+                if type(p) in names and math.isfinite(p.water_depth_m)]  # fmt: skip
+
+
+def check_hull_above(
+    depth_m: float, radius_m: float, seabeds: list[tuple[str, float]], low_m: float
+) -> None:
+    """Refuse a start depth (of the CB, m) that puts the hull (radius_m about the CB) at or
+    below any (field, depth) of seabeds, naming the depth's allowed range (from low_m)."""
+    for field, seabed in seabeds:
+        if depth_m + radius_m >= seabed:
+            raise InputError(
+                f"depth_m {depth_m:g} m puts the hull (radius {radius_m:g} m) at or below "
+                f"{field} = {seabed:g} m: depth_m must be in [{low_m:g}, "
+                f"{seabed - radius_m:g}) m"
+            )
 
 
 def _tide_row(tide: wk.Tide | None) -> list[float]:

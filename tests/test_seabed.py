@@ -1,0 +1,77 @@
+"""The water ends at its stated depth: a hull at or below a depth profile's or a finite-depth
+wave's water_depth_m, or a scenario's sensors seabed_depth_m, is refused at the start (the
+field named, with the start depth's allowed range), and a run that reaches it stops like a
+diverging one (its time and state named). The hull's radius is read here from the vehicle's
+geometry file, not from the code under test."""
+
+import dataclasses
+import tomllib
+
+import numpy as np
+import pytest
+
+from auvsim.errors import InputError, SimulationDiverged
+from auvsim.experiments.runner import run_scenario
+from auvsim.experiments.scenarios import load_scenario
+from auvsim.physics.water import kinds as wk
+from auvsim.physics.water import waves as ww
+from auvsim.physics.water.field import WaterSpec
+from auvsim.sim.simulation import Simulation
+
+
+@pytest.fixture(scope="module")
+def radius(sailfish) -> float:
+    with open(sailfish.folder / "geometry.toml", "rb") as f:
+        return tomllib.load(f)["hull"]["diameter_m"] / 2.0
+
+
+BOTTOMS = {
+    "power_law water_depth_m": wk.PowerLawProfile(0.5, 45.0, 30.0),
+    "log_profile water_depth_m": wk.LogProfile(0.5, 45.0, 30.0),
+    "regular wave water_depth_m": ww.RegularWave(1.0, 6.0, 90.0, water_depth_m=30.0),
+    "sea water_depth_m": ww.IrregularSea(0.9, 3.0, 30.0, components=20, water_depth_m=30.0),
+}
+
+
+@pytest.mark.parametrize("field", list(BOTTOMS))
+def test_a_start_with_the_hull_below_the_water_depth_is_refused(sailfish, radius, field):
+    sim = Simulation(sailfish, WaterSpec((BOTTOMS[field],)))
+    sim.reset(0.0, None, 30.0 - radius - 1e-3)  # just above: fine
+    for depth in (30.0 - radius, 29.95, 30.0, 45.0):
+        with pytest.raises(InputError, match=rf"depth_m .* {field} = 30 m: depth_m must be in"):
+            sim.reset(0.0, None, depth)
+    with pytest.raises(InputError, match=field):
+        sim.run(1.0, depth_m=29.95)
+
+
+def test_the_shallowest_stated_depth_counts(sailfish, radius):
+    water = WaterSpec((wk.PowerLawProfile(0.5, 45.0, 50.0),
+                       ww.RegularWave(1.0, 6.0, 90.0, water_depth_m=20.0)))  # fmt: skip
+    sim = Simulation(sailfish, water)
+    with pytest.raises(InputError, match="regular wave water_depth_m = 20 m"):
+        sim.reset(0.0, None, 25.0)
+    deep = Simulation(sailfish, WaterSpec((ww.RegularWave(1.0, 6.0, 90.0),)))  # infinite depth
+    deep.reset(0.0, None, 5000.0)
+
+
+def test_a_scenarios_seabed_refuses_its_start_depth(radius):
+    scenario = load_scenario("path_tracking_sensors")
+    sensors = dataclasses.replace(scenario.sensors, seabed_depth_m=scenario.depth_m + radius / 2)
+    short = dataclasses.replace(scenario, sensors=sensors, duration_s=1.0)
+    with pytest.raises(InputError, match="sensors seabed_depth_m"):
+        run_scenario(short, "pid")
+    fine = dataclasses.replace(sensors, seabed_depth_m=scenario.depth_m + 2 * radius)
+    run_scenario(dataclasses.replace(short, sensors=fine), "pid")
+
+
+def test_a_run_that_reaches_the_water_depth_stops_with_its_state(sailfish, radius):
+    """Nose down from 20 m in 30 m of water: the run stops when the CB is within a hull radius
+    of the bottom, at the first control sample past it, with time and state named."""
+    sim = Simulation(sailfish, WaterSpec((wk.PowerLawProfile(0.5, 45.0, 30.0),)))
+    with pytest.raises(SimulationDiverged, match="power_law water_depth_m = 30 m") as caught:
+        sim.run(300.0, depth_m=20.0, pitch_command=lambda s: np.radians(-30.0))
+    e = caught.value
+    assert 0.0 < e.time_s < 300.0
+    assert 30.0 - radius <= e.state["z_m"] < 30.0 - radius + 0.5  # one sample's descent
+    # teeth: nose up from the same start the run completes
+    sim.run(20.0, depth_m=20.0, pitch_command=lambda s: np.radians(10.0))
