@@ -31,13 +31,13 @@ FIELDS = (
     "stern_qpos", "mass_matrix", "nm", "m_index", "qfrc", "axis", "nterms", "factors", "value",
     "basis", "nbasis", "ma_mj", "kinds", "nkinds", "params", "nparams", "plan", "stations",
     "nstations", "vc", "ac", "scalars", "extra", "nu_r", "wrench", "scratch", "strip",
-    "yaw", "nyaw", "wave_work", "nwave",
+    "yaw", "nyaw", "wave_work", "nwave", "kind_cache",
 )  # fmt: skip
 (
     DATA, MODEL, TIME_OFFSET, XMAT, QVEL, NV, QPOS, NQ, RUDDER_QPOS, STERN_QPOS, MASS_MATRIX,
     NM, M_INDEX, QFRC, AXIS, NTERMS, FACTORS, VALUE, BASIS, NBASIS, MA_MJ, KINDS, NKINDS,
     PARAMS, NPARAMS, PLAN, STATIONS, NSTATIONS, VC, AC, SCALARS, EXTRA, NU_R, WRENCH, SCRATCH,
-    STRIP, YAW, NYAW, WAVE_WORK, NWAVE,
+    STRIP, YAW, NYAW, WAVE_WORK, NWAVE, KIND_CACHE_,
 ) = range(len(FIELDS))  # fmt: skip
 
 # The compiled callback reaches the table, mj_factorM and mju_error through external symbols
@@ -68,6 +68,7 @@ NO_LAYER_MESSAGE = (
 UNIFORM, POWER_LAW, LOG_PROFILE, TABLE, SHEAR, EDDY, GRID, WAVES = range(8)
 WATER_SAMPLE = 18
 KIND_SAMPLE = 15  # one kind's v, G, dv/dt before its tide factor
+KIND_CACHE = 20  # water_point's per-kind numbers that depend on t only
 WAVE_COLUMNS = 7  # amplitude, omega, k, cos beta, sin beta, phase, k * depth
 # waves_on_hull's work rows per component: two depth terms' (amplitude at station 0, ratio)
 # as real and imaginary parts (8), and each term's three complex station sums (12)
@@ -237,15 +238,15 @@ def _cell(p, start, n, value):
 
 
 @numba.njit(cache=True, fastmath=False)
-def _grid(p, o, t, x, y, z, k):
+def _grid(p, o, it, st, ht, x, y, z, k):
     """params nt, nz, nn, ne, the axes (time, depth, north, east), then u_north and u_east
-    (nt, nz, nn, ne), C order: quadrilinear interpolation, held beyond the grid."""
+    (nt, nz, nn, ne), C order: quadrilinear interpolation, held beyond the grid; (it, st, ht)
+    the time's cell (`_cell` on the time axis)."""
     nt, nz, nn, ne = int(p[o]), int(p[o + 1]), int(p[o + 2]), int(p[o + 3])
-    at, az, an = o + 4, o + 4 + nt, o + 4 + nt + nz
+    az, an = o + 4 + nt, o + 4 + nt + nz
     ae = an + nn
     un = ae + ne
     ue = un + nt * nz * nn * ne
-    it, st, ht = _cell(p, at, nt, t)
     iz, sz, hz = _cell(p, az, nz, z)
     i_n, sn, hn = _cell(p, an, nn, x)
     ie, se, he = _cell(p, ae, ne, y)
@@ -307,10 +308,13 @@ def _waves(p, o, t, x, y, z, out):
 
 
 @numba.njit(cache=True, fastmath=False)
-def water_point(kinds, p, t, x, y, z, with_waves, out, k):
+def water_point(kinds, p, t, x, y, z, with_waves, out, k, cache, reuse):
     """Fill out (WATER_SAMPLE) at NED point (x, y, z) and time t; k: KIND_SAMPLE floats of
     work space. Waves are skipped unless with_waves (the hull's stations take them along the
-    hull in one sweep, `wave_strip`)."""
+    hull in one sweep, `waves_on_hull`). cache (kinds, KIND_CACHE): what depends on t only,
+    per kind row: a uniform current's sample (0:15), the tide factor and its rate (15, 16),
+    a grid's time cell (17:20); written unless reuse, read if reuse (the stations of one
+    evaluation share t: the same numbers, not computed again)."""
     for i in range(WATER_SAMPLE):
         out[i] = 0.0
     for row in range(kinds.shape[0]):
@@ -321,8 +325,15 @@ def water_point(kinds, p, t, x, y, z, with_waves, out, k):
             continue
         for i in range(KIND_SAMPLE):
             k[i] = 0.0
+        c = cache[row]
         if kind == UNIFORM:
-            _uniform(p, o, t, k)
+            if reuse:
+                for i in range(KIND_SAMPLE):
+                    k[i] = c[i]
+            else:
+                _uniform(p, o, t, k)
+                for i in range(KIND_SAMPLE):
+                    c[i] = k[i]
         elif kind == POWER_LAW:
             _power_law(p, o, z, k)
         elif kind == LOG_PROFILE:
@@ -334,12 +345,18 @@ def water_point(kinds, p, t, x, y, z, with_waves, out, k):
         elif kind == EDDY:
             _eddy(p, o, t, x, y, k)
         elif kind == GRID:
-            _grid(p, o, t, x, y, z, k)
-        f, df = 1.0, 0.0
-        if tide >= 0:  # params mean, amplitude, omega, phase
-            arg = p[tide + 2] * t + p[tide + 3]
-            f = p[tide] + p[tide + 1] * math.cos(arg)
-            df = -p[tide + 1] * p[tide + 2] * math.sin(arg)
+            if not reuse:
+                it, st, ht = _cell(p, o + 4, int(p[o]), t)
+                c[17], c[18], c[19] = it, st, ht
+            _grid(p, o, int(c[17]), c[18], c[19], x, y, z, k)
+        if not reuse:
+            f, df = 1.0, 0.0
+            if tide >= 0:  # params mean, amplitude, omega, phase
+                arg = p[tide + 2] * t + p[tide + 3]
+                f = p[tide] + p[tide + 1] * math.cos(arg)
+                df = -p[tide + 1] * p[tide + 2] * math.sin(arg)
+            c[15], c[16] = f, df
+        f, df = c[15], c[16]
         for i in range(12):
             out[i] += f * k[i]
         for i in range(3):
@@ -498,7 +515,8 @@ def water_sample(kinds, p, t, position, extra_v, extra_a, out):
     """The water at one NED position, waves included (the Python side's evaluation):
     out[0:18] as water_point with the uniform extra added, out[18:21] Dv/Dt."""
     k = np.empty(KIND_SAMPLE)
-    water_point(kinds, p, t, position[0], position[1], position[2], True, out, k)
+    cache = np.empty((kinds.shape[0], KIND_CACHE))
+    water_point(kinds, p, t, position[0], position[1], position[2], True, out, k, cache, False)
     for i in range(3):
         out[18 + i] = material_acceleration(out, extra_v, i) + extra_a[i]
         out[i] += extra_v[i]
@@ -582,6 +600,7 @@ def apply_layer(
     strip_acc,
     yaw_rows,
     wave_work,
+    kind_cache,
 ):
     """One evaluation of the layer at time t; writes qfrc (free-joint part) and d.M; fills
     nu_r, wrench. The water: the packed field (kinds, params) plus a uniform vc_ned, ac_ned
@@ -593,7 +612,8 @@ def apply_layer(
     yaw_rows (n, 3): the synthetic wave yaw moment's components (amplitude N m, angular
     frequency rad/s, phase rad; `disturbances.WaveSampler`), sum a sin(w t + phi) written to
     extra_frd[5] (none: extra_frd is the caller's); wave_work (WAVE_WORK_ROWS, number of wave
-    components): `waves_on_hull`'s work space."""
+    components): `waves_on_hull`'s work space; kind_cache (kinds, KIND_CACHE): `water_point`'s
+    (filled at the CB, read at the stations)."""
     displaced_mass, buoyancy = scalars[0], scalars[1]
     if yaw_rows.shape[0] > 0:
         moment = 0.0
@@ -605,7 +625,7 @@ def apply_layer(
     px, py, pz = qpos[0], -qpos[1], -qpos[2]  # the body origin (the CB), NED
     sample, work = scratch[48:66], scratch[66:81]
     waves, varies = plan[HAS_WAVES] != 0, plan[FIELD_VARIES] != 0
-    water_point(kinds, params, t, px, py, pz, False, sample, work)
+    water_point(kinds, params, t, px, py, pz, False, sample, work, kind_cache, False)
     # the material acceleration of everything but the waves, at the CB
     fa0 = material_acceleration(sample, vc_ned, 0)
     fa1 = material_acceleration(sample, vc_ned, 1)
@@ -662,7 +682,7 @@ def apply_layer(
         for j in range(ns):
             x = stations[j, 0]
             water_point(kinds, params, t, px + x * ex, py + x * ey, pz + x * ez, False,
-                        sample, work)  # fmt: skip
+                        sample, work, kind_cache, True)  # fmt: skip
             for i in range(3):
                 strip_acc[j, i] = material_acceleration(sample, vc_ned, i)
         for j in range(ns):
@@ -854,6 +874,7 @@ def build_passive():
                 numba.carray(_float_array_at(t[STRIP]), (ns, 3)),
                 numba.carray(_float_array_at(t[YAW]), (t[NYAW], 3)),
                 numba.carray(_float_array_at(t[WAVE_WORK]), (WAVE_WORK_ROWS, t[NWAVE])),
+                numba.carray(_float_array_at(t[KIND_CACHE_]), (t[NKINDS], KIND_CACHE)),
             )
             _mj_factor_m(m, d)
             return

@@ -130,7 +130,7 @@ def register(data_address: int, model_address: int, time_offset: int, args: tupl
     full. The key is written last, so the callback never sees half a row."""
     (xmat, qvel, qpos, rudder_qpos, stern_qpos, mass_matrix, m_index, qfrc, axis, factors,
      value, basis, ma_mj, kinds, params, plan, stations, vc, ac, scalars, extra, nu_r, wrench,
-     scratch, strip, yaw, wave_work) = args  # fmt: skip
+     scratch, strip, yaw, wave_work, kind_cache) = args  # fmt: skip
     n, ns = len(axis), len(stations)
     row = np.zeros(len(k.FIELDS), dtype=np.int64)
     row[k.MODEL] = model_address
@@ -163,6 +163,7 @@ def register(data_address: int, model_address: int, time_offset: int, args: tupl
     nwave = wave_work.shape[1]
     row[k.WAVE_WORK] = _address(wave_work, np.float64, (k.WAVE_WORK_ROWS, nwave))
     row[k.NWAVE] = nwave
+    row[k.KIND_CACHE_] = _address(kind_cache, np.float64, (len(kinds), k.KIND_CACHE))
     with _lock:
         free = np.flatnonzero(_TABLE[:, k.DATA] == 0)
         if len(free) == 0:

@@ -29,6 +29,7 @@ from auvsim.physics.disturbances import WaveSampler
 from auvsim.physics.frames import S6
 from auvsim.physics.hydrodynamics import PackedTerms
 from auvsim.physics.layer_kernel import (
+    KIND_CACHE,
     NO_LAYER_MESSAGE,
     SCRATCH_SIZE,
     WAVE_WORK_ROWS,
@@ -242,6 +243,7 @@ class HydrodynamicLayer:
             water.extra_acceleration, self._scalars, self.extra_wrench, self.nu_r, self.wrench,
             self._scratch, self._strip, self._yaw,
             np.zeros((WAVE_WORK_ROWS, wave_components(water.kinds, water.params))),
+            np.zeros((len(water.kinds), KIND_CACHE)),
         )  # fmt: skip
         # Nothing to evaluate in Python between steps: MuJoCo can call compiled code directly.
         self.native = (
