@@ -1,6 +1,7 @@
 """Physics step with the hydrodynamic layer against bare mj_step on the same model, as CPU-time
-ratios measured in one run: every shipped paper scenario's water (and disturbance) and each
-kind of water, the gridded field and an irregular sea of 200 components included.
+ratios measured in one run: every shipped paper scenario's water (and disturbance), their
+physical variants' (shear, eddy, irregular sea) included, and each kind of water, the gridded
+field and an irregular sea of 200 components included.
 
 Run: .venv/bin/python benchmarks/bench_water.py [--repeats 7] [--steps 1000] [--only NAME]
 
@@ -9,7 +10,8 @@ For each case the bare MjData (no layer: MuJoCo's passive callback unset) and th
 are stepped in alternation within each repeat, and the median over the repeats of each is
 taken, so a busy machine disturbs both alike. Times are this process's CPU time
 (time.process_time). "native" says whether the compiled callback serves the layer (a Python
-disturbance or a Gauss-Markov current needs the Python callback). Not a test: the numbers
+disturbance other than the synthetic wave yaw moment, or a Gauss-Markov current, needs the
+Python callback). Not a test: the numbers
 depend on the machine; the ratios are what to compare (issue #13's target: 1.3x).
 """
 
@@ -19,7 +21,7 @@ import time
 
 import mujoco
 
-from auvsim.experiments.paper import BEYOND_SCENARIOS, PAPER_SCENARIOS
+from auvsim.experiments.paper import BEYOND_SCENARIOS, PAPER_SCENARIOS, PHYSICAL_SCENARIOS
 from auvsim.experiments.runner import scenario_simulation
 from auvsim.experiments.scenarios import load_scenario
 from auvsim.physics.currents import CurrentSpec
@@ -49,7 +51,7 @@ def cases(vehicle) -> dict[str, Simulation]:
     """name -> a Simulation of that water (the paper scenarios through the runner's own
     scenario_simulation, so their disturbances come along)."""
     out = {}
-    for name in dict.fromkeys(PAPER_SCENARIOS + BEYOND_SCENARIOS):
+    for name in dict.fromkeys(PAPER_SCENARIOS + BEYOND_SCENARIOS + PHYSICAL_SCENARIOS):
         out[f"scenario {name}"] = scenario_simulation(load_scenario(name), vehicle)
     for name, water in KINDS.items():
         out[name] = Simulation(vehicle, water, dt_s=0.01)

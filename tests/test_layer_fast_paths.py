@@ -70,7 +70,6 @@ EXACT = {
     "still": WaterSpec(),
     "constant current": WaterSpec((CurrentSpec(0.5, 45.0, vertical_up_mps=0.01),)),
     "scheduled current, mid-ramp": WaterSpec((CurrentSpec(0.2, 10.0).windowed(2.0, 10.0),)),
-    "linear shear": WaterSpec((wk.LinearShear(0.5, 45.0, 0.02),)),
     "drifting eddy": WaterSpec((wk.LambOseenEddy(300.0, 8.0, 15.0, -4.0, 0.2, -0.1),)),
     "tidal power-law profile": WaterSpec((wk.PowerLawProfile(0.5, 45.0, 30.0,
                                                              tide=wk.Tide(700.0)),)),
@@ -95,6 +94,39 @@ def test_the_plan_skips_the_stations_only_where_they_add_nothing(sailfish):
     assert moving_layer(sailfish, eddy, True)._plan[lk.FIELD_VARIES]
     assert np.max(np.abs(with_st["wrench"] - without["wrench"])) > 1e-6
     assert not moving_layer(sailfish, current, True)._plan[lk.FIELD_VARIES]
+
+
+# name -> (water, whether strip theory adds anything: one steady shear's G G is zero, since
+# its velocity is along its direction and varies across it, so the acceleration is uniform)
+AFFINE = {
+    "linear shear": (WaterSpec((wk.LinearShear(0.5, 45.0, 0.02),)), False),
+    "tidal shear in a ramping current": (WaterSpec((
+        CurrentSpec(0.2, 10.0, vertical_up_mps=0.01).windowed(2.0, 10.0),
+        wk.LinearShear(0.5, 45.0, 0.02, tide=wk.Tide(900.0)),
+        wk.LinearShear(0.1, -30.0, -0.05),
+    )), True),
+}
+
+
+@pytest.mark.parametrize("name", list(AFFINE))
+def test_an_affine_field_takes_one_point_for_the_stations(sailfish, name):
+    """Uniform currents and linear shears are affine in space, so the material acceleration's
+    difference from the CB's is x times its difference at one unit along the hull: the plan
+    evaluates that point in place of the 24 stations. Against the full plan (every station)
+    it agrees to 1e-12 of each output's largest entry (exact but for rounding); the stations'
+    part is what it should be: nothing for one steady shear (G G = 0), far more than the
+    rounding for crossing, tidal shears in a ramping current."""
+    water, acts = AFFINE[name]
+    layer = moving_layer(sailfish, water, stations=True, t=2.6)
+    assert layer._plan[lk.AFFINE] and layer._plan[lk.FIELD_VARIES]
+    fast, full = evaluate(layer), evaluate(layer, lk.FULL_PLAN)
+    for key in fast:
+        scale = np.max(np.abs(full[key]))
+        assert np.max(np.abs(fast[key] - full[key])) <= 1e-12 * scale, (key, fast[key] - full[key])
+    bare = evaluate(moving_layer(sailfish, water, stations=False, t=2.6))
+    strip = np.max(np.abs(bare["wrench"] - full["wrench"]))
+    assert strip > 1e-6 if acts else strip <= 1e-12 * np.max(np.abs(full["wrench"]))
+    assert not moving_layer(sailfish, EXACT["drifting eddy"], True)._plan[lk.AFFINE]
 
 
 def direct_strip(layer, field: WaterField) -> np.ndarray:
@@ -147,10 +179,12 @@ def test_waves_with_a_varying_field_sum_both_parts(sailfish):
 def test_the_plan_reads_the_water(sailfish):
     plan = moving_layer(sailfish, WaterSpec((SEAS["short-crested sea, finite depth"],)),
                         True)._plan  # fmt: skip
-    assert plan.tolist() == [1, 0, 1]
+    assert plan.tolist() == [1, 0, 1, 1]  # waves, no varying field, finite depth, affine
     deep = moving_layer(sailfish, WaterSpec((SEAS["regular beam wave"],
                                              wk.LinearShear(0.5, 0.0, 0.01))), True)._plan
-    assert deep.tolist() == [1, 1, 0]
+    assert deep.tolist() == [1, 1, 0, 1]
+    eddy = moving_layer(sailfish, EXACT["drifting eddy"], True)._plan
+    assert eddy.tolist() == [0, 1, 0, 0]
 
 
 def test_a_steady_eddy_keeps_the_strips_of_its_centripetal_acceleration(sailfish):

@@ -77,15 +77,19 @@ WAVE_WORK_ROWS = 20
 # evaluation the water needs. HAS_WAVES: the packed field has waves; FIELD_VARIES: some other
 # kind varies in space (without one, every station feels the same non-wave acceleration, so
 # strip theory adds nothing for it and the stations are not evaluated); FINITE_DEPTH: some
-# wave component has k d < inf.
-PLAN_SIZE = 3
-HAS_WAVES, FIELD_VARIES, FINITE_DEPTH = range(PLAN_SIZE)
-FULL_PLAN = np.ones(PLAN_SIZE, dtype=np.int64)  # everything evaluated (the tests' reference)
+# wave component has k d < inf; AFFINE: every kind but the waves is affine in space (uniform
+# currents, linear shear), so a(x) - a(CB) = x (a(CB + e) - a(CB)) along the hull axis e and
+# one point stands for the stations.
+PLAN_SIZE = 4
+HAS_WAVES, FIELD_VARIES, FINITE_DEPTH, AFFINE = range(PLAN_SIZE)
+# everything evaluated, station by station (the tests' reference)
+FULL_PLAN = np.array([1, 1, 1, 0], dtype=np.int64)
 
 
 def water_plan(kinds: np.ndarray, params: np.ndarray) -> np.ndarray:
     """The plan (PLAN_SIZE int64 flags) of a packed field (kinds, params)."""
     plan = np.zeros(PLAN_SIZE, dtype=np.int64)
+    plan[AFFINE] = 1
     for kind, offset, _ in kinds.tolist():
         if kind == WAVES:
             plan[HAS_WAVES] = 1
@@ -95,6 +99,7 @@ def water_plan(kinds: np.ndarray, params: np.ndarray) -> np.ndarray:
             plan[FINITE_DEPTH] |= int(bool(np.isfinite(kd).any()))
         elif kind != UNIFORM:
             plan[FIELD_VARIES] = 1
+            plan[AFFINE] &= int(kind == SHEAR)
     return plan
 
 
@@ -605,7 +610,8 @@ def apply_layer(
     """One evaluation of the layer at time t; writes qfrc (free-joint part) and d.M; fills
     nu_r, wrench. The water: the packed field (kinds, params) plus a uniform vc_ned, ac_ned
     (a Gauss-Markov current, evaluated in Python); plan (`water_plan`) says which parts the
-    water needs (FULL_PLAN evaluates all, to the same result). scalars = [displaced mass (kg),
+    water needs (FULL_PLAN evaluates all, to the same result: to the bit but for an affine
+    field, within rounding). scalars = [displaced mass (kg),
     buoyancy (N)]; stations (n, 3): x forward of the CB, axial weight rho A dx, transverse weight
     (rho A + m_a) dx, equally spaced; scratch (SCRATCH_SIZE) and strip_acc (n, 3): work
     space (no allocation here: the compiled callback runs it four times an RK4 step);
@@ -673,12 +679,34 @@ def apply_layer(
     # uniform (the uniform part is the exact M_A and displaced-mass terms below): at station
     # x the section feels rho A (axial) and rho A + m_a (across) times (a(x) - a(CB)). A
     # field without gradients has the same acceleration at every station (no term), so only
-    # a varying field is evaluated station by station; the waves come as station sums.
+    # a varying field is evaluated station by station (an affine one at one point); the waves
+    # come as station sums.
     strip = scratch[81:87]
     for i in range(6):
         strip[i] = 0.0
     ns = stations.shape[0]
-    if ns > 0 and varies:
+    if ns > 0 and varies and plan[AFFINE] != 0:
+        # v and dv/dt affine in space, G constant: a(x) - a(CB) = x (a(CB + e) - a(CB))
+        water_point(kinds, params, t, px + ex, py + ey, pz + ez, False, sample, work,
+                    kind_cache, True)  # fmt: skip
+        d0 = material_acceleration(sample, vc_ned, 0) - fa0
+        d1 = -(material_acceleration(sample, vc_ned, 1) - fa1)
+        d2 = -(material_acceleration(sample, vc_ned, 2) - fa2)
+        b0 = r[0] * d0 + r[3] * d1 + r[6] * d2
+        b1 = -(r[1] * d0 + r[4] * d1 + r[7] * d2)
+        b2 = -(r[2] * d0 + r[5] * d1 + r[8] * d2)
+        wax = wtx = wtxx = 0.0
+        for j in range(ns):
+            x, wa, wt = stations[j, 0], stations[j, 1], stations[j, 2]
+            wax += wa * x
+            wtx += wt * x
+            wtxx += x * wt * x
+        strip[0] += wax * b0
+        strip[1] += wtx * b1
+        strip[2] += wtx * b2
+        strip[4] -= wtxx * b2
+        strip[5] += wtxx * b1
+    elif ns > 0 and varies:
         for j in range(ns):
             x = stations[j, 0]
             water_point(kinds, params, t, px + x * ex, py + x * ey, pz + x * ez, False,
