@@ -22,8 +22,10 @@ from numba.extending import intrinsic
 
 MAX_FACTORS = 4
 # apply_layer's work space: 6 floats, the wrench f (6), the 6x6 block (36), a water sample
-# (18), a kind's sample (15), the strip wrench (6), the waves' station sums (12)
-SCRATCH_SIZE = 99
+# (18), a kind's sample (15), the strip wrench (6), the waves' station sums (12), the time and
+# value of the last wave yaw moment (2; the time NaN until the first)
+SCRATCH_SIZE = 101
+YAW_TIME = 99
 MAX_LAYERS = 64  # rows of native_callback's table
 # One table row: the MjData's address, then the kernel's arguments (array addresses and sizes).
 FIELDS = (
@@ -622,10 +624,13 @@ def apply_layer(
     (filled at the CB, read at the stations)."""
     displaced_mass, buoyancy = scalars[0], scalars[1]
     if yaw_rows.shape[0] > 0:
-        moment = 0.0
-        for i in range(yaw_rows.shape[0]):
-            moment += yaw_rows[i, 0] * math.sin(yaw_rows[i, 1] * t + yaw_rows[i, 2])
-        extra_frd[5] = moment
+        # a function of t alone: RK4's two midpoint evaluations share it
+        if scratch[YAW_TIME] != t:
+            moment = 0.0
+            for i in range(yaw_rows.shape[0]):
+                moment += yaw_rows[i, 0] * math.sin(yaw_rows[i, 1] * t + yaw_rows[i, 2])
+            scratch[YAW_TIME], scratch[YAW_TIME + 1] = t, moment
+        extra_frd[5] = scratch[YAW_TIME + 1]
     # MuJoCo world NWU / body FLU -> NED / FRD is diag(1, -1, -1) in both frames.
     r = xmat
     px, py, pz = qpos[0], -qpos[1], -qpos[2]  # the body origin (the CB), NED

@@ -33,6 +33,7 @@ from auvsim.physics.layer_kernel import (
     NO_LAYER_MESSAGE,
     SCRATCH_SIZE,
     WAVE_WORK_ROWS,
+    YAW_TIME,
     apply_layer,
     water_plan,
     wave_components,
@@ -234,6 +235,7 @@ class HydrodynamicLayer:
         # Python, called before each evaluation
         compiled = isinstance(self.disturbance, WaveSampler)
         self._yaw = self.disturbance.rows if compiled else np.zeros((0, 3))
+        self._scratch[YAW_TIME] = np.nan  # no moment computed yet
         self._python_disturbance = None if compiled else self.disturbance
         self._args = (
             self._xmat, d.qvel, d.qpos, self._rudder_qpos, self._stern_qpos, d.M,
