@@ -22,8 +22,10 @@ from numba.extending import intrinsic
 
 MAX_FACTORS = 4
 # apply_layer's work space: 6 floats, the wrench f (6), the 6x6 block (36), a water sample
-# (18), a kind's sample (15), the strip wrench (6), the waves' station sums (12)
-SCRATCH_SIZE = 99
+# (18), a kind's sample (15), the strip wrench (6), the waves' station sums (12), the time and
+# value of the last wave yaw moment (2; the time NaN until the first)
+SCRATCH_SIZE = 101
+YAW_TIME = 99
 MAX_LAYERS = 64  # rows of native_callback's table
 # One table row: the MjData's address, then the kernel's arguments (array addresses and sizes).
 FIELDS = (
@@ -31,12 +33,13 @@ FIELDS = (
     "stern_qpos", "mass_matrix", "nm", "m_index", "qfrc", "axis", "nterms", "factors", "value",
     "basis", "nbasis", "ma_mj", "kinds", "nkinds", "params", "nparams", "plan", "stations",
     "nstations", "vc", "ac", "scalars", "extra", "nu_r", "wrench", "scratch", "strip",
+    "yaw", "nyaw", "wave_work", "nwave", "kind_cache",
 )  # fmt: skip
 (
     DATA, MODEL, TIME_OFFSET, XMAT, QVEL, NV, QPOS, NQ, RUDDER_QPOS, STERN_QPOS, MASS_MATRIX,
     NM, M_INDEX, QFRC, AXIS, NTERMS, FACTORS, VALUE, BASIS, NBASIS, MA_MJ, KINDS, NKINDS,
     PARAMS, NPARAMS, PLAN, STATIONS, NSTATIONS, VC, AC, SCALARS, EXTRA, NU_R, WRENCH, SCRATCH,
-    STRIP,
+    STRIP, YAW, NYAW, WAVE_WORK, NWAVE, KIND_CACHE_,
 ) = range(len(FIELDS))  # fmt: skip
 
 # The compiled callback reaches the table, mj_factorM and mju_error through external symbols
@@ -67,20 +70,28 @@ NO_LAYER_MESSAGE = (
 UNIFORM, POWER_LAW, LOG_PROFILE, TABLE, SHEAR, EDDY, GRID, WAVES = range(8)
 WATER_SAMPLE = 18
 KIND_SAMPLE = 15  # one kind's v, G, dv/dt before its tide factor
+KIND_CACHE = 20  # water_point's per-kind numbers that depend on t only
 WAVE_COLUMNS = 7  # amplitude, omega, k, cos beta, sin beta, phase, k * depth
+# waves_on_hull's work rows per component: two depth terms' (amplitude at station 0, ratio)
+# as real and imaginary parts (8), and each term's three complex station sums (12)
+WAVE_WORK_ROWS = 20
 # A layer's plan (`water_plan`), chosen once at install from its water: which parts of the
 # evaluation the water needs. HAS_WAVES: the packed field has waves; FIELD_VARIES: some other
 # kind varies in space (without one, every station feels the same non-wave acceleration, so
 # strip theory adds nothing for it and the stations are not evaluated); FINITE_DEPTH: some
-# wave component has k d < inf.
-PLAN_SIZE = 3
-HAS_WAVES, FIELD_VARIES, FINITE_DEPTH = range(PLAN_SIZE)
-FULL_PLAN = np.ones(PLAN_SIZE, dtype=np.int64)  # everything evaluated (the tests' reference)
+# wave component has k d < inf; AFFINE: every kind but the waves is affine in space (uniform
+# currents, linear shear), so a(x) - a(CB) = x (a(CB + e) - a(CB)) along the hull axis e and
+# one point stands for the stations.
+PLAN_SIZE = 4
+HAS_WAVES, FIELD_VARIES, FINITE_DEPTH, AFFINE = range(PLAN_SIZE)
+# everything evaluated, station by station (the tests' reference)
+FULL_PLAN = np.array([1, 1, 1, 0], dtype=np.int64)
 
 
 def water_plan(kinds: np.ndarray, params: np.ndarray) -> np.ndarray:
     """The plan (PLAN_SIZE int64 flags) of a packed field (kinds, params)."""
     plan = np.zeros(PLAN_SIZE, dtype=np.int64)
+    plan[AFFINE] = 1
     for kind, offset, _ in kinds.tolist():
         if kind == WAVES:
             plan[HAS_WAVES] = 1
@@ -90,6 +101,7 @@ def water_plan(kinds: np.ndarray, params: np.ndarray) -> np.ndarray:
             plan[FINITE_DEPTH] |= int(bool(np.isfinite(kd).any()))
         elif kind != UNIFORM:
             plan[FIELD_VARIES] = 1
+            plan[AFFINE] &= int(kind == SHEAR)
     return plan
 
 
@@ -233,15 +245,15 @@ def _cell(p, start, n, value):
 
 
 @numba.njit(cache=True, fastmath=False)
-def _grid(p, o, t, x, y, z, k):
+def _grid(p, o, it, st, ht, x, y, z, k):
     """params nt, nz, nn, ne, the axes (time, depth, north, east), then u_north and u_east
-    (nt, nz, nn, ne), C order: quadrilinear interpolation, held beyond the grid."""
+    (nt, nz, nn, ne), C order: quadrilinear interpolation, held beyond the grid; (it, st, ht)
+    the time's cell (`_cell` on the time axis)."""
     nt, nz, nn, ne = int(p[o]), int(p[o + 1]), int(p[o + 2]), int(p[o + 3])
-    at, az, an = o + 4, o + 4 + nt, o + 4 + nt + nz
+    az, an = o + 4 + nt, o + 4 + nt + nz
     ae = an + nn
     un = ae + ne
     ue = un + nt * nz * nn * ne
-    it, st, ht = _cell(p, at, nt, t)
     iz, sz, hz = _cell(p, az, nz, z)
     i_n, sn, hn = _cell(p, an, nn, x)
     ie, se, he = _cell(p, ae, ne, y)
@@ -303,10 +315,13 @@ def _waves(p, o, t, x, y, z, out):
 
 
 @numba.njit(cache=True, fastmath=False)
-def water_point(kinds, p, t, x, y, z, with_waves, out, k):
+def water_point(kinds, p, t, x, y, z, with_waves, out, k, cache, reuse):
     """Fill out (WATER_SAMPLE) at NED point (x, y, z) and time t; k: KIND_SAMPLE floats of
     work space. Waves are skipped unless with_waves (the hull's stations take them along the
-    hull in one sweep, `wave_strip`)."""
+    hull in one sweep, `waves_on_hull`). cache (kinds, KIND_CACHE): what depends on t only,
+    per kind row: a uniform current's sample (0:15), the tide factor and its rate (15, 16),
+    a grid's time cell (17:20); written unless reuse, read if reuse (the stations of one
+    evaluation share t: the same numbers, not computed again)."""
     for i in range(WATER_SAMPLE):
         out[i] = 0.0
     for row in range(kinds.shape[0]):
@@ -317,8 +332,15 @@ def water_point(kinds, p, t, x, y, z, with_waves, out, k):
             continue
         for i in range(KIND_SAMPLE):
             k[i] = 0.0
+        c = cache[row]
         if kind == UNIFORM:
-            _uniform(p, o, t, k)
+            if reuse:
+                for i in range(KIND_SAMPLE):
+                    k[i] = c[i]
+            else:
+                _uniform(p, o, t, k)
+                for i in range(KIND_SAMPLE):
+                    c[i] = k[i]
         elif kind == POWER_LAW:
             _power_law(p, o, z, k)
         elif kind == LOG_PROFILE:
@@ -330,12 +352,18 @@ def water_point(kinds, p, t, x, y, z, with_waves, out, k):
         elif kind == EDDY:
             _eddy(p, o, t, x, y, k)
         elif kind == GRID:
-            _grid(p, o, t, x, y, z, k)
-        f, df = 1.0, 0.0
-        if tide >= 0:  # params mean, amplitude, omega, phase
-            arg = p[tide + 2] * t + p[tide + 3]
-            f = p[tide] + p[tide + 1] * math.cos(arg)
-            df = -p[tide + 1] * p[tide + 2] * math.sin(arg)
+            if not reuse:
+                it, st, ht = _cell(p, o + 4, int(p[o]), t)
+                c[17], c[18], c[19] = it, st, ht
+            _grid(p, o, int(c[17]), c[18], c[19], x, y, z, k)
+        if not reuse:
+            f, df = 1.0, 0.0
+            if tide >= 0:  # params mean, amplitude, omega, phase
+                arg = p[tide + 2] * t + p[tide + 3]
+                f = p[tide] + p[tide + 1] * math.cos(arg)
+                df = -p[tide + 1] * p[tide + 2] * math.sin(arg)
+            c[15], c[16] = f, df
+        f, df = c[15], c[16]
         for i in range(12):
             out[i] += f * k[i]
         for i in range(3):
@@ -354,22 +382,30 @@ def material_acceleration(sample, extra_v, i):
 
 
 @numba.njit(cache=True, fastmath=False)
-def waves_on_hull(kinds, p, t, x0, y0, z0, ex, ey, ez, stations, finite_depth, out, sums):
-    """The waves at the CB (x0, y0, z0) and along the hull, in one sweep of the components:
-    adds their v to out[0:3] and their dv/dt to out[12:15] (as water_point's `_waves`), puts
-    that dv/dt in sums[9:12] too, and in sums[0:9] the station sums sum_j w_j a(x_j) of their
-    dv/dt (NED) with the weights w = rho A dx (0:3), (rho A + m_a) dx (3:6) and
-    x (rho A + m_a) dx (6:9); station j at
+def waves_on_hull(kinds, p, t, x0, y0, z0, ex, ey, ez, stations, finite_depth, out, sums, work):
+    """The waves at the CB (x0, y0, z0) and along the hull: adds their v to out[0:3] and their
+    dv/dt to out[12:15] (as water_point's `_waves`), puts that dv/dt in sums[9:12] too, and in
+    sums[0:9] the station sums sum_j w_j a(x_j) of their dv/dt (NED) with the weights
+    w = rho A dx (0:3), (rho A + m_a) dx (3:6) and x (rho A + m_a) dx (6:9); station j at
     (x0, y0, z0) + stations[j, 0] (ex, ey, ez). The stations are equally spaced, so along the
     hull a component's complex amplitude e^(-k z) e^(i theta) is multiplied by one fixed
     complex ratio per station: three sines and cosines and three exponentials per component
     (deep water), none per station. finite_depth: some component has k d < inf (its second
-    depth term, e^(k z - 2 k d), is then summed too; it is zero in deep water)."""
+    depth term, e^(k z - 2 k d), is then summed too; it is zero in deep water, and without it
+    the depth factor is e^(-k z) itself, as `_wave_factors` gives at k d = inf).
+
+    In three passes over the components, with work (WAVE_WORK_ROWS, number of components) rows:
+    each component's amplitudes at station 0 and its ratios; then the stations, each one
+    sweeping every component (independent lanes in contiguous rows, which LLVM vectorises: a
+    component's own recurrence from station to station is a chain of dependent multiplies, so
+    one component at a time left the core waiting); then each component's sums weighted into
+    sums. Each component's arithmetic is that of a one-component sweep, in the same order."""
     for i in range(12):
         sums[i] = 0.0
     n = stations.shape[0]
     s0 = stations[0, 0] if n > 0 else 0.0
     h = stations[1, 0] - s0 if n > 1 else 0.0
+    c_ = 0  # the component's column in work
     for row in range(kinds.shape[0]):
         if kinds[row, 0] != WAVES:
             continue
@@ -382,7 +418,10 @@ def waves_on_hull(kinds, p, t, x0, y0, z0, ex, ey, ez, stations, finite_depth, o
             # at the CB
             theta = kk * (x0 * cb + y0 * sb) - w * t + eps
             c, s = math.cos(theta), math.sin(theta)
-            f, g = _wave_factors(kk * z0, kd)
+            if finite_depth:
+                f, g = _wave_factors(kk * z0, kd)
+            else:
+                f = g = math.exp(-kk * z0)
             out[0] += aw * f * c * cb
             out[1] += aw * f * c * sb
             out[2] -= aw * g * s
@@ -392,42 +431,67 @@ def waves_on_hull(kinds, p, t, x0, y0, z0, ex, ey, ez, stations, finite_depth, o
             if n == 0:
                 continue
             # along the hull: z_j = e^(-k z_j) e^(i theta_j) = z_0 rho^j (and the second depth
-            # term likewise with its own ratio), summed with the three weights
+            # term likewise with its own ratio)
             along = kk * (ex * cb + ey * sb)
             theta0 = theta + s0 * along
             zr, zi = math.cos(theta0), math.sin(theta0)
             cd, sd = math.cos(h * along), math.sin(h * along)
             e1 = math.exp(-kk * (z0 + s0 * ez))
             r1 = math.exp(-kk * h * ez)
-            ar, ai = e1 * zr, e1 * zi  # the first depth term's complex amplitude at station 0
-            pr, pi = r1 * cd, r1 * sd
-            sa_r = sa_i = st_r = st_i = sx_r = sx_i = 0.0
-            for j in range(n):
-                x, wa, wt = stations[j, 0], stations[j, 1], stations[j, 2]
-                sa_r += wa * ar
-                sa_i += wa * ai
-                st_r += wt * ar
-                st_i += wt * ai
-                sx_r += x * wt * ar
-                sx_i += x * wt * ai
-                ar, ai = ar * pr - ai * pi, ai * pr + ar * pi
+            work[0, c_], work[1, c_] = e1 * zr, e1 * zi  # first term at station 0
+            work[2, c_], work[3, c_] = r1 * cd, r1 * sd  # its ratio
             if finite_depth:
-                # the first term's loop again, by hand: a shared function for both (even with
-                # numba's inline="always") made the 200-component sea 10-25 % slower
                 e2 = math.exp(kk * (z0 + s0 * ez) - 2.0 * kd)
+                work[4, c_], work[5, c_] = e2 * zr, e2 * zi
+                work[6, c_], work[7, c_] = cd / r1, sd / r1
+            c_ += 1
+    if n > 0:
+        _station_sums(kinds, p, stations, finite_depth, c_, sums, work)
+    for i in range(3):
+        out[12 + i] += sums[9 + i]
+
+
+@numba.njit(cache=True, fastmath=False)
+def _station_sums(kinds, p, stations, finite_depth, nc, sums, work):
+    """waves_on_hull's second and third passes (its nc components' rows filled)."""
+    n = stations.shape[0]
+    terms = 2 if finite_depth else 1
+    for term in range(terms):
+        # one depth term's station sums: rows 8 + 6 term .. (real, imaginary) x 3 weights
+        ar, ai, pr, pi = work[4 * term], work[4 * term + 1], work[4 * term + 2], work[4 * term + 3]
+        q = 8 + 6 * term
+        sa_r, sa_i, st_r, st_i = work[q], work[q + 1], work[q + 2], work[q + 3]
+        sx_r, sx_i = work[q + 4], work[q + 5]
+        for c in range(nc):
+            sa_r[c] = sa_i[c] = st_r[c] = st_i[c] = sx_r[c] = sx_i[c] = 0.0
+        for j in range(n):
+            x, wa, wt = stations[j, 0], stations[j, 1], stations[j, 2]
+            xw = x * wt
+            for c in range(nc):
+                zr, zi = ar[c], ai[c]
+                sa_r[c] += wa * zr
+                sa_i[c] += wa * zi
+                st_r[c] += wt * zr
+                st_i[c] += wt * zi
+                sx_r[c] += xw * zr
+                sx_i[c] += xw * zi
+                ar[c] = zr * pr[c] - zi * pi[c]
+                ai[c] = zi * pr[c] + zr * pi[c]
+    c_ = 0
+    for row in range(kinds.shape[0]):
+        if kinds[row, 0] != WAVES:
+            continue
+        o = kinds[row, 1]
+        for i in range(int(p[o])):
+            r = o + 1 + WAVE_COLUMNS * i
+            a, w, cb, sb, kd = p[r], p[r + 1], p[r + 3], p[r + 4], p[r + 6]
+            aww = a * w * w
+            sa_r, sa_i, st_r, st_i = work[8, c_], work[9, c_], work[10, c_], work[11, c_]
+            sx_r, sx_i = work[12, c_], work[13, c_]
+            if finite_depth:
                 den = 1.0 - math.exp(-2.0 * kd)
-                br, bi = e2 * zr, e2 * zi
-                qr, qi = cd / r1, sd / r1
-                ta_r = ta_i = tt_r = tt_i = tx_r = tx_i = 0.0
-                for j in range(n):
-                    x, wa, wt = stations[j, 0], stations[j, 1], stations[j, 2]
-                    ta_r += wa * br
-                    ta_i += wa * bi
-                    tt_r += wt * br
-                    tt_i += wt * bi
-                    tx_r += x * wt * br
-                    tx_i += x * wt * bi
-                    br, bi = br * qr - bi * qi, bi * qr + br * qi
+                ta_r, ta_i, tt_r, tt_i = work[14, c_], work[15, c_], work[16, c_], work[17, c_]
+                tx_r, tx_i = work[18, c_], work[19, c_]
                 # cosh-like (e1 + e2) with sin for the horizontal, sinh-like (e1 - e2) with
                 # cos for the vertical
                 fa, ga = (sa_i + ta_i) / den, (sa_r - ta_r) / den
@@ -444,8 +508,13 @@ def waves_on_hull(kinds, p, t, x0, y0, z0, ex, ey, ez, stations, finite_depth, o
             sums[6] += aww * fx * cb
             sums[7] += aww * fx * sb
             sums[8] += aww * gx
-    for i in range(3):
-        out[12 + i] += sums[9 + i]
+            c_ += 1
+
+
+def wave_components(kinds: np.ndarray, params: np.ndarray) -> int:
+    """How many wave components a packed field (kinds, params) has: the columns of the work
+    rows `waves_on_hull` needs."""
+    return sum(int(params[offset]) for kind, offset, _ in kinds.tolist() if kind == WAVES)
 
 
 @numba.njit(cache=True, fastmath=False)
@@ -453,7 +522,8 @@ def water_sample(kinds, p, t, position, extra_v, extra_a, out):
     """The water at one NED position, waves included (the Python side's evaluation):
     out[0:18] as water_point with the uniform extra added, out[18:21] Dv/Dt."""
     k = np.empty(KIND_SAMPLE)
-    water_point(kinds, p, t, position[0], position[1], position[2], True, out, k)
+    cache = np.empty((kinds.shape[0], KIND_CACHE))
+    water_point(kinds, p, t, position[0], position[1], position[2], True, out, k, cache, False)
     for i in range(3):
         out[18 + i] = material_acceleration(out, extra_v, i) + extra_a[i]
         out[i] += extra_v[i]
@@ -535,21 +605,38 @@ def apply_layer(
     wrench,
     scratch,
     strip_acc,
+    yaw_rows,
+    wave_work,
+    kind_cache,
 ):
     """One evaluation of the layer at time t; writes qfrc (free-joint part) and d.M; fills
     nu_r, wrench. The water: the packed field (kinds, params) plus a uniform vc_ned, ac_ned
     (a Gauss-Markov current, evaluated in Python); plan (`water_plan`) says which parts the
-    water needs (FULL_PLAN evaluates all, to the same result). scalars = [displaced mass (kg),
+    water needs (FULL_PLAN evaluates all, to the same result: to the bit but for an affine
+    field, within rounding). scalars = [displaced mass (kg),
     buoyancy (N)]; stations (n, 3): x forward of the CB, axial weight rho A dx, transverse weight
     (rho A + m_a) dx, equally spaced; scratch (SCRATCH_SIZE) and strip_acc (n, 3): work
-    space (no allocation here: the compiled callback runs it four times an RK4 step)."""
+    space (no allocation here: the compiled callback runs it four times an RK4 step);
+    yaw_rows (n, 3): the synthetic wave yaw moment's components (amplitude N m, angular
+    frequency rad/s, phase rad; `disturbances.WaveSampler`), sum a sin(w t + phi) written to
+    extra_frd[5] (none: extra_frd is the caller's); wave_work (WAVE_WORK_ROWS, number of wave
+    components): `waves_on_hull`'s work space; kind_cache (kinds, KIND_CACHE): `water_point`'s
+    (filled at the CB, read at the stations)."""
     displaced_mass, buoyancy = scalars[0], scalars[1]
+    if yaw_rows.shape[0] > 0:
+        # a function of t alone: RK4's two midpoint evaluations share it
+        if scratch[YAW_TIME] != t:
+            moment = 0.0
+            for i in range(yaw_rows.shape[0]):
+                moment += yaw_rows[i, 0] * math.sin(yaw_rows[i, 1] * t + yaw_rows[i, 2])
+            scratch[YAW_TIME], scratch[YAW_TIME + 1] = t, moment
+        extra_frd[5] = scratch[YAW_TIME + 1]
     # MuJoCo world NWU / body FLU -> NED / FRD is diag(1, -1, -1) in both frames.
     r = xmat
     px, py, pz = qpos[0], -qpos[1], -qpos[2]  # the body origin (the CB), NED
     sample, work = scratch[48:66], scratch[66:81]
     waves, varies = plan[HAS_WAVES] != 0, plan[FIELD_VARIES] != 0
-    water_point(kinds, params, t, px, py, pz, False, sample, work)
+    water_point(kinds, params, t, px, py, pz, False, sample, work, kind_cache, False)
     # the material acceleration of everything but the waves, at the CB
     fa0 = material_acceleration(sample, vc_ned, 0)
     fa1 = material_acceleration(sample, vc_ned, 1)
@@ -558,7 +645,7 @@ def apply_layer(
     sums = scratch[87:99]
     if waves:
         waves_on_hull(kinds, params, t, px, py, pz, ex, ey, ez, stations,
-                      plan[FINITE_DEPTH] != 0, sample, sums)  # fmt: skip
+                      plan[FINITE_DEPTH] != 0, sample, sums, wave_work)  # fmt: skip
     vw0 = sample[0] + vc_ned[0]
     vw1 = sample[1] + vc_ned[1]
     vw2 = sample[2] + vc_ned[2]
@@ -597,16 +684,38 @@ def apply_layer(
     # uniform (the uniform part is the exact M_A and displaced-mass terms below): at station
     # x the section feels rho A (axial) and rho A + m_a (across) times (a(x) - a(CB)). A
     # field without gradients has the same acceleration at every station (no term), so only
-    # a varying field is evaluated station by station; the waves come as station sums.
+    # a varying field is evaluated station by station (an affine one at one point); the waves
+    # come as station sums.
     strip = scratch[81:87]
     for i in range(6):
         strip[i] = 0.0
     ns = stations.shape[0]
-    if ns > 0 and varies:
+    if ns > 0 and varies and plan[AFFINE] != 0:
+        # v and dv/dt affine in space, G constant: a(x) - a(CB) = x (a(CB + e) - a(CB))
+        water_point(kinds, params, t, px + ex, py + ey, pz + ez, False, sample, work,
+                    kind_cache, True)  # fmt: skip
+        d0 = material_acceleration(sample, vc_ned, 0) - fa0
+        d1 = -(material_acceleration(sample, vc_ned, 1) - fa1)
+        d2 = -(material_acceleration(sample, vc_ned, 2) - fa2)
+        b0 = r[0] * d0 + r[3] * d1 + r[6] * d2
+        b1 = -(r[1] * d0 + r[4] * d1 + r[7] * d2)
+        b2 = -(r[2] * d0 + r[5] * d1 + r[8] * d2)
+        wax = wtx = wtxx = 0.0
+        for j in range(ns):
+            x, wa, wt = stations[j, 0], stations[j, 1], stations[j, 2]
+            wax += wa * x
+            wtx += wt * x
+            wtxx += x * wt * x
+        strip[0] += wax * b0
+        strip[1] += wtx * b1
+        strip[2] += wtx * b2
+        strip[4] -= wtxx * b2
+        strip[5] += wtxx * b1
+    elif ns > 0 and varies:
         for j in range(ns):
             x = stations[j, 0]
             water_point(kinds, params, t, px + x * ex, py + x * ey, pz + x * ez, False,
-                        sample, work)  # fmt: skip
+                        sample, work, kind_cache, True)  # fmt: skip
             for i in range(3):
                 strip_acc[j, i] = material_acceleration(sample, vc_ned, i)
         for j in range(ns):
@@ -796,6 +905,9 @@ def build_passive():
                 numba.carray(_float_array_at(t[WRENCH]), 6),
                 numba.carray(_float_array_at(t[SCRATCH]), SCRATCH_SIZE),
                 numba.carray(_float_array_at(t[STRIP]), (ns, 3)),
+                numba.carray(_float_array_at(t[YAW]), (t[NYAW], 3)),
+                numba.carray(_float_array_at(t[WAVE_WORK]), (WAVE_WORK_ROWS, t[NWAVE])),
+                numba.carray(_float_array_at(t[KIND_CACHE_]), (t[NKINDS], KIND_CACHE)),
             )
             _mj_factor_m(m, d)
             return
