@@ -25,15 +25,16 @@ from auvsim.physics.water.field import WaterField, WaterSpec
 from auvsim.sim.depth_pitch import DepthPitchDesign, DepthPitchGains, scheduled_gains
 from auvsim.sim.sample import Sample
 from auvsim.sim.state_kernel import (
-    ATTITUDE,
     FINITE,
+    MAX_RATE_RAD_S,
+    MAX_SPEED_MPS,
     NU,
     NU_R,
     POSITION,
     RATE,
     SPEED,
     STATE_SIZE,
-    sample_state,
+    read_sample,
 )
 from auvsim.sim.stepping import advance_compiled, bind_mj_step, servo_schedule
 from auvsim.sim.trajectory import Recorder, Trajectory
@@ -56,8 +57,6 @@ MIN_DEPTH_M, MAX_DEPTH_M = 1.0, 11_000.0
 # Physics steps from 0.1 ms (finer buys nothing at these speeds and sizes) to 0.1 s.
 MIN_DT_S, MAX_DT_S = 1e-4, 0.1
 _STILL = np.zeros(3)  # the water's velocity where there is no current
-MAX_SPEED_MPS = 50.0  # beyond this the state is taken as diverged
-MAX_RATE_RAD_S = 20.0
 _NATIVE: list = []  # the compiled passive callback once looked up (None: not available)
 
 
@@ -153,9 +152,10 @@ class Simulation:
         m = self.model
         # MjData's arrays, bound once: each attribute access builds a new numpy view
         self._qpos, self._qvel, self._ctrl = self.data.qpos, self.data.qvel, self.data.ctrl
-        self._rudder_q = m.jnt_qposadr[m.joint("rudder").id]
-        self._stern_q = m.jnt_qposadr[m.joint("stern_plane").id]
+        self._rudder_q = int(m.jnt_qposadr[m.joint("rudder").id])
+        self._stern_q = int(m.jnt_qposadr[m.joint("stern_plane").id])
         self._act = {n: m.actuator(n).id for n in ("rudder_servo", "stern_plane_servo", "thrust")}
+        self._thrust = self._act["thrust"]
         self._servo_columns = np.array(
             [self._act["rudder_servo"], self._act["stern_plane_servo"]], dtype=np.int64
         )
@@ -163,6 +163,9 @@ class Simulation:
             [vehicle.spec.rudder.rate_rad_s * dt_s, vehicle.spec.stern_plane.rate_rad_s * dt_s]
         )
         self._model_address, self._data_address = m._address, self.data._address
+        self._moving_water = not self.water_spec.is_still
+        self._max_thrust = vehicle.spec.max_thrust_n
+        self._stern_limit = vehicle.spec.stern_plane.limit_rad
 
     # -- state -------------------------------------------------------------------------------
     def reset(
@@ -181,22 +184,27 @@ class Simulation:
         mujoco.mj_forward(self.model, d)
 
     def sample(self) -> Sample:
-        d = self.data
+        return self._read()[0]
+
+    def _read(self) -> tuple[Sample, bool]:
+        """The sample now and whether its state is healthy (else `check` says why)."""
         # relative to the water now (the layer's nu_r is from its last evaluation, which the
         # first-order integrators make one step old); the attitude from qpos, not d.xmat, for
         # the same reason
         qpos = self._qpos
-        water, rotation = None, _STILL
-        if not self.water_spec.is_still:
-            w = self.water.sample(np.array([qpos[0], -qpos[1], -qpos[2]]), d.time)
-            water, rotation = w.velocity, w.rotation_rate
+        water, velocity, rotation = None, _STILL, _STILL
+        if self._moving_water:
+            w = self.water.sample(np.array([qpos[0], -qpos[1], -qpos[2]]), self.data.time)
+            water = velocity = w.velocity
+            rotation = w.rotation_rate
         state = np.empty(STATE_SIZE)
-        sample_state(qpos, self._qvel, _STILL if water is None else water, rotation, state)
-        roll, pitch, heading = state[ATTITUDE].tolist()
+        roll, pitch, heading, rudder, stern, healthy = read_sample(
+            qpos, self._qvel, velocity, rotation, self._rudder_q, self._stern_q, state
+        )
         return Sample(
-            d.time, state[POSITION], roll, pitch, heading, state[NU], state[NU_R],
-            float(qpos[self._rudder_q]), float(qpos[self._stern_q]), state, water,
-        )  # fmt: skip
+            self.data.time, state[POSITION], roll, pitch, heading, state[NU], state[NU_R],
+            rudder, stern, state, water,
+        ), healthy  # fmt: skip
 
     # -- running -----------------------------------------------------------------------------
     def run(
@@ -257,14 +265,15 @@ class Simulation:
         # Python passive callback would be called for
         holds = self.holds(h, speed, depth_m, thrust_n)
         # bound once: attribute look-ups cost a few us a sample
-        sample, check, hold, advance, store = (self.sample, self.check, self.hold,
-                                               self.advance, record.store)  # fmt: skip
+        read, check, hold, advance, store = (self._read, self.check, self.hold, self.advance,
+                                             record.store)  # fmt: skip
         ctrl, layer = self._ctrl, self.layer
         with layer:
             self.reset(heading_rad, speed, depth_m)
             for k in range(n):
-                s = sample()
-                check(s)
+                s, healthy = read()
+                if not healthy:
+                    check(s)  # raises, saying why
                 asked = rudder_fn(s)
                 # type() first: an isinstance against the numbers ABC costs a few us a sample
                 real = type(asked) is float or isinstance(asked, numbers.Real)
@@ -306,8 +315,8 @@ class Simulation:
         """One control sample of the speed and depth holds: sets the thrust, advances their
         integrators and returns the stern-plane command."""
         ap, h, gains = self.autopilots, holds.control_period_s, holds.gains
-        max_thrust = self.vehicle.spec.max_thrust_n
-        ctrl, ith = self._ctrl, self._act["thrust"]
+        max_thrust = self._max_thrust
+        ctrl, ith = self._ctrl, self._thrust
         if holds.thrust_n is None:  # speed hold
             err_u = holds.speed_mps - float(s.nu_r[0])
             thrust = (
@@ -329,7 +338,7 @@ class Simulation:
             pitch_sp = holds.pitch_rad
         pitch_sp = min(max(pitch_sp, -ap.max_pitch_rad), ap.max_pitch_rad)
         stern_cmd = gains.pitch_kp * (s.pitch_rad - pitch_sp) + gains.pitch_kd_s * float(s.nu[4])
-        limit = self.vehicle.spec.stern_plane.limit_rad
+        limit = self._stern_limit
         return min(max(stern_cmd, -limit), limit)
 
     def servo_schedule(self, command: float, stern_cmd: float, substeps: int) -> np.ndarray:

@@ -17,6 +17,10 @@ import numpy as np
 STATE_SIZE = 21
 POSITION, ATTITUDE, NU, NU_R = slice(0, 3), slice(3, 6), slice(6, 12), slice(12, 18)
 SPEED, RATE, FINITE = 18, 19, 20
+MAX_SPEED_MPS = 50.0  # beyond this the state is taken as diverged
+MAX_RATE_RAD_S = 20.0
+# what math.degrees multiplies by (CPython's radToDeg): the same constant, so the same bits
+RAD_TO_DEG = 180.0 / math.pi
 
 
 @numba.njit(cache=True, fastmath=False)
@@ -73,11 +77,32 @@ def sample_state(
 
 
 @numba.njit(cache=True, fastmath=False)
+def read_sample(
+    qpos: np.ndarray,
+    qvel: np.ndarray,
+    water_ned: np.ndarray,
+    water_rotation_ned: np.ndarray,
+    rudder_q: int,
+    stern_q: int,
+    out: np.ndarray,
+) -> tuple[float, float, float, float, float, bool]:
+    """sample_state, returning what a Sample holds as floats (roll, pitch, heading, the rudder
+    and stern-plane hinge angles at qpos[rudder_q], qpos[stern_q]) and whether the state is
+    healthy (finite, speed and rate within MAX_*): one call a sample instead of several
+    numpy look-ups."""
+    sample_state(qpos, qvel, water_ned, water_rotation_ned, out)
+    healthy = out[FINITE] == 1.0 and out[SPEED] <= MAX_SPEED_MPS and out[RATE] <= MAX_RATE_RAD_S
+    return out[3], out[4], out[5], qpos[rudder_q], qpos[stern_q], healthy
+
+
+@numba.njit(cache=True, fastmath=False)
 def fill_row(
-    row: np.ndarray,
+    table: np.ndarray,
+    k: int,
     t_s: float,
     state: np.ndarray,
-    heading_unwrapped_deg: float,
+    last_unwrapped_deg: float,
+    first: bool,
     rudder_rad: float,
     rudder_cmd_rad: float,
     stern_plane_rad: float,
@@ -86,14 +111,24 @@ def fill_row(
     current_dir_deg: float,
     wrench: np.ndarray,
 ):
-    """One row of the trajectory's base columns (auvsim.sim.trajectory.BASE_COLUMNS), in
-    their order and units."""
-    rad = math.pi / 180.0  # dividing by it is what math.degrees does: the same bits
+    """Row k of the trajectory's base columns (auvsim.sim.trajectory.BASE_COLUMNS), in their
+    order and units; returns the unwrapped heading (deg): the heading itself at the first
+    row, else the last one plus the wrapped change."""
+    heading = state[5] * RAD_TO_DEG
+    if first:
+        unwrapped = heading
+    else:
+        unwrapped = last_unwrapped_deg + (heading - last_unwrapped_deg + 180.0) % 360.0 - 180.0
+    # the columns divide by pi/180, as they always have (math.degrees multiplies by 180/pi:
+    # the two differ in the last bit for about one value in nine; the unwrapped heading above
+    # is math.degrees', as Recorder computed it in Python)
+    rad = math.pi / 180.0
+    row = table[k]
     row[0] = t_s
     row[1], row[2], row[3] = state[0], state[1], state[2]
     row[4], row[5] = state[3] / rad, state[4] / rad
     row[6] = (state[5] / rad) % 360.0
-    row[7] = heading_unwrapped_deg
+    row[7] = unwrapped
     row[8], row[9], row[10] = state[6], state[7], state[8]
     row[11], row[12], row[13] = state[9] / rad, state[10] / rad, state[11] / rad
     row[14], row[15], row[16] = state[12], state[13], state[14]
@@ -105,3 +140,4 @@ def fill_row(
     row[22] = current_dir_deg
     for i in range(6):
         row[23 + i] = wrench[i]
+    return unwrapped

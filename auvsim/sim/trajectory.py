@@ -147,20 +147,16 @@ class Recorder:
         layer: "HydrodynamicLayer",
         extras: dict[str, float] | None = None,
     ) -> None:
-        heading = math.degrees(s.heading_rad)
-        if self._last_heading is None:
-            unwrapped = heading
-        else:
-            unwrapped = self._last_heading + (heading - self._last_heading + 180.0) % 360.0 - 180.0
-        self._last_heading = unwrapped
         current_speed = current_dir = 0.0
         if s.water_ned is not None:
             vc = s.water_ned
             current_speed = math.hypot(vc[0], vc[1])
             current_dir = math.degrees(math.atan2(vc[1], vc[0])) % 360.0
-        fill_row(
-            self._table[k], t_s, s.state, unwrapped, s.rudder_rad, rudder_cmd_rad,
-            s.stern_plane_rad, thrust_n, current_speed, current_dir, layer.wrench,
+        last = self._last_heading
+        self._last_heading = fill_row(
+            self._table, k, t_s, s.state, 0.0 if last is None else last, last is None,
+            s.rudder_rad, rudder_cmd_rad, s.stern_plane_rad, thrust_n, current_speed,
+            current_dir, layer.wrench,
         )  # fmt: skip
         if extras:
             c = self.trajectory.columns
