@@ -56,7 +56,7 @@ class HeadingAutopilot:
         self.controller = controller
         self.desired_heading_rad = desired_heading_rad
         self.measure = measure
-        self._last = {"desired_heading_deg": math.nan, "measured_heading_deg": math.nan}
+        self._last = (math.nan, math.nan)  # (desired, measured) heading (rad), last sample
         self._names: dict[str, str] = {}  # inner signal -> its column, made once
 
     def __call__(self, s: Sample) -> float:
@@ -64,13 +64,16 @@ class HeadingAutopilot:
         # a Python float: numpy scalars make every operation of the controller slower
         heading, rate = (s.heading_rad, float(s.nu[5])) if self.measure is None else self.measure(s)
         command = self.controller.step(desired, heading, rate, s.rudder_rad)
-        self._last["desired_heading_deg"] = math.degrees(desired)
-        self._last["measured_heading_deg"] = math.degrees(heading)
+        self._last = (desired, heading)  # in degrees when the record asks (signals)
         return command
 
     def signals(self) -> dict[str, float]:
         """Desired heading and the controller's inner signals, for the trajectory record."""
-        out = dict(self._last)
+        desired, heading = self._last
+        out = {
+            "desired_heading_deg": math.degrees(desired),
+            "measured_heading_deg": math.degrees(heading),
+        }
         for k, v in self.controller.signals.items():
             name = self._names.get(k)
             if name is None:  # made once a signal

@@ -121,6 +121,7 @@ def run_scenario(
     navigation = Navigation(scenario.sensors) if scenario.sensors is not None else None
     measure = heading_sensor(scenario, navigation)
     autopilot = HeadingAutopilot(ctrl, desired, measure)
+    path_3d = isinstance(guidance, LineOfSight3D)  # asked once, not every sample
 
     def signals() -> dict[str, float]:
         out = autopilot.signals()
@@ -129,7 +130,7 @@ def run_scenario(
         if guidance is not None:
             out["cross_track_m"] = guidance.cross_track_m
             out["los_integral_s"] = guidance.integral_s
-        if isinstance(guidance, LineOfSight3D):
+        if path_3d:
             out["vertical_track_m"] = guidance.vertical_track_m
             out["los_vertical_integral_s"] = guidance.vertical_integral_s
             out["desired_pitch_deg"] = math.degrees(guidance.pitch_rad)

@@ -5,6 +5,9 @@ from importlib import resources
 from pathlib import Path
 
 TUNED_FILE = "tuned_parameters.toml"
+# the shipped file's last parse, keyed on its path and stat: every run_scenario asks for its
+# parameters, and parsing the TOML each time cost 5-15 ms a run (a few % of a 400 s run)
+_last_parse: dict[tuple, dict] = {}
 
 
 def tuned_file() -> Path:
@@ -23,4 +26,15 @@ def tuned_parameters(
 ) -> dict[str, float]:
     """Tuned parameters for a vehicle, tuning profile and controller; empty (the controller's
     defaults) if none are shipped."""
-    return dict(load_tuned().get(vehicle, {}).get(profile, {}).get(controller, {}))
+    path = tuned_file()
+    try:
+        st = path.stat()
+    except FileNotFoundError:
+        return {}
+    key = (str(path), st.st_ino, st.st_mtime_ns, st.st_size)  # a rewritten file is read anew
+    tuned = _last_parse.get(key)
+    if tuned is None:
+        tuned = load_tuned(path)
+        _last_parse.clear()
+        _last_parse[key] = tuned
+    return dict(tuned.get(vehicle, {}).get(profile, {}).get(controller, {}))
