@@ -88,3 +88,48 @@ def test_a_recorded_row_holds_the_sample_in_the_columns_units(sailfish):
     assert np.all(
         np.isfinite([row[f"water_{a}"] for a in ("X_N", "Y_N", "Z_N", "K_Nm", "M_Nm", "N_Nm")])
     )
+
+
+@pytest.mark.parametrize("seed", range(10))
+def test_read_sample_returns_the_state_and_flags_what_check_refuses(seed):
+    """The floats read_sample returns are the packed state's and qpos' own entries; its health
+    flag is numpy's norms against the divergence limits (the numbers check() uses)."""
+    from auvsim.sim.state_kernel import MAX_RATE_RAD_S, MAX_SPEED_MPS, read_sample
+
+    rng = np.random.default_rng(seed)
+    quat = rng.normal(size=4)
+    qpos = np.concatenate([rng.normal(size=3) * 50, quat / np.linalg.norm(quat), [0.1, -0.2]])
+    # some draws beyond the speed or rate limit, some within
+    qvel = np.concatenate([rng.normal(size=3) * 40, rng.normal(size=3) * 15, [0.3, 0.4]])
+    out = np.empty(STATE_SIZE)
+    roll, pitch, heading, rudder, stern, healthy = read_sample(
+        qpos, qvel, np.zeros(3), np.zeros(3), 7, 8, out
+    )
+    assert (roll, pitch, heading) == tuple(out[ATTITUDE])
+    assert (rudder, stern) == (qpos[7], qpos[8])
+    _, _, nu, _ = oracle(qpos, qvel, np.zeros(3), np.zeros(3))
+    speed, rate = np.linalg.norm(nu[0:3]), np.linalg.norm(nu[3:6])
+    expected = speed <= MAX_SPEED_MPS and rate <= MAX_RATE_RAD_S
+    assert healthy == expected
+
+
+def test_read_sample_flags_a_non_finite_state():
+    from auvsim.sim.state_kernel import read_sample
+
+    qpos = np.array([0, 0, -10, 1, 0, 0, 0, 0, math.nan], dtype=float)
+    out = np.empty(STATE_SIZE)
+    assert read_sample(qpos, np.zeros(8), np.zeros(3), np.zeros(3), 7, 8, out)[5] is False
+
+
+def test_the_recorded_unwrapped_heading_is_numpys_unwrap(sailfish):
+    """Circles with a full rudder: the row kernel's unwrapped heading against numpy.unwrap of
+    the wrapped heading column (the same turn, continuous through 0/360)."""
+    from auvsim.sim.simulation import Simulation
+
+    sim = Simulation(sailfish)
+    traj = sim.run(120.0, math.radians(20.0), control_period_s=0.5, thrust_n=20.0)
+    unwrapped = traj["heading_unwrapped_deg"]
+    assert abs(unwrapped[-1] - unwrapped[0]) > 720.0  # two turns at least: it did wrap
+    expected = np.unwrap(traj["heading_deg"], period=360.0)
+    expected += unwrapped[0] - expected[0]  # numpy starts in [0, 360), the record at (-180, 180]
+    np.testing.assert_allclose(unwrapped, expected, rtol=0, atol=1e-9)
