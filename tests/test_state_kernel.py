@@ -103,7 +103,7 @@ def test_read_sample_returns_the_state_and_flags_what_check_refuses(seed):
     qvel = np.concatenate([rng.normal(size=3) * 40, rng.normal(size=3) * 15, [0.3, 0.4]])
     out = np.empty(STATE_SIZE)
     roll, pitch, heading, rudder, stern, healthy = read_sample(
-        qpos, qvel, np.zeros(3), np.zeros(3), 7, 8, out
+        qpos, qvel, np.zeros(3), np.zeros(3), 7, 8, math.inf, out
     )
     assert (roll, pitch, heading) == tuple(out[ATTITUDE])
     assert (rudder, stern) == (qpos[7], qpos[8])
@@ -118,7 +118,18 @@ def test_read_sample_flags_a_non_finite_state():
 
     qpos = np.array([0, 0, -10, 1, 0, 0, 0, 0, math.nan], dtype=float)
     out = np.empty(STATE_SIZE)
-    assert read_sample(qpos, np.zeros(8), np.zeros(3), np.zeros(3), 7, 8, out)[5] is False
+    assert read_sample(qpos, np.zeros(8), np.zeros(3), np.zeros(3), 7, 8, math.inf, out)[5] is False
+
+
+def test_read_sample_flags_a_cb_at_or_below_the_deepest_allowed_depth():
+    """qpos z is up, the limit is NED depth: 10 m down is healthy above 10.5 m, not at 10 m."""
+    from auvsim.sim.state_kernel import read_sample
+
+    qpos = np.array([0, 0, -10, 1, 0, 0, 0, 0, 0], dtype=float)
+    out = np.empty(STATE_SIZE)
+    flags = [read_sample(qpos, np.zeros(8), np.zeros(3), np.zeros(3), 7, 8, limit, out)[5]
+             for limit in (10.5, 10.0, 9.5)]  # fmt: skip
+    assert flags == [True, False, False]
 
 
 def test_the_recorded_unwrapped_heading_is_numpys_unwrap(sailfish):

@@ -213,8 +213,9 @@ class Simulation:
             rotation = w.rotation_rate
         state = np.empty(STATE_SIZE)
         roll, pitch, heading, rudder, stern, healthy = read_sample(
-            qpos, self._qvel, velocity, rotation, self._rudder_q, self._stern_q, state
-        )
+            qpos, self._qvel, velocity, rotation, self._rudder_q, self._stern_q,
+            self._deepest_cb_m, state,
+        )  # fmt: skip
         return Sample(
             self.data.time, state[POSITION], roll, pitch, heading, state[NU], state[NU_R],
             rudder, stern, state, water,

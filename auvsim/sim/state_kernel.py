@@ -84,14 +84,16 @@ def read_sample(
     water_rotation_ned: np.ndarray,
     rudder_q: int,
     stern_q: int,
+    deepest_cb_m: float,
     out: np.ndarray,
 ) -> tuple[float, float, float, float, float, bool]:
     """sample_state, returning what a Sample holds as floats (roll, pitch, heading, the rudder
     and stern-plane hinge angles at qpos[rudder_q], qpos[stern_q]) and whether the state is
-    healthy (finite, speed and rate within MAX_*): one call a sample instead of several
-    numpy look-ups."""
+    healthy (finite, speed and rate within MAX_*, the CB shallower than deepest_cb_m, NED
+    down): one call a sample instead of several numpy look-ups."""
     sample_state(qpos, qvel, water_ned, water_rotation_ned, out)
-    healthy = out[FINITE] == 1.0 and out[SPEED] <= MAX_SPEED_MPS and out[RATE] <= MAX_RATE_RAD_S
+    healthy = (out[FINITE] == 1.0 and out[SPEED] <= MAX_SPEED_MPS and out[RATE] <= MAX_RATE_RAD_S
+               and out[2] < deepest_cb_m)  # fmt: skip
     return out[3], out[4], out[5], qpos[rudder_q], qpos[stern_q], healthy
 
 
