@@ -3,6 +3,7 @@
 import argparse
 import math
 import os
+import shlex
 import sys
 import warnings
 from dataclasses import replace
@@ -11,6 +12,7 @@ from typing import TYPE_CHECKING
 
 from auvsim import __version__, jsonio
 from auvsim.errors import AuvsimError, InputError, require_range
+from auvsim.experiments.plant_box import box_text
 from auvsim.outputs import (
     add_to_result,
     check_destination,
@@ -645,8 +647,9 @@ def build_parser() -> argparse.ArgumentParser:
         "--plant-uncertainty",
         type=int,
         default=0,
-        help=f"plants from a Latin hypercube over the coefficient errors, 0-{MAX_PLANTS} "
-        "(0: the nominal vehicle only)",
+        help=f"M plants, 0-{MAX_PLANTS} (0: the nominal vehicle only), each with every "
+        "controller and seed: a Latin hypercube (seed 0) of factors on the plant's "
+        f"coefficients, each uniform over its range: {box_text()}",
     )
     p.add_argument("--out", type=Path, default=Path("renders/compare"), help="result folder")
     add_force_argument(p)
@@ -742,17 +745,33 @@ def main(argv: list[str] | None = None) -> int:
         return args.func(args)
     except AuvsimError as exc:
         print(f"auvsim: error: {exc}", file=sys.stderr)
+        _say_what_was_kept(exc, args, argv)
         return 2
-    except KeyboardInterrupt:
-        if hasattr(args, "resume"):  # a batch: its finished runs wait, hidden, for --resume
-            print("auvsim: interrupted; nothing was published, and the runs finished so far "
-                  "are kept for a re-run with --resume", file=sys.stderr)  # fmt: skip
-        else:
-            print("auvsim: interrupted; no partial results were left", file=sys.stderr)
+    except KeyboardInterrupt as exc:
+        print("auvsim: interrupted; nothing was published", file=sys.stderr)
+        _say_what_was_kept(exc, args, argv)
         return 130
     except BrokenPipeError:  # `auvsim vehicle | head`: the reader left; say nothing more
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 141
+
+
+def _say_what_was_kept(exc: BaseException, args: argparse.Namespace, argv: list[str] | None
+                       ) -> None:  # fmt: skip
+    """After a batch stopped short: where its finished runs wait and the exact command that
+    goes on from them; or that nothing was left."""
+    if not hasattr(args, "resume"):
+        return
+    kept = getattr(exc, "resumable_staging", None)
+    if kept is None:
+        print("auvsim: no run had finished, so nothing was kept", file=sys.stderr)
+        return
+    words = list(sys.argv[1:] if argv is None else argv)
+    if "--resume" not in words:
+        words.append("--resume")
+    print(f"auvsim: the runs finished so far are kept for a re-run with --resume (in "
+          f"{kept}); to go on from them, run:\n"
+          f"  auvsim {shlex.join(words)}", file=sys.stderr)  # fmt: skip
 
 
 if __name__ == "__main__":

@@ -19,6 +19,7 @@ import json
 import os
 import re
 import shutil
+import sys
 import tempfile
 from collections.abc import Callable, Iterator
 from pathlib import Path
@@ -31,6 +32,8 @@ MANIFEST = ".auvsim-result.json"
 STAGING_MARK = ".auvsim-staging"  # inside every staging folder: the cleanup deletes only those
 # inside a batch's staging folder: kept when the batch stops short, so --resume can adopt it
 RESUMABLE_MARK = ".auvsim-resumable"
+# inside a resumed batch's staging folder: the stopped batch's, whose checked runs it adopts
+PREVIOUS = ".auvsim-previous"
 LOCK_TEXT = b"auvsim lock\n"
 MAX_LISTED = 5  # foreign entries named in an error
 
@@ -279,11 +282,51 @@ def _clean_stale(out: Path, resume: bool = False) -> Path | None:
     return adopted
 
 
-def keep_for_resume(staging: Path) -> None:
+def keep_for_resume(staging: Path, evidence: str) -> None:
     """Mark a batch's staging folder: if the batch stops short (a failed run, Ctrl-C, a
-    kill), its finished runs stay there (hidden, beside --out) for a re-run with resume;
-    any other run of the same --out removes it."""
-    (staging / RESUMABLE_MARK).touch()
+    kill) and holds a file matching the glob `evidence` (a finished run's done mark), it
+    stays (hidden, beside --out) for a re-run with resume; else it is removed. Any other run
+    of the same --out removes it."""
+    (staging / RESUMABLE_MARK).write_text(evidence)
+
+
+def _resumable(staging: Path) -> bool:
+    try:
+        evidence = (staging / RESUMABLE_MARK).read_text()
+    except OSError:
+        return False
+    return bool(evidence) and next(staging.glob(evidence), None) is not None
+
+
+def previous_staging(staging: Path) -> Path | None:
+    """In a resumed result set: the stopped batch's staging folder, whose runs the batch
+    checks and adopts (auvsim.workers.run_batch's `previous`); None if nothing is resumed."""
+    folder = staging / PREVIOUS
+    return folder if folder.is_dir() else None
+
+
+def _set_aside(previous: Path, out: Path) -> Path | None:
+    """After a resumed batch: what it did not adopt from the stopped one. The engine's own
+    leftovers (its marks, a killed task's folder) are removed; anything else may not be
+    auvsim's, so it is never deleted nor published: it moves to a visible folder beside
+    `out`, which is returned (None if nothing was left)."""
+    for mark in (STAGING_MARK, RESUMABLE_MARK):
+        (previous / mark).unlink(missing_ok=True)
+    for folder in sorted(previous.rglob(".auvsim-task-*")):
+        if _ours(folder):
+            shutil.rmtree(folder)
+    for root, _, _ in sorted(os.walk(previous), reverse=True):  # the empty folders, deepest first
+        with contextlib.suppress(OSError):
+            Path(root).rmdir()
+    if not previous.exists():
+        return None
+    stamp = datetime.datetime.now().strftime("%Y%m%d-%H%M%S")
+    kept = Path(tempfile.mkdtemp(dir=out.parent, prefix=f"{out.name}.not-adopted-{stamp}-"))
+    kept.rmdir()
+    previous.rename(kept)
+    print(f"auvsim: files of the stopped batch that no valid done mark names were not "
+          f"adopted (nor deleted): they are in {kept}", file=sys.stderr, flush=True)  # fmt: skip
+    return kept
 
 
 # -- a result set ----------------------------------------------------------------------------
@@ -295,9 +338,12 @@ def result_set(
 
     On any exception (Ctrl-C included) the staging folder is removed, `out` is untouched and
     the parent folders made for it are removed again; a staging folder marked with
-    keep_for_resume is kept instead, and `resume` yields that folder (with what it holds)
-    rather than an empty one. If `out` gained foreign files while the work ran, it is left as
-    it is and the result is kept beside it, under a new name.
+    keep_for_resume that holds a finished run is kept instead (the exception's
+    `resumable_staging` names it). With `resume`, the newest kept staging of `out` becomes
+    previous_staging() of the new one: its runs are adopted only as the batch engine checks
+    them, and what it does not adopt is set aside, never published. If `out` gained foreign
+    files while the work ran, it is left as it is and the result is kept beside it, under a
+    new name.
     """
     if not isinstance(force, bool):
         raise TypeError(f"force must be True or False, got {force!r}")
@@ -308,26 +354,48 @@ def result_set(
         with single_writer(out, flag):
             adopted = _clean_stale(out, resume)
             check_destination(out, force, flag)  # again, now that no one else can write it
-            staging = adopted or Path(
-                tempfile.mkdtemp(dir=out.parent, prefix=f".{out.name}.auvsim-staging-")
-            )
+            staging = Path(tempfile.mkdtemp(dir=out.parent, prefix=f".{out.name}.auvsim-staging-"))
             (staging / STAGING_MARK).touch()
+            if adopted is not None:
+                adopted.rename(staging / PREVIOUS)
             try:
                 yield staging
+                if (staging / PREVIOUS).exists():
+                    _set_aside(staging / PREVIOUS, out)
                 (staging / RESUMABLE_MARK).unlink(missing_ok=True)
                 (staging / STAGING_MARK).unlink()
                 _write_manifest(staging, command)
                 os.chmod(staging, 0o777 & ~_umask())
                 _commit(staging, out, force, flag)
-            except BaseException:
-                if not (staging / RESUMABLE_MARK).is_file():
-                    shutil.rmtree(staging, ignore_errors=True)
+            except BaseException as exc:
+                _stop(staging, out, exc)
                 raise
     except BaseException:
         for folder in reversed(made):
             with contextlib.suppress(OSError):
                 folder.rmdir()  # only if still empty
         raise
+
+
+def _stop(staging: Path, out: Path, exc: BaseException) -> None:
+    """A result set that stopped short: kept if it can be resumed (its path on the exception,
+    for the message), else removed; a stopped batch it was resuming and has not adopted from
+    yet is put back as it was."""
+    previous = staging / PREVIOUS
+    if _resumable(staging):
+        if previous.exists():
+            _set_aside(previous, out)
+        exc.resumable_staging = staging
+        return
+    if previous.exists() and _resumable(previous):  # nothing adopted yet: the old one stays
+        exc.resumable_staging = previous.rename(
+            Path(tempfile.mkdtemp(dir=out.parent, prefix=f".{out.name}.auvsim-staging-"))
+        )  # fmt: skip
+    elif previous.exists():
+        _set_aside(previous, out)
+    # a staging folder is made by this process, hidden and uniquely named: all it holds is
+    # its own work (docs/experiments.md)
+    shutil.rmtree(staging, ignore_errors=True)
 
 
 def _make_parents(folder: Path) -> list[Path]:

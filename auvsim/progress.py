@@ -36,6 +36,7 @@ class Progress:
         self.total, self.label, self.unit = total, label, unit
         self.stream = stream or sys.stderr
         self.done = 0.0
+        self.detail = ""  # what is going on now (a slow task's name, say), after the count
         self._every_s, self._clock = every_s, clock
         self._start = self._last = clock()
         self._bar = None
@@ -50,6 +51,17 @@ class Progress:
             self._bar.n = round(done, 3)
             self._bar.refresh()
         elif self._clock() - self._last >= self._every_s:
+            self._line()
+
+    def set_detail(self, text: str) -> None:
+        """Show `text` after the count from now on ("" for nothing); a new text is shown at
+        once."""
+        if text == self.detail:
+            return
+        self.detail = text
+        if self._bar is not None:
+            self._bar.set_postfix_str(text)
+        elif text:
             self._line()
 
     def advance(self, n: float = 1) -> None:
@@ -67,7 +79,7 @@ class Progress:
         share = 100.0 * self.done / self.total if self.total else 100.0
         print(
             f"{self.label}: {self.done:g}/{self.total:g} {self.unit} ({share:.0f} %), "
-            f"{now - self._start:.0f} s",
+            f"{now - self._start:.0f} s" + (f"; {self.detail}" if self.detail else ""),
             file=self.stream,
             flush=True,
         )

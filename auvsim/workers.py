@@ -8,22 +8,35 @@ pickled by name).
 
 A task carries a key (the digest of its spec: what it runs, not where), its spec (reported
 when it fails) and a module-level function of (argument, folder). The function writes its
-files into `folder` on the worker, then returns a small summary; the engine then writes
-`<key>.auvsim-done.pkl` (the summary) beside them, last, so a folder that holds it holds the
-whole run. A worker
-that cannot see the client's folder (another machine) writes into a temporary folder and the
-files travel back with the summary. Finished tasks found in the folder are not run again
-(resume). A worker that dies mid-task (SIGKILL) costs that task only: the scheduler runs it
-again elsewhere; a task that raises is reported with its spec after the others have finished.
-Results come back in task order, so where a task ran changes nothing.
+files into a folder of its own (`<folder>/.auvsim-task-<key>`), then returns a small
+JSON-able summary; the engine moves the files into `folder` and writes, last, the done mark
+`<key>.auvsim-done.json`: plain JSON (never a pickle: reading a file from disk must not run
+code) naming the batch (the digest of every task's key), the task's key, the summary and every
+file the task wrote with its size and SHA-256. A worker that cannot see the client's folder
+(another machine) writes into a temporary folder and the files travel back with the summary.
+
+Resume: a task is not run again only if a done mark of this batch and this task names files
+that are all there with their size and hash (in `folder`, or in `previous`, a stopped batch's
+folder, from which they are moved). Anything else (a tampered or foreign file, a mark of
+another batch, a truncated mark) is not adopted: the task runs again, and what was not
+adopted is named on stderr. A worker that dies mid-task (SIGKILL) costs that task only: the
+scheduler runs it again elsewhere; a task that raises is reported with its spec after the
+others have finished. A cluster with no worker for NO_WORKER_TIMEOUT_S is an error naming the
+scheduler; a task running far beyond the others is named on the progress line. Results come
+back in task order, so where a task ran changes nothing.
 """
 
 import contextlib
+import dataclasses
 import hashlib
 import json
 import logging
+import math
 import os
+import shutil
 import signal
+import statistics
+import sys
 import tempfile
 import threading
 import time
@@ -33,13 +46,19 @@ from pathlib import Path
 from typing import Any
 
 from auvsim.errors import AuvsimError, InputError
-from auvsim.outputs import atomic_write
+from auvsim.outputs import STAGING_MARK, atomic_write
 from auvsim.progress import Progress
 
 SCHEDULER_ENV = "DASK_SCHEDULER_ADDRESS"
-DONE_SUFFIX = ".auvsim-done.pkl"
+DONE_SUFFIX = ".auvsim-done.json"
+TASK_PREFIX = ".auvsim-task-"  # a running task's own folder inside the batch's folder
 MAX_WORKERS = 64
 PARENT_POLL_S = 0.5
+POLL_S = 1.0  # how often a waiting batch looks at the cluster
+WAKE_S = 0.05  # how often it looks for finished tasks
+NO_WORKER_ENV = "AUVSIM_NO_WORKER_TIMEOUT_S"
+NO_WORKER_TIMEOUT_S = 60.0  # a cluster without a worker this long is an error
+LONG_FACTOR = 5.0  # a task running this many times the median finished one is named
 
 
 class BatchError(AuvsimError):
@@ -57,6 +76,8 @@ class Task:
     spec: dict  # JSON-able: what runs (scenario, controller, seed, plant, ...)
     function: Callable[[Any, Path], Any]  # module-level: (argument, folder) -> summary
     argument: Any
+    # the summary from its JSON form (a dataclass from its dict, say); runs on the client
+    restore: Callable[[Any], Any] = lambda summary: summary
 
     @property
     def key(self) -> str:
@@ -157,39 +178,139 @@ def _alive(pid: int) -> bool:
         return False
 
 
-def _execute(function: Callable[[Any, Path], Any], argument: Any, folder: str, key: str):
-    """On a worker: run the task into `folder` if this machine sees it, else into a temporary
-    folder whose files go back with the summary."""
+def _execute(
+    function: Callable[[Any, Path], Any], argument: Any, folder: str, key: str, batch: str
+) -> tuple[str, dict[str, bytes] | None]:
+    """On a worker: run the task into a folder of its own, move its files into `folder` and
+    write its done mark, if this machine sees `folder`; else run it into a temporary folder
+    whose files go back with the summary. Returns the summary as JSON text (and the files)."""
     target = Path(folder)
     if target.is_dir():
-        summary = function(argument, target)
-        _mark_done(target, key, summary)
-        return summary, None
+        own = target / f"{TASK_PREFIX}{key}"
+        shutil.rmtree(own, ignore_errors=True)  # a killed attempt's leftovers: the engine's
+        own.mkdir()
+        (own / STAGING_MARK).touch()
+        try:
+            text = _encode(function(argument, own))
+            (own / STAGING_MARK).unlink()
+            written = _move_up(own, target)
+        finally:
+            shutil.rmtree(own, ignore_errors=True)
+        _mark_done(target, batch, key, text, written)
+        return text, None
     with tempfile.TemporaryDirectory(prefix="auvsim-task-") as tmp:
-        summary = function(argument, Path(tmp))
+        text = _encode(function(argument, Path(tmp)))
         files = {
             p.relative_to(tmp).as_posix(): p.read_bytes()
             for p in sorted(Path(tmp).rglob("*"))
             if p.is_file()
         }
-    return summary, files
+    return text, files
 
 
-def _mark_done(folder: Path, key: str, summary: Any) -> None:
-    import pickle
+def _encode(summary: Any) -> str:
+    """A summary as JSON text, NaN kept (the done mark is the engine's, not a result file):
+    dataclasses as dicts, numpy scalars and arrays as numbers and lists."""
 
-    atomic_write(folder / f"{key}{DONE_SUFFIX}", lambda f: f.write(pickle.dumps(summary)), "wb")
+    def default(value: Any) -> Any:
+        if dataclasses.is_dataclass(value) and not isinstance(value, type):
+            return {f.name: getattr(value, f.name) for f in dataclasses.fields(value)}
+        if hasattr(value, "tolist"):
+            return value.tolist()
+        raise TypeError(f"a task's summary must be JSON-able, got {type(value).__name__}")
+
+    return json.dumps(summary, default=default, sort_keys=True)
 
 
-def finished(folder: Path, key: str) -> tuple[bool, Any]:
-    """(True, summary) if the task of `key` has finished into `folder` before."""
-    import pickle
+def _move_up(own: Path, target: Path) -> dict[str, dict]:
+    """Move every file of a task's own folder into `target`; their sizes and hashes."""
+    written = {}
+    for p in sorted(own.rglob("*")):
+        if p.is_file():
+            rel = p.relative_to(own).as_posix()
+            written[rel] = _fingerprint(p)
+            dest = target / rel
+            dest.parent.mkdir(parents=True, exist_ok=True)
+            os.replace(p, dest)
+    return written
 
+
+def _fingerprint(path: Path) -> dict:
+    digest = hashlib.sha256()
+    with open(path, "rb") as f:
+        for block in iter(lambda: f.read(1 << 20), b""):
+            digest.update(block)
+    return {"size": path.stat().st_size, "sha256": digest.hexdigest()}
+
+
+def _mark_done(folder: Path, batch: str, key: str, summary: str, files: dict) -> None:
+    mark = {"written_by": "auvsim", "batch": batch, "task": key, "files": files,
+            "summary": summary}  # fmt: skip
+    atomic_write(folder / f"{key}{DONE_SUFFIX}", lambda f: json.dump(mark, f, indent=1))
+
+
+def batch_digest(keys: Sequence[str]) -> str:
+    """A batch's identity: the digest of its tasks' keys (the same command, the same batch)."""
+    return spec_digest({"tasks": sorted(keys)})
+
+
+def finished(folder: Path, batch: str, key: str) -> tuple[str | None, str]:
+    """(summary JSON text, "") if a valid done mark of this batch and task is in `folder`
+    and every file it names is there with its size and hash; else (None, why not)."""
     path = folder / f"{key}{DONE_SUFFIX}"
+    if not path.exists():
+        return None, "no done mark"
     try:
-        return True, pickle.loads(path.read_bytes())
-    except (OSError, pickle.UnpicklingError, EOFError, AttributeError, ImportError):
-        return False, None
+        mark = json.loads(path.read_text())
+    except (OSError, ValueError, UnicodeDecodeError) as exc:
+        return None, f"{path.name} is not a valid done mark ({type(exc).__name__})"
+    files = mark.get("files") if isinstance(mark, dict) else None
+    if not (isinstance(files, dict) and isinstance(mark.get("summary"), str)):
+        return None, f"{path.name} is not a valid done mark (fields missing)"
+    if mark.get("batch") != batch or mark.get("task") != key:
+        return None, f"{path.name} belongs to another batch"
+    for name, expected in files.items():
+        p = folder / name
+        if not isinstance(name, str) or ".." in Path(name).parts or Path(name).is_absolute():
+            return None, f"{path.name} names a file outside its folder ({name!r})"
+        if p.is_symlink() or not p.is_file() or _fingerprint(p) != expected:
+            return None, f"{name} is missing or changed since its run"
+    return mark["summary"], ""
+
+
+def _adopt(previous: Path, folder: Path, batch: str, key: str) -> str:
+    """Move a task's valid done mark and files from a stopped batch's folder; why not, if
+    not ("" if adopted)."""
+    summary, why = finished(previous, batch, key)
+    if summary is None:
+        return why
+    mark = json.loads((previous / f"{key}{DONE_SUFFIX}").read_text())
+    for name in mark["files"]:
+        (folder / name).parent.mkdir(parents=True, exist_ok=True)
+        os.replace(previous / name, folder / name)
+    os.replace(previous / f"{key}{DONE_SUFFIX}", folder / f"{key}{DONE_SUFFIX}")
+    return ""
+
+
+def _brief(spec: dict) -> str:
+    """A task in a few words, for the progress line."""
+    named = [f"{spec[k]}" for k in ("scenario", "controller", "seed", "plant") if spec.get(k)
+             is not None]  # fmt: skip
+    text = " ".join(str(Path(n).stem) if "/" in n else n for n in named)
+    return text or json.dumps(spec, sort_keys=True)[:60]
+
+
+def no_worker_timeout_s() -> float:
+    """Seconds a batch waits with no worker before it stops: AUVSIM_NO_WORKER_TIMEOUT_S,
+    else 60; a value that is not a positive number is refused, naming the variable."""
+    text = os.environ.get(NO_WORKER_ENV, str(NO_WORKER_TIMEOUT_S))
+    try:
+        value = float(text)
+    except ValueError:
+        value = math.nan
+    if not 0.0 < value < math.inf:
+        raise InputError(f"{NO_WORKER_ENV} must be a number of seconds > 0, got {text!r}")
+    return value
 
 
 def run_batch(
@@ -199,60 +320,135 @@ def run_batch(
     workers: int | None = None,
     scheduler: str | None = None,
     unit: str = "runs",
+    previous: Path | None = None,
 ) -> list[Any]:
     """Every task's summary, in task order; each task writes its files into `folder`.
 
-    Tasks already finished in `folder` are not run again. Raises BatchError after the rest
-    have finished if any task raised (the finished ones stay in `folder`)."""
+    Tasks already finished in `folder` (or in `previous`, a stopped batch's folder) are not
+    run again. Raises BatchError after the rest have finished if any task raised (the
+    finished ones stay in `folder`), NoWorkers if the cluster has had no worker for
+    no_worker_timeout_s()."""
     folder = Path(folder)
     keys = [t.key for t in tasks]
     if len(set(keys)) != len(keys):
         raise ValueError(f"{label}: two tasks have the same spec")
+    batch = batch_digest(keys)
+    timeout_s = no_worker_timeout_s()
     results: dict[str, Any] = {}
-    todo = []
+    todo, refused = [], []
     for t in tasks:
-        done, summary = finished(folder, t.key)
-        if done:
-            results[t.key] = summary
-        else:
+        if previous is not None and (previous / f"{t.key}{DONE_SUFFIX}").exists():
+            why = _adopt(previous, folder, batch, t.key)
+            if why:
+                refused.append(f"{_brief(t.spec)}: {why}")
+        text, _ = finished(folder, batch, t.key)
+        if text is None:
             todo.append(t)
+        else:
+            results[t.key] = t.restore(json.loads(text))
+    if refused:
+        print(f"{label}: {len(refused)} earlier run(s) not adopted, run again:\n  "
+              + "\n  ".join(refused), file=sys.stderr, flush=True)  # fmt: skip
     failures: list[tuple[dict, str]] = []
     with Progress(len(tasks), label, unit) as bar:
         bar.update(len(results))
         if todo:
             with client(workers, scheduler) as c:
-                _gather(c, todo, folder, results, failures, bar)
+                where = scheduler or "the embedded cluster"
+                _gather(c, todo, folder, batch, results, failures, bar, where, timeout_s)
     if failures:
         raise BatchError(label, failures, len(tasks))
     return [results[k] for k in keys]
 
 
-def _gather(c, todo: list[Task], folder: Path, results: dict, failures: list, bar) -> None:
+class NoWorkers(AuvsimError):
+    """The cluster has had no worker for longer than the stated time."""
+
+
+def _gather(c, todo: list[Task], folder: Path, batch: str, results: dict, failures: list, bar,
+            where: str, timeout_s: float) -> None:  # fmt: skip
     from distributed import as_completed
 
     futures = {
         c.submit(
-            _execute, t.function, t.argument, str(folder), t.key, key=f"auvsim-{t.key}",
+            _execute, t.function, t.argument, str(folder), t.key, batch, key=f"auvsim-{t.key}",
             pure=False,  # a raising task is not retried; a dead worker's task is (Dask's own)
         ): t
         for t in todo
     }  # fmt: skip
-    for future in as_completed(futures):
-        task = futures[future]
-        try:
-            summary, files = future.result()
-        except Exception as exc:  # the task's own error, or its workers kept dying
-            failures.append((task.spec, f"{type(exc).__name__}: {exc}"))
+    watch = _Watch(c, {f"auvsim-{t.key}": t for t in todo}, where, timeout_s)
+    finishing = as_completed(futures)
+    left, looked = len(futures), time.monotonic()
+    while left:
+        # polled, not a blocking wait: Ctrl-C then lands in time.sleep, not in Dask's loop
+        done = finishing.next_batch(block=False)
+        if not done:
+            time.sleep(WAKE_S)
+        left -= len(done)
+        for future in done:
+            task = futures[future]
+            watch.finished(f"auvsim-{task.key}")
+            try:
+                text, files = future.result()
+            except Exception as exc:  # the task's own error, or its workers kept dying
+                failures.append((task.spec, f"{type(exc).__name__}: {exc}"))
+                bar.advance()
+                continue
+            if files is not None:  # ran where the folder is not: write what came back
+                written = {}
+                for name, data in files.items():
+                    path = folder / name
+                    path.parent.mkdir(parents=True, exist_ok=True)
+                    atomic_write(path, lambda f, d=data: f.write(d), "wb")
+                    written[name] = _fingerprint(path)
+                _mark_done(folder, batch, task.key, text, written)
+            results[task.key] = task.restore(json.loads(text))
             bar.advance()
-            continue
-        if files is not None:  # ran where the folder is not: write what came back
-            for name, data in files.items():
-                path = folder / name
-                path.parent.mkdir(parents=True, exist_ok=True)
-                atomic_write(path, lambda f, d=data: f.write(d), "wb")
-            _mark_done(folder, task.key, summary)
-        results[task.key] = summary
-        bar.advance()
+        if left and time.monotonic() - looked >= POLL_S:  # look at the cluster
+            watch.check(bar)
+            looked = time.monotonic()
+
+
+class _Watch:
+    """What the cluster does while a batch waits: no worker for `timeout_s` is an error
+    naming the scheduler; a task running LONG_FACTOR times longer than the median finished
+    one (or than `timeout_s` before any finished) is named on the progress line."""
+
+    def __init__(self, c, tasks: dict[str, Task], where: str, timeout_s: float):
+        self.c, self.tasks, self.where, self.timeout_s = c, tasks, where, timeout_s
+        self.started: dict[str, float] = {}
+        self.durations: list[float] = []
+        self.last_worker = time.monotonic()
+
+    def finished(self, key: str) -> None:
+        start = self.started.pop(key, None)
+        if start is not None:
+            self.durations.append(time.monotonic() - start)
+
+    def check(self, bar: Progress) -> None:
+        now = time.monotonic()
+        try:
+            processing = self.c.processing()  # worker -> the task keys it holds
+        except Exception:  # the scheduler itself is gone: as good as no worker
+            processing = {}
+        if processing:
+            self.last_worker = now
+        elif now - self.last_worker > self.timeout_s:
+            raise NoWorkers(
+                f"no Dask worker at {self.where} for {self.timeout_s:g} s while "
+                f"{len(self.tasks) - len(self.durations)} task(s) wait: start workers "
+                f"(`dask worker <scheduler address>`), run without --scheduler for the "
+                f"embedded cluster, or set {NO_WORKER_ENV} to wait longer"
+            )
+        running = {k for keys in processing.values() for k in keys if k in self.tasks}
+        for k in running:
+            self.started.setdefault(k, now)
+        expected = (LONG_FACTOR * statistics.median(self.durations) if self.durations
+                    else self.timeout_s)  # fmt: skip
+        slow = sorted((now - self.started[k], k) for k in running
+                      if now - self.started[k] > expected)  # fmt: skip
+        detail = ", ".join(f"{_brief(self.tasks[k].spec)} ({s:.0f} s)" for s, k in slow[-3:])
+        bar.set_detail(f"still running: {detail}" if detail else "")
 
 
 def forget_done(folder: Path) -> None:

@@ -46,7 +46,9 @@ def short_scenario(folder: Path) -> Path:
 
 
 def square(x: int, folder: Path) -> int:
-    """Writes one file and notes each call (a resumed batch must not call it again)."""
+    """Writes one file and notes each call in calls.log beside its folder: the batch's
+    folder, as the engine runs each task in a folder of its own (a resumed batch must not call
+    it again)."""
     (folder / f"square_{x}.txt").write_text(str(x * x))
     with open(folder.parent / "calls.log", "a") as f:
         f.write(f"{x} {os.getpid()}\n")
@@ -57,3 +59,19 @@ def square_or_fail(x: int, folder: Path) -> int:
     if x == 3:
         raise ValueError("three is refused")
     return square(x, folder)
+
+
+def square_noted(arg: tuple[int, str], folder: Path) -> int:
+    """square, noting each call in the log file given (outside the batch's folder)."""
+    x, log = arg
+    (folder / f"square_{x}.txt").write_text(str(x * x))
+    with open(log, "a") as f:
+        f.write(f"{x} {os.getpid()}\n")
+    return x * x
+
+
+def sleep_then_square(x: int, folder: Path) -> int:
+    import time
+
+    time.sleep(1.0)
+    return x * x

@@ -5,6 +5,7 @@ seeds that change the random parts and only them, a Latin hypercube, bit-identic
 import itertools
 import json
 import math
+import re
 from dataclasses import replace
 
 import numpy as np
@@ -157,6 +158,8 @@ def test_a_scenario_without_random_parts_runs_once_per_plant():
     ("flag", "value", "message"),
     [("--seeds", "0", "--seeds must be in [1, 1000]"),
      ("--plant-uncertainty", "-1", "--plant-uncertainty must be in [0, 1000]"),
+     ("--plant-uncertainty", "1001", "--plant-uncertainty must be in [0, 1000]"),
+     ("--plant-uncertainty", "2.5", "--plant-uncertainty: invalid int value"),
      ("--controllers", "lqr", "--controllers must be among"),
      ("--workers", "0", "--workers must be in [1, 64]")],
 )  # fmt: skip
@@ -167,6 +170,27 @@ def test_bad_compare_options_stop_before_any_work(tmp_path, capsys, flag, value,
     assert main(["compare", "lake_15", flag, value, "--out", str(out)]) == 2
     assert message in capsys.readouterr().err
     assert not out.exists()
+
+
+def test_the_plant_uncertainty_help_states_the_box_the_plants_are_drawn_from(capsys):
+    """Found by a newcomer: the help did not say what varies. Each range it states must be
+    the one the Latin hypercube fills (its extreme samples come within 1 % of the ends)."""
+    from auvsim.cli import main
+
+    with pytest.raises(SystemExit) as caught:
+        main(["compare", "--help"])
+    assert caught.value.code == 0
+    text = " ".join(capsys.readouterr().out.split())
+    help_text = text[text.index("--plant-uncertainty PLANT_UNCERTAINTY"):]
+    assert "0-1000" in help_text and "Latin hypercube" in help_text
+    plants = mc.latin_plants(400)
+    for name, field in (("(Y_uudr, N_uudr)", "rudder"), ("N_ur", "yaw_damping"),
+                        ("N_uv", "sway_yaw")):  # fmt: skip
+        values = [getattr(p, field) for p in plants]
+        stated = re.search(re.escape(name) + r" x([0-9.]+)-([0-9.]+)", help_text)
+        assert stated, (name, help_text)
+        low, high = map(float, stated.groups())
+        assert low <= min(values) < low * 1.01 and high / 1.01 < max(values) <= high
 
 
 def test_compare_writes_a_result_set_whose_summary_is_its_samples(tmp_path, capsys):

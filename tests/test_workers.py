@@ -2,8 +2,10 @@
 failed run is named and loses no other; a re-run resumes; a stopped batch's runs survive for
 --resume and only for it."""
 
+import hashlib
 import json
 import os
+import pickle
 import signal
 import socket
 import subprocess
@@ -15,9 +17,22 @@ from pathlib import Path
 import pytest
 
 from auvsim.experiments.montecarlo import Case, run_case, run_cases
-from auvsim.outputs import keep_for_resume, result_set
-from auvsim.workers import BatchError, Task, run_batch, scheduler_address, spec_digest
-from tests.batch_tasks import short_scenario, square, square_or_fail
+from auvsim.outputs import keep_for_resume, previous_staging, result_set
+from auvsim.workers import (
+    DONE_SUFFIX,
+    BatchError,
+    Task,
+    run_batch,
+    scheduler_address,
+    spec_digest,
+)
+from tests.batch_tasks import (
+    short_scenario,
+    sleep_then_square,
+    square,
+    square_noted,
+    square_or_fail,
+)
 
 ROOT = Path(__file__).resolve().parents[1]
 BIN = Path(sys.executable).parent
@@ -52,7 +67,7 @@ def test_a_local_cluster_gives_the_serial_metrics(serial, tmp_path):
     for c, summary in zip(_cases(scenario), got, strict=True):
         key = spec_digest({k: v for k, v in summary.items() if k != "metrics"})
         assert json.loads((runs / f"{key}.json").read_text())["seed"] == c.seed
-        assert (runs / f"{key}.auvsim-done.pkl").is_file()
+        assert (runs / f"{key}.auvsim-done.json").is_file()
 
 
 def _free_port() -> int:
@@ -129,12 +144,13 @@ def test_a_failed_task_is_named_and_the_others_are_kept_and_not_rerun(tmp_path):
     assert spec == {"x": 3} and "three is refused" in error and '{"x": 3}' in str(caught.value)
     assert sorted(p.name for p in folder.glob("square_*")) == [f"square_{x}.txt" for x in
                                                                (0, 1, 2, 4)]  # fmt: skip
-    # the re-run runs only the failed task (now with a function that accepts it)
-    calls = (tmp_path / "calls.log").read_text().split()[::2]
+    # the re-run runs only the failed task (now with a function that accepts it); each task
+    # runs in a folder of its own inside `folder`, so square's log is in `folder`
+    calls = (folder / "calls.log").read_text().split()[::2]
     assert sorted(calls) == ["0", "1", "2", "4"]
     again = [Task({"x": x}, square, x) for x in range(5)]
     assert run_batch(again, folder, "test batch", workers=1) == [0, 1, 4, 9, 16]
-    calls = (tmp_path / "calls.log").read_text().split()[::2]
+    calls = (folder / "calls.log").read_text().split()[::2]
     assert sorted(calls) == ["0", "1", "2", "3", "4"]
 
 
@@ -148,26 +164,136 @@ def test_two_tasks_of_one_spec_are_refused(tmp_path):
         run_batch([Task({"x": 1}, square, 1), Task({"x": 1}, square, 2)], tmp_path, "t")
 
 
-def test_a_stopped_batch_is_kept_for_resume_and_only_for_it(tmp_path):
+def _stopped_batch(tmp_path: Path, xs=range(4)) -> tuple[Path, Path]:
+    """A result set whose batch of squares finished, then was stopped (Ctrl-C): its kept
+    staging folder and the --out it was for."""
     out = tmp_path / "result"
-    with pytest.raises(KeyboardInterrupt), result_set(out, "test") as staging:
-        keep_for_resume(staging)
-        (staging / "finished_run.txt").write_text("done")
+    with pytest.raises(KeyboardInterrupt) as caught, result_set(out, "test") as staging:
+        keep_for_resume(staging, f"runs/*{DONE_SUFFIX}")
+        (staging / "runs").mkdir()
+        run_batch(_squares(tmp_path, xs), staging / "runs", "t", workers=1)
         raise KeyboardInterrupt
     assert not out.exists()
-    kept = [p for p in tmp_path.iterdir() if p.name.startswith(".result.auvsim-staging-")]
-    assert len(kept) == 1
+    (kept,) = tmp_path.glob(".result.auvsim-staging-*")
+    assert caught.value.resumable_staging == kept
+    return kept, out
+
+
+def _squares(tmp_path: Path, xs) -> list[Task]:
+    return [Task({"x": x}, square_noted, (x, str(tmp_path / "calls.log"))) for x in xs]
+
+
+def _resume(out: Path, xs=range(4)) -> list:
     with result_set(out, "test", resume=True) as staging:
-        assert staging == kept[0] and (staging / "finished_run.txt").read_text() == "done"
-    assert (out / "finished_run.txt").read_text() == "done"
-    assert not (out / ".auvsim-resumable").exists()
-    # without resume, a stopped batch's leftovers are removed by the next run
-    with pytest.raises(KeyboardInterrupt), result_set(tmp_path / "r2", "test") as staging:
-        keep_for_resume(staging)
+        (staging / "runs").mkdir()
+        previous = previous_staging(staging)
+        return run_batch(_squares(out.parent, xs), staging / "runs", "t", workers=1,
+                         previous=previous and previous / "runs")  # fmt: skip
+
+
+def _calls(tmp_path: Path) -> list[str]:
+    return [line.split()[0] for line in (tmp_path / "calls.log").read_text().splitlines()]
+
+
+def test_a_resumed_batch_adopts_its_checked_runs_and_runs_nothing_again(tmp_path):
+    kept, out = _stopped_batch(tmp_path)
+    mark = json.loads(next((kept / "runs").glob(f"*{DONE_SUFFIX}")).read_text())
+    (name, fingerprint), = mark["files"].items()
+    data = (kept / "runs" / name).read_bytes()
+    assert fingerprint == {"size": len(data), "sha256": hashlib.sha256(data).hexdigest()}
+    assert _resume(out) == [0, 1, 4, 9]
+    assert sorted(_calls(tmp_path)) == ["0", "1", "2", "3"]  # each ran once only
+    assert sorted(p.name for p in (out / "runs").glob("square_*")) == [
+        f"square_{x}.txt" for x in range(4)]  # fmt: skip
+    assert [p.name for p in tmp_path.iterdir() if p.name != "calls.log"] == ["result"]
+
+
+@pytest.mark.parametrize("attack", ["tampered output", "truncated mark", "pickle as mark",
+                                    "mark of another batch"])  # fmt: skip
+def test_a_run_whose_done_mark_does_not_check_out_is_run_again_never_adopted(
+    tmp_path, capfd, attack
+):
+    kept, out = _stopped_batch(tmp_path)
+    runs = kept / "runs"
+    victim = _squares(tmp_path, [2])[0].key
+    mark = runs / f"{victim}{DONE_SUFFIX}"
+    if attack == "tampered output":
+        (runs / "square_2.txt").write_text("5")  # the same size, another content
+        why = "square_2.txt is missing or changed"
+    elif attack == "truncated mark":
+        mark.write_bytes(mark.read_bytes()[:40])
+        why = "is not a valid done mark"
+    elif attack == "pickle as mark":  # loading it would make a file: it must never be loaded
+        mark.write_bytes(pickle.dumps(Evil(str(tmp_path / "pwned"))))
+        why = "is not a valid done mark"
+    else:
+        other = json.loads(mark.read_text())
+        mark.write_text(json.dumps({**other, "batch": spec_digest({"tasks": ["x"]})}))
+        why = "belongs to another batch"
+    capfd.readouterr()
+    assert _resume(out) == [0, 1, 4, 9]
+    err = capfd.readouterr().err
+    assert "not adopted, run again" in err and why in err, err
+    assert sorted(_calls(tmp_path)) == ["0", "1", "2", "2", "3"]  # only the victim again
+    assert (out / "runs" / "square_2.txt").read_text() == "4"
+    assert not (tmp_path / "pwned").exists()
+
+
+class Evil:
+    """Unpickling it creates a file (as a hostile pickle could do anything)."""
+
+    def __init__(self, path: str):
+        self.path = path
+
+    def __reduce__(self):
+        return (Path.touch, (Path(self.path),))
+
+
+def test_a_foreign_file_in_a_stopped_batch_is_neither_published_nor_deleted(tmp_path, capfd):
+    kept, out = _stopped_batch(tmp_path)
+    (kept / "runs" / "planted.txt").write_text("not auvsim's")
+    (kept / "report.md").write_text("not auvsim's either")
+    assert _resume(out) == [0, 1, 4, 9]
+    assert not (out / "runs" / "planted.txt").exists() and not (out / "report.md").exists()
+    (aside,) = tmp_path.glob("result.not-adopted-*")
+    assert (aside / "runs" / "planted.txt").read_text() == "not auvsim's"
+    assert (aside / "report.md").read_text() == "not auvsim's either"
+    assert str(aside) in capfd.readouterr().err
+    assert sorted(_calls(tmp_path)) == ["0", "1", "2", "3"]
+
+
+def test_a_failed_batch_keeps_its_staging_only_if_something_can_be_resumed(tmp_path):
+    # every run fails: nothing to resume, so nothing is left
+    out = tmp_path / "nothing"
+    with pytest.raises(BatchError) as caught, result_set(out, "test") as staging:
+        keep_for_resume(staging, f"runs/*{DONE_SUFFIX}")
+        (staging / "runs").mkdir()
+        run_batch([Task({"x": 3}, square_or_fail, 3)], staging / "runs", "t", workers=1)
+    assert getattr(caught.value, "resumable_staging", None) is None
+    assert list(tmp_path.iterdir()) == []
+    # one of two fails: the other is kept, for --resume only
+    out = tmp_path / "some"
+    with pytest.raises(BatchError) as caught, result_set(out, "test") as staging:
+        keep_for_resume(staging, f"runs/*{DONE_SUFFIX}")
+        (staging / "runs").mkdir()
+        run_batch([Task({"x": x}, square_or_fail, x) for x in (1, 3)], staging / "runs", "t",
+                  workers=1)  # fmt: skip
+    (kept,) = tmp_path.glob(".some.auvsim-staging-*")
+    assert caught.value.resumable_staging == kept
+    with result_set(out, "test") as staging:  # a run without --resume removes it
+        pass
+    assert list(tmp_path.glob(".some.auvsim-staging-*")) == []
+
+
+def test_a_resume_stopped_before_it_adopted_anything_keeps_the_stopped_batch(tmp_path):
+    _, out = _stopped_batch(tmp_path)
+    with pytest.raises(KeyboardInterrupt) as caught, result_set(out, "test", resume=True) as s:
+        keep_for_resume(s, f"runs/*{DONE_SUFFIX}")
         raise KeyboardInterrupt
-    with result_set(tmp_path / "r2", "test") as staging:
-        assert list(staging.iterdir()) == [staging / ".auvsim-staging"]
-    assert [p.name for p in tmp_path.iterdir() if "staging" in p.name] == []
+    (again,) = tmp_path.glob(".result.auvsim-staging-*")
+    assert caught.value.resumable_staging == again
+    assert len(list((again / "runs").glob(f"*{DONE_SUFFIX}"))) == 4
+    assert _resume(out) == [0, 1, 4, 9] and sorted(_calls(tmp_path)) == ["0", "1", "2", "3"]
 
 
 def test_a_result_set_without_the_mark_still_leaves_nothing(tmp_path):
@@ -225,7 +351,10 @@ def test_ctrl_c_keeps_the_finished_runs_and_resume_does_not_run_them_again(tmp_p
     assert "kept for a re-run with --resume" in rest and "Traceback" not in rest, rest
     assert not out.exists()
     (staging,) = tmp_path.glob(".cmp.auvsim-staging-*")
-    kept = {p.name: p.stat().st_mtime_ns for p in (staging / "runs").glob("*.json")}
+    # the message gives the exact command that goes on
+    assert f"auvsim {' '.join(command[3:])} --resume" in rest, rest
+    kept = {p.name: p.stat().st_mtime_ns for p in (staging / "runs").glob("*.json")
+            if not p.name.endswith(DONE_SUFFIX)}  # fmt: skip
     assert 2 <= len(kept) < 4
     done = subprocess.run([*command, "--resume"], capture_output=True, text=True, timeout=600,
                           env={**os.environ, "PYTHONPATH": str(ROOT)})  # fmt: skip
@@ -233,3 +362,85 @@ def test_ctrl_c_keeps_the_finished_runs_and_resume_does_not_run_them_again(tmp_p
     after = {p.name: p.stat().st_mtime_ns for p in (out / "runs").glob("*.json")}
     assert len(after) == 4 and all(after[name] == t for name, t in kept.items())
     assert list(tmp_path.glob(".cmp.auvsim-staging-*")) == []
+
+
+def test_a_cluster_whose_workers_all_close_mid_batch_is_a_clear_error(tmp_path, monkeypatch):
+    """A LocalCluster of one worker, closed while the batch runs: no hang, an error that
+    names the scheduler and what to do, within the stated time."""
+    from distributed import LocalCluster
+
+    from auvsim.workers import NoWorkers
+
+    monkeypatch.setenv("AUVSIM_NO_WORKER_TIMEOUT_S", "3")
+    with LocalCluster(n_workers=1, threads_per_worker=1, processes=True, host="127.0.0.1",
+                      dashboard_address="127.0.0.1:0") as cluster:  # fmt: skip
+        address = cluster.scheduler_address
+        box: dict = {}
+
+        def batch() -> None:
+            tasks = [Task({"x": x}, sleep_then_square, x) for x in range(8)]
+            try:
+                run_batch(tasks, tmp_path, "t", scheduler=address)
+            except Exception as exc:
+                box["error"] = exc
+
+        thread = threading.Thread(target=batch)
+        thread.start()
+        time.sleep(2.5)  # the batch is under way
+        cluster.scale(0)
+        thread.join(timeout=60)
+        assert not thread.is_alive(), "the batch hangs with no worker"
+    error = box.get("error")
+    assert isinstance(error, NoWorkers), error
+    assert address in str(error) and "dask worker" in str(error)
+    assert "AUVSIM_NO_WORKER_TIMEOUT_S" in str(error)
+
+
+def test_a_scheduler_with_no_worker_is_a_clear_error(tmp_path, monkeypatch):
+    from auvsim.workers import NoWorkers
+
+    monkeypatch.setenv("AUVSIM_NO_WORKER_TIMEOUT_S", "2")
+    port = _free_port()
+    address = f"tcp://127.0.0.1:{port}"
+    scheduler = _start([str(BIN / "dask"), "scheduler", "--host", "127.0.0.1", "--port",
+                        str(port), "--no-dashboard"], tmp_path / "scheduler.log")  # fmt: skip
+    try:
+        start = time.monotonic()
+        with pytest.raises(NoWorkers, match=f"no Dask worker at {address} for 2 s"):
+            run_batch([Task({"x": 1}, square, 1)], tmp_path, "t", scheduler=address)
+        assert time.monotonic() - start < 60
+    finally:
+        scheduler.terminate()
+        scheduler.wait(timeout=30)
+
+
+@pytest.mark.parametrize("value", ["0", "-5", "nan", "inf", "soon"])
+def test_a_bad_no_worker_timeout_is_refused_naming_the_variable(tmp_path, monkeypatch, value):
+    from auvsim.errors import InputError
+
+    monkeypatch.setenv("AUVSIM_NO_WORKER_TIMEOUT_S", value)
+    with pytest.raises(InputError, match="AUVSIM_NO_WORKER_TIMEOUT_S must be a number"):
+        run_batch([Task({"x": 1}, square, 1)], tmp_path, "t")
+
+
+def test_a_task_running_far_beyond_the_others_is_named_on_the_progress_line():
+    import io
+
+    from auvsim.progress import Progress
+    from auvsim.workers import _Watch
+
+    class Cluster:  # a worker holding both tasks
+        def processing(self):
+            return {"tcp://w": ["auvsim-" + slow.key, "auvsim-" + quick.key]}
+
+    slow = Task({"scenario": "lake_15", "controller": "pid", "seed": 4}, square, 1)
+    quick = Task({"scenario": "lake_15", "controller": "mfac", "seed": 4}, square, 2)
+    watch = _Watch(Cluster(), {f"auvsim-{t.key}": t for t in (slow, quick)}, "here", 60.0)
+    watch.durations = [2.0]  # one finished in 2 s: 5 x 2 s is far beyond
+    now = time.monotonic()
+    watch.started = {"auvsim-" + slow.key: now - 30.0, "auvsim-" + quick.key: now - 1.0}
+    stream = io.StringIO()
+    bar = Progress(3, "batch", "runs", stream=stream, every_s=1e9)
+    watch.check(bar)
+    line = stream.getvalue()
+    assert "still running: lake_15 pid 4 (30 s)" in line and "mfac" not in line, line

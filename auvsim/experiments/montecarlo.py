@@ -20,15 +20,15 @@ from scipy import stats
 from scipy.stats import qmc
 
 from auvsim import __version__, jsonio
-from auvsim.experiments import robustness
+from auvsim.experiments import plant_box, robustness
 from auvsim.experiments.paper_plan import quick_version
 from auvsim.experiments.runner import RunResult, run_scenario
 from auvsim.experiments.scenarios import Scenario, load_scenario
 from auvsim.experiments.tuned import tuned_parameters
-from auvsim.outputs import atomic_write, keep_for_resume, result_set
+from auvsim.outputs import atomic_write, keep_for_resume, previous_staging, result_set
 from auvsim.physics.water.waves import IrregularSea
 from auvsim.vehicles.vehicle import load_vehicle
-from auvsim.workers import Task, forget_done, run_batch, spec_digest
+from auvsim.workers import DONE_SUFFIX, Task, forget_done, run_batch, spec_digest
 
 CONFIDENCE = 0.95
 ALPHA = 0.05  # an ordering is decided when the one-sided p-value is below this
@@ -36,7 +36,7 @@ BOOTSTRAP_RESAMPLES = 9999
 BOOTSTRAP_SEED = 0  # the interval is a function of the sample only: reruns give the same one
 PLANT_SEED = 0
 # The Latin hypercube spans the box of the robustness corners (docs/experiments.md).
-PLANT_BOX = (robustness.RUDDER_FACTORS, robustness.YAW_DAMPING_FACTORS, robustness.MUNK_FACTORS)
+PLANT_BOX = (plant_box.RUDDER_FACTORS, plant_box.YAW_DAMPING_FACTORS, plant_box.MUNK_FACTORS)
 
 
 def random_parts(s: Scenario) -> tuple[str, ...]:
@@ -212,10 +212,10 @@ def cases(
 
 def run_cases(
     all_cases: list[Case], folder: Path, workers: int | None, scheduler: str | None,
-    label: str = "auvsim compare",
+    label: str = "auvsim compare", previous: Path | None = None,
 ) -> list[dict]:  # fmt: skip
     tasks = [Task(spec(c), run_case, c) for c in all_cases]
-    return run_batch(tasks, folder, label, workers, scheduler)
+    return run_batch(tasks, folder, label, workers, scheduler, previous=previous)
 
 
 # -- the statistics --------------------------------------------------------------------------
@@ -302,13 +302,14 @@ def run_compare(
 
     command = f"compare {' '.join(scenarios)} --seeds {seeds} --plant-uncertainty {plants}"
     with result_set(out, command, force, resume=resume) as staging:
-        keep_for_resume(staging)
+        keep_for_resume(staging, f"runs/*{DONE_SUFFIX}")
         runs = staging / "runs"
         runs.mkdir(exist_ok=True)
+        previous = previous_staging(staging)
         summaries = run_cases(
-            cases(scenarios, controllers_, vehicle, seeds, plants), runs, workers, scheduler
-        )
-        forget_done(runs)
+            cases(scenarios, controllers_, vehicle, seeds, plants), runs, workers, scheduler,
+            previous=previous and previous / "runs",
+        )  # fmt: skip
         by_key = samples(summaries)
         table = summary_table(by_key)
         orderings = paper_orderings(by_key, paper_tables())
@@ -321,6 +322,7 @@ def run_compare(
         (staging / "report.md").write_text(report_markdown(scenarios, seeds, plants, table,
                                                            orderings))  # fmt: skip
         box_figures(staging / "figures", by_key, controllers_)
+        forget_done(runs)  # last: a failure before this can still be resumed
     return Path(out)
 
 

@@ -27,10 +27,17 @@ from auvsim.experiments.paper_report import paper_tables, write_report
 from auvsim.experiments.runner import RunResult, run_scenario
 from auvsim.experiments.scenarios import load_scenario
 from auvsim.experiments.tuned import tuned_parameters
-from auvsim.outputs import keep_for_resume, result_set
+from auvsim.outputs import keep_for_resume, previous_staging, result_set
 from auvsim.sim.trajectory import load_npz
 from auvsim.vehicles.vehicle import load_vehicle
-from auvsim.workers import Task, default_workers, forget_done, run_batch, spec_digest
+from auvsim.workers import (
+    DONE_SUFFIX,
+    Task,
+    default_workers,
+    forget_done,
+    run_batch,
+    spec_digest,
+)
 
 # Monte Carlo seeds per table with random parts (the lake tables and the path): N = 10 adds
 # 135 short runs to the 90 of one seed (about 2 min of CPU on 2 workers); --quick's N = 3 gives
@@ -66,12 +73,13 @@ def run_all(
     workers: int | None = None,
     scheduler: str | None = None,
     seeds: int = 1,
+    previous: Path | None = None,
 ) -> tuple[list[RunResult], list[dict]]:
     """Every scenario for every controller on the nominal vehicle, then the robustness runs
     (RunResult.plant says which), each run's files written into `folder` as it finishes (the
     nominal runs' trajectories are read back from there); and the Monte Carlo seeds
     1 .. seeds-1 of every table's scenario that has random parts (their summaries; seed 0 is
-    the run above)."""
+    the run above). `previous`: a stopped batch's runs folder, whose checked runs are adopted."""
     scenarios = PAPER_SCENARIOS + BEYOND_SCENARIOS + PHYSICAL_SCENARIOS
     duration = {s: load_scenario(s).duration_s for s in scenarios}
     jobs = [(s, c, vehicle_name, quick, None) for s in scenarios for c in CONTROLLERS]
@@ -80,7 +88,7 @@ def run_all(
         for e in robustness.plant_errors()
         for c in CONTROLLERS
     ]
-    tasks = [Task(_spec(j), _job, j) for j in jobs]
+    tasks = [Task(_spec(j), _job, j, _restore) for j in jobs]
     extra = [c for c in mc.cases(table_scenarios(), list(CONTROLLERS), vehicle_name, seeds, 0,
                                  quick) if c.seed > 0]  # fmt: skip
     tasks += [Task(mc.spec(c), mc.run_case, c) for c in extra]
@@ -88,7 +96,8 @@ def run_all(
     lengths += [duration[c.scenario] for c in extra]
     # the long runs first, so the workers finish together
     order = sorted(range(len(tasks)), key=lambda i: -lengths[i])
-    done = run_batch([tasks[i] for i in order], folder, "auvsim paper", workers, scheduler)
+    done = run_batch([tasks[i] for i in order], folder, "auvsim paper", workers, scheduler,
+                     previous=previous)
     every = [None] * len(tasks)
     for i, summary in zip(order, done, strict=True):
         every[i] = summary
@@ -97,6 +106,11 @@ def run_all(
         if r.plant == "nominal":
             r.trajectory = load_npz(folder / f"{run_stem(r)}.npz")
     return results, every[len(jobs) :]
+
+
+def _restore(summary: dict) -> RunResult:
+    """A run's summary from its done mark's JSON (the trajectory stays in its files)."""
+    return RunResult(**summary)
 
 
 def table_scenarios() -> list[str]:
@@ -162,13 +176,14 @@ def run_paper(
     vehicle = load_vehicle(vehicle_name)
     command = "paper --quick" if quick else "paper"
     with result_set(out, command, force, resume=resume) as staging:
-        keep_for_resume(staging)
+        keep_for_resume(staging, f"runs/*{DONE_SUFFIX}")
         runs = staging / "runs"
         runs.mkdir(exist_ok=True)
+        previous = previous_staging(staging)
         # by folder, so a vehicle copied outside the package runs too
         n = seeds if seeds is not None else (QUICK_SEEDS if quick else SEEDS)
-        every_run, seeded = run_all(str(vehicle.folder), quick, runs, workers, scheduler, n)
-        forget_done(runs)
+        every_run, seeded = run_all(str(vehicle.folder), quick, runs, workers, scheduler, n,
+                                    previous and previous / "runs")  # fmt: skip
         results = [r for r in every_run if r.plant == "nominal"]
         robust = [r for r in every_run if r.plant != "nominal"]
         make_figures(staging, str(vehicle.folder), results)
@@ -204,6 +219,7 @@ def run_paper(
             ],
         }
         (staging / "metrics.json").write_text(jsonio.dumps(metrics, indent=2))
+        forget_done(runs)  # last: a failure before this can still be resumed
     return Path(out)
 
 

@@ -13,14 +13,16 @@ by 11 % and N_ur by 18 %).
 import itertools
 from dataclasses import dataclass, replace
 
+from auvsim.experiments.plant_box import (
+    MUNK_FACTORS,
+    RUDDER_FACTORS,
+    YAW_DAMPING_FACTORS,
+)
 from auvsim.experiments.scenarios import Scenario, load_scenario
 from auvsim.vehicles.vehicle import Vehicle
 
 SCENARIO = "heading_change"
 DURATION_S = 40.0  # the first step, 0 -> 30 deg, the one Table 2 analyses
-RUDDER_FACTORS = (0.7, 1.3)
-YAW_DAMPING_FACTORS = (0.7, 1.3)
-MUNK_FACTORS = (0.8, 1.2)
 
 
 @dataclass(frozen=True)
