@@ -252,7 +252,12 @@ def cmd_vehicle(a: argparse.Namespace) -> int:
                 "poles_1_per_s": [
                     complex(p).real if abs(complex(p).imag) < 1e-12 else str(p) for p in poles
                 ],
-                "steady_turn_rate_dps_per_deg": ym.steady_turn_rate_per_rudder,
+                # K0/B0 is a steady turn only where the model settles: an unstable one
+                # (B0 < 0, say) never reaches it, so there it is null and only the DC gain
+                "dc_gain_dps_per_deg": ym.steady_turn_rate_per_rudder,
+                "steady_turn_rate_dps_per_deg": (
+                    ym.steady_turn_rate_per_rudder if ym.straight_line_stable else None
+                ),
                 "straight_line_stable": ym.straight_line_stable,
             }
         )
@@ -269,11 +274,15 @@ def cmd_vehicle(a: argparse.Namespace) -> int:
     print(f"  rudder +-{report['rudder_limit_deg']:g} deg at {report['rudder_rate_deg_s']:g} deg/s")
     print("  linear yaw model r/delta = (K1 s + K0) / (B2 s^2 + B1 s + B0):")
     for y in report["yaw_models"]:
-        stable = "straight-line stable" if y["straight_line_stable"] else "straight-line UNSTABLE"
+        if y["straight_line_stable"]:
+            turn = (f"steady turn {y['steady_turn_rate_dps_per_deg']:.4g} deg/s per deg; "
+                    "straight-line stable")  # fmt: skip
+        else:
+            turn = (f"straight-line UNSTABLE: no steady turn (the DC gain K0/B0 "
+                    f"{y['dc_gain_dps_per_deg']:.4g} deg/s per deg is never reached)")  # fmt: skip
         print(
             f"   U = {y['speed_mps']:g} m/s: B2 {y['B2']:.4g}, B1 {y['B1']:.4g}, B0 {y['B0']:.4g}, "
-            f"K1 {y['K1']:.4g}, K0 {y['K0']:.4g}; poles {y['poles_1_per_s']} 1/s; "
-            f"steady turn {y['steady_turn_rate_dps_per_deg']:.4g} deg/s per deg; {stable}"
+            f"K1 {y['K1']:.4g}, K0 {y['K0']:.4g}; poles {y['poles_1_per_s']} 1/s; {turn}"
         )
     if a.primed:
         print(primed_form(vehicle.coefficients))

@@ -248,7 +248,10 @@ def test_vehicle_json_reports_the_unstable_yaw_model(capsys):
     poles = sorted(ym["poles_1_per_s"])
     assert sum(p > 0 for p in poles) == 1
     np.testing.assert_allclose(poles, hand["poles"], rtol=1e-8)
-    assert ym["steady_turn_rate_dps_per_deg"] == pytest.approx(hand["K0"] / hand["B0"], rel=1e-8)
+    # an unstable model has no steady turn (found by a newcomer: K0/B0 was reported as one);
+    # K0/B0 is its DC gain only
+    assert ym["dc_gain_dps_per_deg"] == pytest.approx(hand["K0"] / hand["B0"], rel=1e-8)
+    assert ym["steady_turn_rate_dps_per_deg"] is None
     assert report["mass_kg"] == pytest.approx(30.51, rel=1e-9)
 
 
@@ -257,6 +260,8 @@ def test_vehicle_text_report_and_several_speeds(capsys):
     assert rc == 0
     assert "straight-line UNSTABLE" in stdout
     assert "U = 1 m/s" in stdout and "U = 2 m/s" in stdout
+    # found by a newcomer: an unstable model's DC gain was printed as a "steady turn"
+    assert stdout.count("UNSTABLE: no steady turn") == 2 and "steady turn -" not in stdout
     rc, stdout, _ = run(["vehicle", "remus100"], capsys)  # default speeds: 1.5 and 0.5 m/s
     assert rc == 0 and f"B0 {hand_yaw_model(1.5)['B0']:.4g}," in stdout, stdout
     assert "U = 0.5 m/s" in stdout

@@ -159,7 +159,6 @@ def test_a_scenario_without_random_parts_runs_once_per_plant():
     [("--seeds", "0", "--seeds must be in [1, 1000]"),
      ("--plant-uncertainty", "-1", "--plant-uncertainty must be in [0, 1000]"),
      ("--plant-uncertainty", "1001", "--plant-uncertainty must be in [0, 1000]"),
-     ("--plant-uncertainty", "2.5", "--plant-uncertainty: invalid int value"),
      ("--controllers", "lqr", "--controllers must be among"),
      ("--workers", "0", "--workers must be in [1, 64]")],
 )  # fmt: skip

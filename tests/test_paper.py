@@ -12,6 +12,7 @@ from auvsim.experiments.paper_plan import (
     PAPER_SCENARIOS,
     PHYSICAL_SCENARIOS,
     PHYSICAL_VARIANTS,
+    quick_version,
 )
 from auvsim.experiments.paper_report import paper_tables
 from auvsim.experiments.robustness import plant_errors
@@ -226,6 +227,43 @@ def test_tuning_section_shows_the_screen_and_the_clean_step_per_profile():
     text = tuning_section(meta)
     assert "| PID | 0.999999 | 0.25 | 0.125 |" in text  # stable, not printed as 1
     assert "Profile simulation" not in text  # no screen recorded for it
+
+
+def test_table_15s_rms_column_is_named_and_computed_as_the_gap_to_the_desired_rms(quick_report):
+    """Found by a newcomer: `rms_error_deg` read like an RMS of the error; it is |RMS(heading)
+    - RMS(desired)|, recomputed here from each path run's recorded trajectory."""
+    import numpy as np
+
+    from auvsim.experiments.scenarios import load_scenario
+    from auvsim.sim.trajectory import load_npz
+
+    metrics = nominal_metrics(strict_json(quick_report / "metrics.json"))
+    window = quick_version(load_scenario("path_tracking")).analysis.window_s
+    runs = [(c, m) for (s, c), m in metrics.items() if s == "path_tracking"]
+    assert runs
+    for controller, m in runs:
+        assert "rms_error_deg" not in m
+        traj = load_npz(quick_report / "runs" / f"path_tracking__{controller}.npz")
+        t, actual = traj["t_s"], traj["heading_unwrapped_deg"]
+        desired = actual + (traj["desired_heading_deg"] - actual + 180.0) % 360.0 - 180.0
+        inside = (t >= window[0] - 1e-9) & (t <= window[1] + 1e-9)
+        gap = abs(np.sqrt(np.mean(actual[inside] ** 2)) - np.sqrt(np.mean(desired[inside] ** 2)))
+        assert m["rms_gap_to_desired_deg"] == pytest.approx(gap, rel=1e-9, abs=1e-12)
+    report = (quick_report / "report.md").read_text()
+    assert "rms_gap_to_desired_deg" in report and "rms_error_deg" not in report
+
+
+@pytest.mark.parametrize("radius", [0.9999999, 0.99999951, 1.0000002, 1.0, 0.999999, 0.95, 1.113])
+def test_a_radius_is_printed_on_the_side_of_1_it_is_on(radius):
+    """Found by a newcomer: the tuning table printed 0.9999999 (stable) as 1.000000. The text
+    read back must be below 1 exactly when the radius is, and within 5e-7 of it."""
+    from auvsim.experiments.paper_report import radius_text
+
+    text = radius_text(radius)
+    m = re.fullmatch(r"1 ([-+]) ([0-9.e+-]+)", text)
+    shown = (1.0 - float(m[2]) if m[1] == "-" else 1.0 + float(m[2])) if m else float(text)
+    assert (shown < 1.0) == (radius < 1.0) and (shown > 1.0) == (radius > 1.0), text
+    assert shown == pytest.approx(radius, abs=5e-7, rel=0.06 * abs(1.0 - radius) + 1e-12), text
 
 
 def test_monte_carlo_section_states_n_and_holds_the_seeds_numbers(quick_report):

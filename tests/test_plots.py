@@ -84,3 +84,32 @@ def test_the_track_panel_keeps_its_size_for_a_long_thin_track(tmp_path, monkeypa
     assert width_in / (x1 - x0) == pytest.approx(height_in / (y1 - y0), rel=0.006)
     # and the whole track is in view
     assert x0 <= 0.0 and x1 >= 5.0 and y0 <= 0.0 and y1 >= 1.5 * 333
+
+
+def test_the_commanded_rudder_shows_where_it_coincides_with_the_applied_one(tmp_path, monkeypatch):
+    """Found by a newcomer: `auvsim plot` hid the command under the applied rudder. Where the
+    two are equal (zero here), the rendered rudder panel must still show the command's colour
+    along the line over a good part of its width (dashed: about half)."""
+    from matplotlib.colors import to_rgb
+
+    from auvsim.experiments import plots
+
+    figures = []
+    monkeypatch.setattr(plots.plt, "close", figures.append)
+    plots.run_figure(long_straight_run(), tmp_path / "run.png")
+    fig = figures[0]
+    fig.canvas.draw()
+    (rudder,) = [ax for ax in fig.axes if ax.get_ylabel().startswith("rudder")]
+    image = np.asarray(fig.canvas.buffer_rgba())[..., :3].astype(float) / 255.0
+    height = image.shape[0]
+    box = rudder.get_window_extent()
+    _, y = rudder.transData.transform((0.0, 0.0))
+    row = round(float(height - y))
+    band = image[row - 2 : row + 3, int(box.x0) + 3 : int(box.x1) - 3]
+    # the command's colour, smoothed by antialiasing: red well above green and blue
+    assert to_rgb(plots.COMMAND_COLOR)[0] - max(to_rgb(plots.COMMAND_COLOR)[1:]) > 0.5
+    red = (band[..., 0] - np.maximum(band[..., 1], band[..., 2]) > 0.3).any(axis=0)
+    assert red.mean() > 0.3, red.mean()
+    applied, command = (next(x for x in rudder.get_lines() if x.get_label() == name)
+                        for name in ("applied rudder", "commanded"))  # fmt: skip
+    assert command.get_linestyle() == "--" and command.get_zorder() > applied.get_zorder()

@@ -27,6 +27,16 @@ def paper_tables() -> dict:
     return tomllib.loads(path.read_text())
 
 
+def radius_text(radius: float) -> str:
+    """A spectral radius with six decimals, or as 1 - margin where six decimals would print
+    1.000000: a slow integral mode sits at 0.9999999, stable, and must not read as 1 (found by
+    a newcomer)."""
+    text = f"{radius:.6f}"
+    if text != "1.000000" or radius == 1.0:
+        return text
+    return f"1 {'-' if radius < 1.0 else '+'} {abs(1.0 - radius):.1e}"
+
+
 def _fmt(x: float) -> str:
     if x is None or (isinstance(x, float) and math.isnan(x)):
         return "n/a"
@@ -216,8 +226,7 @@ def tuning_section(meta: dict) -> str:
         ]
         for c in CONTROLLERS:
             radius = m["radius"].get(c)
-            # six decimals: a slow integral mode sits at 0.99999x, which .4g prints as 1
-            cells = ["n/a" if radius is None else f"{radius:.6f}"]
+            cells = ["n/a" if radius is None else radius_text(radius)]
             cells += [
                 _fmt(m.get(key, {}).get(c, float("nan")))
                 for key in ("clean_step_at_limit", "clean_step_rudder_std_deg")

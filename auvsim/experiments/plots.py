@@ -249,6 +249,7 @@ def mission_figure(
 
 
 PLOT_FORMATS = (".png", ".svg", ".pdf")
+COMMAND_COLOR = "tab:red"  # the commanded rudder of `auvsim plot`
 RUN_FIGURE_COLUMNS = (
     "t_s", "heading_unwrapped_deg", "rudder_deg", "rudder_cmd_deg", "x_m", "y_m", "z_m",
     "pitch_deg",
@@ -272,8 +273,11 @@ def run_figure(traj: Trajectory, path: Path, title: str = "") -> Path:
     if "desired_heading_deg" in traj.columns:
         ah.plot(t, unwrapped_desired_deg(traj), "k--", lw=1.0, label="desired")
     ah.set(ylabel="heading, unwrapped (deg)", xlabel="time (s)")
-    ar.plot(t, traj["rudder_deg"], lw=1.0, label="rudder")
-    ar.plot(t, traj["rudder_cmd_deg"], lw=0.8, ls=":", label="command")
+    # the command dashed, in a colour of its own and on top: where the servo keeps up the two
+    # coincide, and a command drawn under (or dotted like) the applied rudder vanished
+    ar.plot(t, traj["rudder_deg"], lw=1.8, color="tab:blue", alpha=0.7, label="applied rudder")
+    ar.plot(t, traj["rudder_cmd_deg"], lw=1.1, ls="--", color=COMMAND_COLOR, zorder=3,
+            label="commanded")  # fmt: skip
     ar.set(ylabel="rudder (deg; + turns to port)", xlabel="time (s)")
     at.plot(traj["y_m"], traj["x_m"], lw=1.2)
     at.plot(traj["y_m"][:1], traj["x_m"][:1], "go", label="start")

@@ -293,7 +293,7 @@ def compute_metrics(
     elif a.kind == "mission":
         out.update(mission_metrics(scenario, traj, window))
     else:  # path
-        out["rms_error_deg"] = abs(rms(actual[window]) - rms(desired[window]))
+        out["rms_gap_to_desired_deg"] = abs(rms(actual[window]) - rms(desired[window]))
         out["rmse_deg"] = rmse(desired[window], actual[window])
         out["mae_deg"] = mae(desired[window], actual[window])
         out["cross_track_rms_m"] = rms(traj["cross_track_m"][window])

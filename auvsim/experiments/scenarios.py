@@ -557,7 +557,8 @@ ANALYSIS = sc.Variants(
         ),
         sc.Table(
             "analysis",
-            "Path following: heading RMS error, RMSE, MAE and cross-track RMS and maximum; with "
+            "Path following: the heading RMS gap to the desired RMS, RMSE, MAE and cross-track RMS "
+            "and maximum; with "
             "steady_window_s also the mean cross-track error over that window.",
             (_WINDOW, _STEADY),
             variant="path",
