@@ -27,7 +27,14 @@ from auvsim.video.backend import check_mujoco_gl
 from auvsim.video.command import add_render_parser
 from auvsim.video.defaults import DEFAULT_FPS, DEFAULT_HEIGHT_PX, DEFAULT_WIDTH_PX
 from auvsim.viewer.command import add_view_parser
-from auvsim.workers import MAX_WORKERS, SCHEDULER_ENV, require_workers, scheduler_address
+from auvsim.workers import (
+    MAX_WORKERS,
+    NO_WORKER_ENV,
+    NO_WORKER_TIMEOUT_S,
+    SCHEDULER_ENV,
+    require_workers,
+    scheduler_address,
+)
 
 if TYPE_CHECKING:
     import numpy as np
@@ -317,13 +324,17 @@ def add_batch_arguments(p: argparse.ArgumentParser, resume: bool = False) -> Non
     p.add_argument(
         "--scheduler",
         default=None,
-        help=f"address of an existing Dask scheduler (None: ${SCHEDULER_ENV}, else embedded)",
+        help=f"address of an existing Dask scheduler (None: ${SCHEDULER_ENV}, else embedded); "
+        f"a batch stops if the cluster has no worker for ${NO_WORKER_ENV} seconds "
+        f"({NO_WORKER_TIMEOUT_S:g} if unset)",
     )
     if resume:
         p.add_argument(
             "--resume",
             action="store_true",
-            help="keep the runs a stopped batch of the same --out finished; run only the rest",
+            help="keep the runs a stopped batch of the same --out finished (each checked "
+            "against its done mark's sizes and SHA-256; any other is run again); run only the "
+            "rest",
         )
 
 

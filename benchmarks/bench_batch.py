@@ -35,11 +35,13 @@ def one(workers: int, quick: bool, seeds: int, folder: Path) -> dict:
     args = ["paper", "--no-video", "--workers", str(workers), "--seeds", str(seeds),
             "--out", str(out)] + (["--quick"] if quick else [])  # fmt: skip
     start = time.perf_counter()
-    done = subprocess.run([sys.executable, "-c", CHILD, *args], check=True, capture_output=True,
-                          text=True)  # fmt: skip
+    done = subprocess.run([sys.executable, "-c", CHILD, *args], capture_output=True, text=True)
     wall = time.perf_counter() - start
-    got = json.loads(done.stdout.strip().splitlines()[-1])
-    assert got["rc"] == 0, done.stderr
+    lines = done.stdout.strip().splitlines()
+    got = json.loads(lines[-1]) if done.returncode == 0 and lines else {"rc": done.returncode}
+    if got["rc"] != 0:  # say why, not a bare traceback of this script
+        sys.exit(f"bench_batch: auvsim {' '.join(args)} failed (exit {got['rc']}):\n"
+                 f"{done.stderr[-3000:]}")  # fmt: skip
     return {"wall_s": wall, **got}
 
 
