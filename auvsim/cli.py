@@ -3,6 +3,7 @@
 import argparse
 import math
 import os
+import shlex
 import sys
 import warnings
 from dataclasses import replace
@@ -11,6 +12,7 @@ from typing import TYPE_CHECKING
 
 from auvsim import __version__, jsonio
 from auvsim.errors import AuvsimError, InputError, require_range
+from auvsim.experiments.plant_box import box_text
 from auvsim.outputs import (
     add_to_result,
     check_destination,
@@ -25,7 +27,14 @@ from auvsim.video.backend import check_mujoco_gl
 from auvsim.video.command import add_render_parser
 from auvsim.video.defaults import DEFAULT_FPS, DEFAULT_HEIGHT_PX, DEFAULT_WIDTH_PX
 from auvsim.viewer.command import add_view_parser
-from auvsim.workers import MAX_WORKERS, SCHEDULER_ENV, require_workers, scheduler_address
+from auvsim.workers import (
+    MAX_WORKERS,
+    NO_WORKER_ENV,
+    NO_WORKER_TIMEOUT_S,
+    SCHEDULER_ENV,
+    require_workers,
+    scheduler_address,
+)
 
 if TYPE_CHECKING:
     import numpy as np
@@ -250,7 +259,12 @@ def cmd_vehicle(a: argparse.Namespace) -> int:
                 "poles_1_per_s": [
                     complex(p).real if abs(complex(p).imag) < 1e-12 else str(p) for p in poles
                 ],
-                "steady_turn_rate_dps_per_deg": ym.steady_turn_rate_per_rudder,
+                # K0/B0 is a steady turn only where the model settles: an unstable one
+                # (B0 < 0, say) never reaches it, so there it is null and only the DC gain
+                "dc_gain_dps_per_deg": ym.steady_turn_rate_per_rudder,
+                "steady_turn_rate_dps_per_deg": (
+                    ym.steady_turn_rate_per_rudder if ym.straight_line_stable else None
+                ),
                 "straight_line_stable": ym.straight_line_stable,
             }
         )
@@ -267,11 +281,15 @@ def cmd_vehicle(a: argparse.Namespace) -> int:
     print(f"  rudder +-{report['rudder_limit_deg']:g} deg at {report['rudder_rate_deg_s']:g} deg/s")
     print("  linear yaw model r/delta = (K1 s + K0) / (B2 s^2 + B1 s + B0):")
     for y in report["yaw_models"]:
-        stable = "straight-line stable" if y["straight_line_stable"] else "straight-line UNSTABLE"
+        if y["straight_line_stable"]:
+            turn = (f"steady turn {y['steady_turn_rate_dps_per_deg']:.4g} deg/s per deg; "
+                    "straight-line stable")  # fmt: skip
+        else:
+            turn = (f"straight-line UNSTABLE: no steady turn (the DC gain K0/B0 "
+                    f"{y['dc_gain_dps_per_deg']:.4g} deg/s per deg is never reached)")  # fmt: skip
         print(
             f"   U = {y['speed_mps']:g} m/s: B2 {y['B2']:.4g}, B1 {y['B1']:.4g}, B0 {y['B0']:.4g}, "
-            f"K1 {y['K1']:.4g}, K0 {y['K0']:.4g}; poles {y['poles_1_per_s']} 1/s; "
-            f"steady turn {y['steady_turn_rate_dps_per_deg']:.4g} deg/s per deg; {stable}"
+            f"K1 {y['K1']:.4g}, K0 {y['K0']:.4g}; poles {y['poles_1_per_s']} 1/s; {turn}"
         )
     if a.primed:
         print(primed_form(vehicle.coefficients))
@@ -306,13 +324,17 @@ def add_batch_arguments(p: argparse.ArgumentParser, resume: bool = False) -> Non
     p.add_argument(
         "--scheduler",
         default=None,
-        help=f"address of an existing Dask scheduler (None: ${SCHEDULER_ENV}, else embedded)",
+        help=f"address of an existing Dask scheduler (None: ${SCHEDULER_ENV}, else embedded); "
+        f"a batch stops if the cluster has no worker for ${NO_WORKER_ENV} seconds "
+        f"({NO_WORKER_TIMEOUT_S:g} if unset)",
     )
     if resume:
         p.add_argument(
             "--resume",
             action="store_true",
-            help="keep the runs a stopped batch of the same --out finished; run only the rest",
+            help="keep the runs a stopped batch of the same --out finished (each checked "
+            "against its done mark's sizes and SHA-256; any other is run again); run only the "
+            "rest",
         )
 
 
@@ -645,8 +667,9 @@ def build_parser() -> argparse.ArgumentParser:
         "--plant-uncertainty",
         type=int,
         default=0,
-        help=f"plants from a Latin hypercube over the coefficient errors, 0-{MAX_PLANTS} "
-        "(0: the nominal vehicle only)",
+        help=f"M plants, 0-{MAX_PLANTS} (0: the nominal vehicle only), each with every "
+        "controller and seed: a Latin hypercube (seed 0) of factors on the plant's "
+        f"coefficients, each uniform over its range: {box_text()}",
     )
     p.add_argument("--out", type=Path, default=Path("renders/compare"), help="result folder")
     add_force_argument(p)
@@ -742,17 +765,33 @@ def main(argv: list[str] | None = None) -> int:
         return args.func(args)
     except AuvsimError as exc:
         print(f"auvsim: error: {exc}", file=sys.stderr)
+        _say_what_was_kept(exc, args, argv)
         return 2
-    except KeyboardInterrupt:
-        if hasattr(args, "resume"):  # a batch: its finished runs wait, hidden, for --resume
-            print("auvsim: interrupted; nothing was published, and the runs finished so far "
-                  "are kept for a re-run with --resume", file=sys.stderr)  # fmt: skip
-        else:
-            print("auvsim: interrupted; no partial results were left", file=sys.stderr)
+    except KeyboardInterrupt as exc:
+        print("auvsim: interrupted; nothing was published", file=sys.stderr)
+        _say_what_was_kept(exc, args, argv)
         return 130
     except BrokenPipeError:  # `auvsim vehicle | head`: the reader left; say nothing more
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 141
+
+
+def _say_what_was_kept(exc: BaseException, args: argparse.Namespace, argv: list[str] | None
+                       ) -> None:  # fmt: skip
+    """After a batch stopped short: where its finished runs wait and the exact command that
+    goes on from them; or that nothing was left."""
+    if not hasattr(args, "resume"):
+        return
+    kept = getattr(exc, "resumable_staging", None)
+    if kept is None:
+        print("auvsim: no run had finished, so nothing was kept", file=sys.stderr)
+        return
+    words = list(sys.argv[1:] if argv is None else argv)
+    if "--resume" not in words:
+        words.append("--resume")
+    print(f"auvsim: the runs finished so far are kept for a re-run with --resume (in "
+          f"{kept}); to go on from them, run:\n"
+          f"  auvsim {shlex.join(words)}", file=sys.stderr)  # fmt: skip
 
 
 if __name__ == "__main__":
