@@ -289,7 +289,7 @@ def test_ctrl_c_exits_130_with_one_line_and_leaves_nothing(tmp_path):
     rest = proc.stderr.read()
     assert proc.wait(timeout=60) == 130
     lines = [x for x in rest.splitlines() if not x.startswith("simulate: ")]
-    assert lines == ["auvsim: interrupted; no partial results were left"], rest
+    assert lines == ["auvsim: interrupted; nothing was published"], rest
     assert list(tmp_path.iterdir()) == []
 
 
