@@ -393,9 +393,9 @@ def cmd_compare(a: argparse.Namespace) -> int:
         load_scenario(name)  # a bad one stops before any work
     require_workers(a.workers)
     check_destination(a.out, a.force)
-    vehicle = load_vehicle(a.vehicle)
+    vehicle = str(load_vehicle(a.vehicle).folder) if a.vehicle else None
     out = run_compare(
-        a.out, a.scenario, list(dict.fromkeys(names)), str(vehicle.folder), a.seeds,
+        a.out, a.scenario, list(dict.fromkeys(names)), vehicle, a.seeds,
         a.plant_uncertainty, a.workers, scheduler_address(a.scheduler), a.force, a.resume,
     )  # fmt: skip
     print(f"wrote {out / 'report.md'}")
@@ -661,7 +661,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--controllers", nargs="+", default=None, help="which (None: all registered)"
     )
-    add_vehicle_argument(p)
+    p.add_argument(
+        "--vehicle", default=None,
+        help=f"vehicle name ({', '.join(available_vehicles())}) or folder, for every scenario "
+        f"(None: each scenario's own vehicle, else {DEFAULT_VEHICLE}, as `auvsim run`)",
+    )  # fmt: skip
     p.add_argument("--seeds", type=int, default=10, help=f"seeds per scenario, 1-{MAX_SEEDS}")
     p.add_argument(
         "--plant-uncertainty",

@@ -7,6 +7,7 @@ import json
 import math
 import re
 from dataclasses import replace
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -218,3 +219,29 @@ def test_compare_writes_a_result_set_whose_summary_is_its_samples(tmp_path, caps
     assert main(args) == 2
     assert main([*args, "--force"]) == 0
     assert list(csv.DictReader((out / "samples.csv").open())) == samples
+
+
+def test_cases_run_each_scenarios_own_vehicle_unless_one_is_given(tmp_path):
+    """A newcomer's find: compare ran a scenario written for REMUS 100 on the Sailfish. Now, as
+    `auvsim run`: the scenario's vehicle, else the default; an explicit vehicle for all."""
+    import auvsim
+
+    shipped = Path(auvsim.__file__).parent / "data" / "scenarios" / "heading_change.toml"
+    remus = tmp_path / "hc_remus.toml"
+    remus.write_text(f'vehicle = "remus100"\n{shipped.read_text()}')
+    own = mc.cases([str(remus), "heading_change"], ["pid"], None, 2, 0)
+    folders = {c.scenario: c.vehicle for c in own}
+    assert folders == {str(remus): str(load_vehicle("remus100").folder),
+                       "heading_change": str(load_vehicle("sailfish").folder)}  # fmt: skip
+    given = mc.cases([str(remus)], ["pid"], "sailfish", 2, 0)
+    assert {c.vehicle for c in given} == {"sailfish"}
+
+
+def test_the_report_says_when_no_ordering_can_be_decided():
+    """The exact one-sided Wilcoxon p on N pairs is at least 1/2^N: with N = 4 (1/16) nothing
+    can hold at 5 %, with N = 5 (1/32) it can; the report says so for the first only."""
+    def text(n: int) -> str:
+        return mc.report_markdown([], {}, n, 0, [], [])
+
+    assert "smallest possible p is 1/2^4 = 0.0625" in text(4) and "--seeds 5 or more" in text(4)
+    assert "smallest possible p" not in text(5)

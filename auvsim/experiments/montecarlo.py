@@ -27,7 +27,7 @@ from auvsim.experiments.scenarios import Scenario, load_scenario
 from auvsim.experiments.tuned import tuned_parameters
 from auvsim.outputs import atomic_write, keep_for_resume, previous_staging, result_set
 from auvsim.physics.water.waves import IrregularSea
-from auvsim.vehicles.vehicle import load_vehicle
+from auvsim.vehicles.vehicle import DEFAULT_VEHICLE, load_vehicle
 from auvsim.workers import DONE_SUFFIX, Task, forget_done, run_batch, spec_digest
 
 CONFIDENCE = 0.95
@@ -190,19 +190,23 @@ def with_closeness(metrics: dict[str, float]) -> dict[str, float]:
 def cases(
     scenarios: list[str],
     controllers_: list[str],
-    vehicle: str,
+    vehicle: str | None,
     seeds: int,
     plants: int,
     quick: bool = False,
 ) -> list[Case]:
     """Every controller on every scenario's seeds (one if it has no random part) and plants
-    (the nominal vehicle if `plants` is 0)."""
+    (the nominal vehicle if `plants` is 0), on `vehicle`, else (None) each scenario's own
+    vehicle (as `auvsim run`: the scenario's `vehicle`, else the default)."""
     chosen = latin_plants(plants) if plants else [None]
     out = []
     for name in scenarios:
-        n = seeds if random_parts(scenario_of(name)) else 1
+        scenario = scenario_of(name)
+        n = seeds if random_parts(scenario) else 1
+        # by folder, so that workers started elsewhere find a vehicle given by a relative path
+        v = vehicle or str(load_vehicle(scenario.vehicle or DEFAULT_VEHICLE).folder)
         out += [
-            Case(name, c, vehicle, k, p, quick)
+            Case(name, c, v, k, p, quick)
             for p in chosen
             for k in range(n)
             for c in controllers_
@@ -287,7 +291,7 @@ def run_compare(
     out: Path,
     scenarios: list[str],
     controllers_: list[str],
-    vehicle: str,
+    vehicle: str | None,
     seeds: int,
     plants: int = 0,
     workers: int | None = None,
@@ -306,10 +310,11 @@ def run_compare(
         runs = staging / "runs"
         runs.mkdir(exist_ok=True)
         previous = previous_staging(staging)
+        todo = cases(scenarios, controllers_, vehicle, seeds, plants)
+        vehicles = {c.scenario: vehicle_name_of(c.vehicle) for c in todo}
         summaries = run_cases(
-            cases(scenarios, controllers_, vehicle, seeds, plants), runs, workers, scheduler,
-            previous=previous and previous / "runs",
-        )  # fmt: skip
+            todo, runs, workers, scheduler, previous=previous and previous / "runs"
+        )
         by_key = samples(summaries)
         table = summary_table(by_key)
         orderings = paper_orderings(by_key, paper_tables())
@@ -319,8 +324,8 @@ def run_compare(
         doc = {"seeds": seeds, "plants": plants, "confidence": CONFIDENCE, "alpha": ALPHA,
                "summary": table, "orderings": orderings}  # fmt: skip
         (staging / "comparison.json").write_text(jsonio.dumps(doc, indent=2))
-        (staging / "report.md").write_text(report_markdown(scenarios, seeds, plants, table,
-                                                           orderings))  # fmt: skip
+        (staging / "report.md").write_text(report_markdown(scenarios, vehicles, seeds, plants,
+                                                           table, orderings))  # fmt: skip
         box_figures(staging / "figures", by_key, controllers_)
         forget_done(runs)  # last: a failure before this can still be resumed
     return Path(out)
@@ -355,8 +360,10 @@ def interval_text(mean: float, low: float, high: float) -> str:
 
 
 def report_markdown(
-    scenarios: list[str], seeds: int, plants: int, table: list[dict], orderings: list[dict]
-) -> str:
+    scenarios: list[str], vehicles: dict[str, str], seeds: int, plants: int, table: list[dict],
+    orderings: list[dict],
+) -> str:  # fmt: skip
+    """vehicles: each scenario's vehicle name."""
     lines = [
         "# Monte Carlo comparison", "",
         f"Each scenario over N = {seeds} seeds of its random parts (one run if it has none)"
@@ -365,9 +372,15 @@ def report_markdown(
         + f". Cells: mean [{CONFIDENCE:.0%} BCa bootstrap interval]. Orderings: one-sided "
         f"Wilcoxon signed-rank on the paired samples, held when p < {ALPHA}.", "",
     ]  # fmt: skip
+    if 0.5**seeds >= ALPHA:  # exact Wilcoxon on N pairs: p >= 1/2^N
+        lines += [f"With N = {seeds} seeds the smallest possible p is 1/2^{seeds} = "
+                  f"{0.5**seeds:.3g}, not below {ALPHA}: no ordering of a scenario with "
+                  f"random parts can hold or be reversed here; use --seeds "
+                  f"{math.floor(math.log2(1 / ALPHA)) + 1} or more.", ""]  # fmt: skip
     for name in scenarios:
         parts = random_parts(load_scenario(name))
-        lines += [f"## {name}", "", f"Random parts: {', '.join(parts) or 'none'}.", ""]
+        lines += [f"## {name}", "", f"Vehicle: {vehicles[name]}. "
+                  f"Random parts: {', '.join(parts) or 'none'}.", ""]  # fmt: skip
         rows = [r for r in table if r["scenario"] == name]
         metrics = list(dict.fromkeys(r["metric"] for r in rows))
         ctrls = list(dict.fromkeys(r["controller"] for r in rows))

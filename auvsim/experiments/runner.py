@@ -305,7 +305,7 @@ def compute_metrics(
             steady = (t >= a.steady_window_s[0] - 1e-9) & (t <= a.steady_window_s[1] + 1e-9)
             out["cross_track_steady_mean_m"] = float(np.mean(traj["cross_track_m"][steady]))
     out["rudder_travel_deg"] = float(np.sum(np.abs(np.diff(traj["rudder_deg"][window]))))
-    out["max_abs_rudder_cmd_deg"] = float(np.max(np.abs(traj["rudder_cmd_deg"])))
+    out["max_abs_rudder_cmd_deg"] = float(np.max(np.abs(traj["rudder_cmd_deg"][window])))
     # share of the window with the rudder within 0.5 deg of its limit: bang-bang shows here
     at_limit = np.abs(traj["rudder_deg"][window]) >= rudder_limit_deg - 0.5
     out["rudder_at_limit_fraction"] = float(np.mean(at_limit))
