@@ -287,9 +287,10 @@ def cmd_vehicle(a: argparse.Namespace) -> int:
         else:
             turn = (f"straight-line UNSTABLE: no steady turn (the DC gain K0/B0 "
                     f"{y['dc_gain_dps_per_deg']:.4g} deg/s per deg is never reached)")  # fmt: skip
+        poles = ", ".join(p if isinstance(p, str) else f"{p:.4g}" for p in y["poles_1_per_s"])
         print(
             f"   U = {y['speed_mps']:g} m/s: B2 {y['B2']:.4g}, B1 {y['B1']:.4g}, B0 {y['B0']:.4g}, "
-            f"K1 {y['K1']:.4g}, K0 {y['K0']:.4g}; poles {y['poles_1_per_s']} 1/s; {turn}"
+            f"K1 {y['K1']:.4g}, K0 {y['K0']:.4g}; poles {poles} 1/s; {turn}"
         )
     if a.primed:
         print(primed_form(vehicle.coefficients))
