@@ -131,6 +131,16 @@ def test_swaps_name_the_pairs_that_change_places():
     assert _swaps(base, {"pid": 2.0, "mfac": 2.0, "adrc": 1.0}, {}) == ["pid/mfac"]  # a tie
 
 
+def test_the_ranking_writes_ties_as_ties():
+    """A newcomer's find: four controllers with 0 overshoot were ranked 'a < b < c < d'."""
+    from auvsim.experiments.paper_report import _ranking
+
+    values = {"pid": 0.5, "mfac": 0.0, "adrc": 0.0, "adrc-mfac": 0.2, "x": 0.2 + 1e-15}
+    assert _ranking(values, {"pid": "PID"}) == "mfac = adrc < adrc-mfac = x < PID"
+    assert _ranking({"a": 1.0, "b": 2.0}, {}) == "a < b"
+    assert _ranking({"a": 1.0, "b": float("nan")}, {}) == "n/a"
+
+
 def test_beyond_section_holds_the_runs_numbers(quick_report):
     report = (quick_report / "report.md").read_text()
     metrics = json.loads((quick_report / "metrics.json").read_text())

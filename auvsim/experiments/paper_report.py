@@ -1,6 +1,7 @@
 """The report of `auvsim paper`: our tables beside the paper's, whether its orderings hold, and
 the sections beyond the paper, as Markdown."""
 
+import itertools
 import math
 import tomllib
 from importlib import resources
@@ -465,9 +466,15 @@ def _our_column(spec: dict, col: str, metrics: dict[str, dict]) -> dict[str, flo
 
 
 def _ranking(values: dict[str, float], labels: dict) -> str:
+    """Best first; equal values (to 12 decimals, as ordering_holds) joined by '='."""
     if any(v is None or math.isnan(v) for v in values.values()):
         return "n/a"
-    return " < ".join(labels.get(c, c) for c in sorted(values, key=values.get))
+    ranked = sorted(values, key=values.get)
+    text = labels.get(ranked[0], ranked[0])
+    for before, c in itertools.pairwise(ranked):
+        tie = round(values[before], 12) == round(values[c], 12)
+        text += (" = " if tie else " < ") + labels.get(c, c)
+    return text
 
 
 def _swaps(base: dict[str, float], other: dict[str, float], labels: dict) -> list[str]:
