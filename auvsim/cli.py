@@ -4,7 +4,9 @@ import argparse
 import math
 import os
 import shlex
+import signal
 import sys
+import threading
 import warnings
 from dataclasses import replace
 from pathlib import Path
@@ -390,6 +392,7 @@ def cmd_compare(a: argparse.Namespace) -> int:
     if not 0 <= a.plant_uncertainty <= MAX_PLANTS:
         raise InputError(f"--plant-uncertainty must be in [0, {MAX_PLANTS}], got "
                          f"{a.plant_uncertainty}")  # fmt: skip
+    a.scenario = list(dict.fromkeys(a.scenario))  # a scenario named twice runs once
     for name in a.scenario:
         load_scenario(name)  # a bad one stops before any work
     require_workers(a.workers)
@@ -763,8 +766,26 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+class Terminated(KeyboardInterrupt):
+    """SIGTERM (`timeout`, a CI cancel, `docker stop`): stops the work as Ctrl-C does."""
+
+
+def _terminate(signum: int, frame: object) -> None:
+    raise Terminated
+
+
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
+    if threading.current_thread() is not threading.main_thread():  # signals reach only it
+        return _run(args, argv)
+    before = signal.signal(signal.SIGTERM, _terminate)
+    try:
+        return _run(args, argv)
+    finally:
+        signal.signal(signal.SIGTERM, before)  # main() called from Python: as it was
+
+
+def _run(args: argparse.Namespace, argv: list[str] | None) -> int:
     try:
         check_mujoco_gl()  # before anything imports MuJoCo, which raises on a bad value
         return args.func(args)
@@ -775,7 +796,7 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt as exc:
         print("auvsim: interrupted; nothing was published", file=sys.stderr)
         _say_what_was_kept(exc, args, argv)
-        return 130
+        return 143 if isinstance(exc, Terminated) else 130
     except BrokenPipeError:  # `auvsim vehicle | head`: the reader left; say nothing more
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 141
@@ -789,7 +810,8 @@ def _say_what_was_kept(exc: BaseException, args: argparse.Namespace, argv: list[
         return
     kept = getattr(exc, "resumable_staging", None)
     if kept is None:
-        print("auvsim: no run had finished, so nothing was kept", file=sys.stderr)
+        if getattr(exc, "batch_started", False):  # not when refused before any run
+            print("auvsim: no run had finished, so nothing was kept", file=sys.stderr)
         return
     words = list(sys.argv[1:] if argv is None else argv)
     if "--resume" not in words:

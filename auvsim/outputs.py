@@ -35,6 +35,9 @@ RESUMABLE_MARK = ".auvsim-resumable"
 # inside a resumed batch's staging folder: the stopped batch's, whose checked runs it adopts
 PREVIOUS = ".auvsim-previous"
 LOCK_TEXT = b"auvsim lock\n"
+# atomic_write's temporary files end so: the only ones a resume deletes (a user's ".x.tmp" is
+# set aside like any foreign file)
+TMP_SUFFIX = ".auvsim-tmp"
 MAX_LISTED = 5  # foreign entries named in an error
 
 NAME_LENGTH = 100  # a scenario's name, say; a run's files are <scenario>__<controller>
@@ -61,7 +64,7 @@ def publish(tmp: str | Path, path: Path) -> None:
 
 def atomic_write(path: Path, writer: Callable[[IO[Any]], object], mode: str = "w") -> Path:
     """Write through a temporary file in the same folder, then rename: never half a file."""
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=TMP_SUFFIX)
     try:
         with os.fdopen(fd, mode, newline="" if "b" not in mode else None) as f:
             writer(f)
@@ -275,8 +278,10 @@ def _clean_stale(out: Path, resume: bool = False) -> Path | None:
     adopted = None
     if resume and stale and (stale[-1] / RESUMABLE_MARK).is_file():
         adopted = stale.pop()
-        for tmp in adopted.rglob(".*.tmp"):  # a file cut short by the kill
-            tmp.unlink()
+        for root, _, names in os.walk(adopted):  # a file cut short by the kill; links not
+            for n in names:  # followed: what they lead to is not the engine's
+                if n.startswith(".") and n.endswith(TMP_SUFFIX):
+                    (Path(root) / n).unlink()
     for staging in stale:
         shutil.rmtree(staging, ignore_errors=True)
     return adopted

@@ -54,14 +54,15 @@ class Progress:
             self._line()
 
     def set_detail(self, text: str) -> None:
-        """Show `text` after the count from now on ("" for nothing); a new text is shown at
-        once."""
+        """Show `text` after the count from now on ("" for nothing); off a terminal a new
+        text is printed at once unless a line was printed less than the line rate ago (a
+        detail that changes every second must not print a line every second)."""
         if text == self.detail:
             return
         self.detail = text
         if self._bar is not None:
             self._bar.set_postfix_str(text)
-        elif text:
+        elif text and self._clock() - self._last >= self._every_s:
             self._line()
 
     def advance(self, n: float = 1) -> None:

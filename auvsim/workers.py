@@ -78,6 +78,8 @@ class Task:
     argument: Any
     # the summary from its JSON form (a dataclass from its dict, say); runs on the client
     restore: Callable[[Any], Any] = lambda summary: summary
+    # a done mark of a task that writes files but names none is never adopted
+    writes_files: bool = True
 
     @property
     def key(self) -> str:
@@ -246,6 +248,7 @@ def _fingerprint(path: Path) -> dict:
 def _mark_done(folder: Path, batch: str, key: str, summary: str, files: dict) -> None:
     mark = {"written_by": "auvsim", "batch": batch, "task": key, "files": files,
             "summary": summary}  # fmt: skip
+    mark["seal"] = _seal(mark)
     atomic_write(folder / f"{key}{DONE_SUFFIX}", lambda f: json.dump(mark, f, indent=1))
 
 
@@ -254,12 +257,34 @@ def batch_digest(keys: Sequence[str]) -> str:
     return spec_digest({"tasks": sorted(keys)})
 
 
-def finished(folder: Path, batch: str, key: str) -> tuple[str | None, str]:
-    """(summary JSON text, "") if a valid done mark of this batch and task is in `folder`
-    and every file it names is there with its size and hash; else (None, why not)."""
+def _seal(mark: dict) -> str:
+    """The SHA-256 of a done mark's canonical JSON without its seal: a mark edited by hand or
+    by accident no longer matches (a forger who recomputes it is not guarded against)."""
+    rest = {k: v for k, v in mark.items() if k != "seal"}
+    return hashlib.sha256(json.dumps(rest, sort_keys=True, separators=(",", ":")).encode()
+                          ).hexdigest()  # fmt: skip
+
+
+def _direct(folder: Path, name: str) -> bool:
+    """Whether `folder`/`name` is reached through no symbolic link below the staging folder
+    holding `folder` (its nearest ancestor with the staging mark; else `folder`): a linked
+    component would make the engine adopt, and move, files from anywhere."""
+    folder = Path(os.path.abspath(folder))
+    root = next((f for f in (folder, *folder.parents) if (f / STAGING_MARK).is_file()), folder)
+    path = folder / name
+    return path.resolve() == root.resolve() / path.relative_to(root)
+
+
+def finished(folder: Path, batch: str, key: str, writes_files: bool = True
+             ) -> tuple[str | None, str]:  # fmt: skip
+    """(summary JSON text, "") if a valid, sealed done mark of this batch and task is in
+    `folder` and every file it names (at least one if the task `writes_files`) is there with
+    its size and hash, reached through no symbolic link; else (None, why not)."""
     path = folder / f"{key}{DONE_SUFFIX}"
     if not path.exists():
         return None, "no done mark"
+    if not _direct(folder, path.name):
+        return None, f"{path.name} is reached through a symbolic link"
     try:
         mark = json.loads(path.read_text())
     except (OSError, ValueError, UnicodeDecodeError) as exc:
@@ -267,29 +292,43 @@ def finished(folder: Path, batch: str, key: str) -> tuple[str | None, str]:
     files = mark.get("files") if isinstance(mark, dict) else None
     if not (isinstance(files, dict) and isinstance(mark.get("summary"), str)):
         return None, f"{path.name} is not a valid done mark (fields missing)"
+    if mark.get("seal") != _seal(mark):
+        return None, f"{path.name} was changed since its run (its seal does not match)"
     if mark.get("batch") != batch or mark.get("task") != key:
         return None, f"{path.name} belongs to another batch"
+    if writes_files and not files:
+        return None, f"{path.name} names no file, but its task writes files"
     for name, expected in files.items():
-        p = folder / name
         if not isinstance(name, str) or ".." in Path(name).parts or Path(name).is_absolute():
             return None, f"{path.name} names a file outside its folder ({name!r})"
+        p = folder / name
+        if not _direct(folder, name):
+            return None, f"{name} is reached through a symbolic link"
         if p.is_symlink() or not p.is_file() or _fingerprint(p) != expected:
             return None, f"{name} is missing or changed since its run"
     return mark["summary"], ""
 
 
-def _adopt(previous: Path, folder: Path, batch: str, key: str) -> str:
-    """Move a task's valid done mark and files from a stopped batch's folder; why not, if
-    not ("" if adopted)."""
-    summary, why = finished(previous, batch, key)
-    if summary is None:
-        return why
+def _restored(task: Task, folder: Path, batch: str) -> tuple[Any, str]:
+    """(the task's summary, "") from its checked done mark in `folder`; else (None, why not).
+    A summary this code cannot read back (not JSON, a field it does not know) is as untrusted
+    as a changed file: the task runs again."""
+    text, why = finished(folder, batch, task.key, task.writes_files)
+    if text is None:
+        return None, why
+    try:
+        return task.restore(json.loads(text)), ""
+    except Exception as exc:  # whatever the restore raises, the run is not adopted
+        return None, f"its summary cannot be read back ({type(exc).__name__}: {exc})"
+
+
+def _adopt(previous: Path, folder: Path, key: str) -> None:
+    """Move a task's checked done mark and files from a stopped batch's folder."""
     mark = json.loads((previous / f"{key}{DONE_SUFFIX}").read_text())
     for name in mark["files"]:
         (folder / name).parent.mkdir(parents=True, exist_ok=True)
         os.replace(previous / name, folder / name)
     os.replace(previous / f"{key}{DONE_SUFFIX}", folder / f"{key}{DONE_SUFFIX}")
-    return ""
 
 
 def _brief(spec: dict) -> str:
@@ -334,18 +373,31 @@ def run_batch(
         raise ValueError(f"{label}: two tasks have the same spec")
     batch = batch_digest(keys)
     timeout_s = no_worker_timeout_s()
+    try:
+        return _run_checked(tasks, folder, label, workers, scheduler, unit, previous, batch,
+                            timeout_s)  # fmt: skip
+    except BaseException as exc:  # from here on the batch ran: the CLI says what was kept
+        exc.batch_started = True
+        raise
+
+
+def _run_checked(tasks: Sequence[Task], folder: Path, label: str, workers: int | None,
+                 scheduler: str | None, unit: str, previous: Path | None, batch: str,
+                 timeout_s: float) -> list[Any]:  # fmt: skip
     results: dict[str, Any] = {}
     todo, refused = [], []
     for t in tasks:
-        if previous is not None and (previous / f"{t.key}{DONE_SUFFIX}").exists():
-            why = _adopt(previous, folder, batch, t.key)
+        result, why = _restored(t, folder, batch)
+        if why and previous is not None and (previous / f"{t.key}{DONE_SUFFIX}").exists():
+            result, why = _restored(t, previous, batch)
             if why:
                 refused.append(f"{_brief(t.spec)}: {why}")
-        text, _ = finished(folder, batch, t.key)
-        if text is None:
+            else:
+                _adopt(previous, folder, t.key)
+        if why:
             todo.append(t)
         else:
-            results[t.key] = t.restore(json.loads(text))
+            results[t.key] = result
     if refused:
         print(f"{label}: {len(refused)} earlier run(s) not adopted, run again:\n  "
               + "\n  ".join(refused), file=sys.stderr, flush=True)  # fmt: skip
@@ -358,7 +410,7 @@ def run_batch(
                 _gather(c, todo, folder, batch, results, failures, bar, where, timeout_s)
     if failures:
         raise BatchError(label, failures, len(tasks))
-    return [results[k] for k in keys]
+    return [results[t.key] for t in tasks]
 
 
 class NoWorkers(AuvsimError):
@@ -411,8 +463,9 @@ def _gather(c, todo: list[Task], folder: Path, batch: str, results: dict, failur
 
 class _Watch:
     """What the cluster does while a batch waits: no worker for `timeout_s` is an error
-    naming the scheduler; a task running LONG_FACTOR times longer than the median finished
-    one (or than `timeout_s` before any finished) is named on the progress line."""
+    naming the scheduler; once a task has finished, one executing LONG_FACTOR times longer
+    than the median finished one is named on the progress line (a queued task is not
+    running, and before any finished there is no measure of slow)."""
 
     def __init__(self, c, tasks: dict[str, Task], where: str, timeout_s: float):
         self.c, self.tasks, self.where, self.timeout_s = c, tasks, where, timeout_s
@@ -428,10 +481,10 @@ class _Watch:
     def check(self, bar: Progress) -> None:
         now = time.monotonic()
         try:
-            processing = self.c.processing()  # worker -> the task keys it holds
+            workers, executing = self.c.run_on_scheduler(_executing)
         except Exception:  # the scheduler itself is gone: as good as no worker
-            processing = {}
-        if processing:
+            workers, executing = 0, {}
+        if workers:
             self.last_worker = now
         elif now - self.last_worker > self.timeout_s:
             raise NoWorkers(
@@ -440,15 +493,26 @@ class _Watch:
                 f"(`dask worker <scheduler address>`), run without --scheduler for the "
                 f"embedded cluster, or set {NO_WORKER_ENV} to wait longer"
             )
-        running = {k for keys in processing.values() for k in keys if k in self.tasks}
-        for k in running:
-            self.started.setdefault(k, now)
-        expected = (LONG_FACTOR * statistics.median(self.durations) if self.durations
-                    else self.timeout_s)  # fmt: skip
+        running = {k: s for k, s in executing.items() if k in self.tasks}
+        for k, seconds in running.items():
+            self.started.setdefault(k, now - seconds)
+        if not self.durations:
+            return
+        expected = LONG_FACTOR * statistics.median(self.durations)
         slow = sorted((now - self.started[k], k) for k in running
                       if now - self.started[k] > expected)  # fmt: skip
         detail = ", ".join(f"{_brief(self.tasks[k].spec)} ({s:.0f} s)" for s, k in slow[-3:])
         bar.set_detail(f"still running: {detail}" if detail else "")
+
+
+def _executing(dask_scheduler) -> tuple[int, dict[str, float]]:
+    """On the scheduler: how many workers it has, and the tasks executing on them (not
+    merely queued there) with the seconds each has run, as the workers' heartbeats said."""
+    return len(dask_scheduler.workers), {
+        str(ts.key): seconds
+        for ws in dask_scheduler.workers.values()
+        for ts, seconds in ws.executing.items()
+    }
 
 
 def forget_done(folder: Path) -> None:
