@@ -245,3 +245,39 @@ def test_the_report_says_when_no_ordering_can_be_decided():
 
     assert "smallest possible p is 1/2^4 = 0.0625" in text(4) and "--seeds 5 or more" in text(4)
     assert "smallest possible p" not in text(5)
+
+
+def test_a_scenario_named_twice_runs_once(tmp_path):
+    """As a controller named twice does: one scenario, one controller, two seeds: two runs."""
+    import csv
+
+    from auvsim.cli import main
+
+    path = short_scenario(tmp_path)
+    out = tmp_path / "cmp"
+    args = ["compare", str(path), str(path), "--seeds", "2", "--controllers", "pid", "pid",
+            "--workers", "1", "--out", str(out)]  # fmt: skip
+    assert main(args) == 0
+    assert len(list(csv.DictReader((out / "samples.csv").open()))) == 2
+    assert len(list((out / "runs").glob("*.json"))) == 2
+
+
+def test_a_refused_compare_does_not_say_that_nothing_was_kept(tmp_path, monkeypatch, capsys):
+    """Refused before any run (a bad AUVSIM_NO_WORKER_TIMEOUT_S, a second writer): the error
+    only, not 'no run had finished', which would mislead while another writer holds runs."""
+    from auvsim.cli import main
+    from auvsim.outputs import single_writer
+
+    path = short_scenario(tmp_path)
+    out = tmp_path / "cmp"
+    args = ["compare", str(path), "--seeds", "1", "--controllers", "pid", "--workers", "1",
+            "--out", str(out)]  # fmt: skip
+    monkeypatch.setenv("AUVSIM_NO_WORKER_TIMEOUT_S", "soon")
+    assert main(args) == 2
+    err = capsys.readouterr().err
+    assert "AUVSIM_NO_WORKER_TIMEOUT_S must be" in err and "nothing was kept" not in err, err
+    monkeypatch.delenv("AUVSIM_NO_WORKER_TIMEOUT_S")
+    with single_writer(out):  # the first writer
+        assert main(args) == 2
+    err = capsys.readouterr().err
+    assert "another auvsim process is writing" in err and "nothing was kept" not in err, err

@@ -273,7 +273,10 @@ def test_progress_lines_when_stderr_is_not_a_terminal():
     assert len(lines) >= 2 and lines[-1].startswith("simulate: 30/30 sim s (100 %)"), lines
 
 
-def test_ctrl_c_exits_130_with_one_line_and_leaves_nothing(tmp_path):
+@pytest.mark.parametrize(("sent", "code"), [(signal.SIGINT, 130), (signal.SIGTERM, 143)],
+                         ids=["ctrl_c", "term"])  # fmt: skip
+def test_ctrl_c_exits_130_with_one_line_and_leaves_nothing(tmp_path, sent, code):
+    """SIGTERM (`timeout`, a CI cancel, `docker stop`) stops it as Ctrl-C does, exit 128+15."""
     out = tmp_path / "o"
     proc = subprocess.Popen(
         [sys.executable, "-m", "auvsim.cli", "simulate", "--duration-s", "3000", "--out", str(out)],
@@ -285,9 +288,9 @@ def test_ctrl_c_exits_130_with_one_line_and_leaves_nothing(tmp_path):
     # wait until it is simulating (a progress line), then interrupt
     first = proc.stderr.readline()
     assert first.startswith("simulate: "), first
-    proc.send_signal(signal.SIGINT)
+    proc.send_signal(sent)
     rest = proc.stderr.read()
-    assert proc.wait(timeout=60) == 130
+    assert proc.wait(timeout=60) == code
     lines = [x for x in rest.splitlines() if not x.startswith("simulate: ")]
     assert lines == ["auvsim: interrupted; nothing was published"], rest
     assert list(tmp_path.iterdir()) == []

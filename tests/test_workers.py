@@ -4,6 +4,7 @@ failed run is named and loses no other; a re-run resumes; a stopped batch's runs
 
 import hashlib
 import json
+import operator
 import os
 import pickle
 import signal
@@ -180,7 +181,9 @@ def _stopped_batch(tmp_path: Path, xs=range(4)) -> tuple[Path, Path]:
 
 
 def _squares(tmp_path: Path, xs) -> list[Task]:
-    return [Task({"x": x}, square_noted, (x, str(tmp_path / "calls.log"))) for x in xs]
+    # a summary is read back as an int, or raises (as a dataclass does on a field it lacks)
+    return [Task({"x": x}, square_noted, (x, str(tmp_path / "calls.log")), operator.index)
+            for x in xs]  # fmt: skip
 
 
 def _resume(out: Path, xs=range(4)) -> list:
@@ -208,8 +211,17 @@ def test_a_resumed_batch_adopts_its_checked_runs_and_runs_nothing_again(tmp_path
     assert [p.name for p in tmp_path.iterdir() if p.name != "calls.log"] == ["result"]
 
 
+def _sealed(mark: dict) -> dict:
+    """A mark whose seal a forger recomputed (an independent SHA-256 of its canonical JSON)."""
+    rest = {k: v for k, v in mark.items() if k != "seal"}
+    text = json.dumps(rest, sort_keys=True, separators=(",", ":"))
+    return {**rest, "seal": hashlib.sha256(text.encode()).hexdigest()}
+
+
 @pytest.mark.parametrize("attack", ["tampered output", "truncated mark", "pickle as mark",
-                                    "mark of another batch"])  # fmt: skip
+                                    "mark of another batch", "edited summary",
+                                    "mark naming no files", "sealed mark naming no files",
+                                    "summary not JSON", "summary of another kind"])  # fmt: skip
 def test_a_run_whose_done_mark_does_not_check_out_is_run_again_never_adopted(
     tmp_path, capfd, attack
 ):
@@ -226,10 +238,22 @@ def test_a_run_whose_done_mark_does_not_check_out_is_run_again_never_adopted(
     elif attack == "pickle as mark":  # loading it would make a file: it must never be loaded
         mark.write_bytes(pickle.dumps(Evil(str(tmp_path / "pwned"))))
         why = "is not a valid done mark"
-    else:
-        other = json.loads(mark.read_text())
-        mark.write_text(json.dumps({**other, "batch": spec_digest({"tasks": ["x"]})}))
+    elif attack == "mark of another batch":
+        other = _sealed({**json.loads(mark.read_text()), "batch": spec_digest({"tasks": ["x"]})})
+        mark.write_text(json.dumps(other))
         why = "belongs to another batch"
+    elif attack == "edited summary":  # 4 -> 999, every file intact
+        mark.write_text(json.dumps({**json.loads(mark.read_text()), "summary": "999"}))
+        why = "its seal does not match"
+    elif "naming no files" in attack:  # and its file gone: a run counted with no data
+        (runs / "square_2.txt").unlink()
+        edited = {**json.loads(mark.read_text()), "files": {}}
+        mark.write_text(json.dumps(_sealed(edited) if attack.startswith("sealed") else edited))
+        why = "names no file" if attack.startswith("sealed") else "its seal does not match"
+    else:  # sealed, so only reading it back can fail
+        summary = "{not json" if attack == "summary not JSON" else '{"extra": 1}'
+        mark.write_text(json.dumps(_sealed({**json.loads(mark.read_text()), "summary": summary})))
+        why = "its summary cannot be read back"
     capfd.readouterr()
     assert _resume(out) == [0, 1, 4, 9]
     err = capfd.readouterr().err
@@ -237,6 +261,38 @@ def test_a_run_whose_done_mark_does_not_check_out_is_run_again_never_adopted(
     assert sorted(_calls(tmp_path)) == ["0", "1", "2", "2", "3"]  # only the victim again
     assert (out / "runs" / "square_2.txt").read_text() == "4"
     assert not (tmp_path / "pwned").exists()
+    assert "Traceback" not in err
+
+
+def test_a_stopped_batch_reached_through_a_link_is_neither_adopted_nor_moved(tmp_path, capfd):
+    """The user moved the stopped batch's runs into a folder of theirs and linked it back:
+    nothing there is adopted, moved or deleted; every run is run again."""
+    kept, out = _stopped_batch(tmp_path)
+    user = tmp_path / "elsewhere" / "userruns"
+    user.parent.mkdir()
+    (kept / "runs").rename(user)
+    (kept / "runs").symlink_to(user)
+    (user / "my_notes.txt").write_text("x")
+    before = {p.name: p.read_bytes() for p in user.iterdir()}
+    capfd.readouterr()
+    assert _resume(out) == [0, 1, 4, 9]
+    err = capfd.readouterr().err
+    assert "reached through a symbolic link" in err, err
+    assert {p.name: p.read_bytes() for p in user.iterdir()} == before
+    assert sorted(_calls(tmp_path)) == ["0", "0", "1", "1", "2", "2", "3", "3"]
+    assert not (out / "runs" / "my_notes.txt").exists()
+
+
+def test_a_resume_deletes_only_the_engines_own_temporary_files(tmp_path):
+    kept, out = _stopped_batch(tmp_path)
+    (kept / "runs" / ".keep.tmp").write_text("keep")  # the user's, only named like one
+    # as atomic_write names its temporary file, left by a kill mid-write
+    (kept / "runs" / ".report.md.k2j3h4l5.auvsim-tmp").write_text("half")
+    assert _resume(out) == [0, 1, 4, 9]
+    (aside,) = tmp_path.glob("result.not-adopted-*")
+    assert (aside / "runs" / ".keep.tmp").read_text() == "keep"
+    assert not list(tmp_path.rglob("*.auvsim-tmp"))
+    assert not (out / "runs" / ".keep.tmp").exists()
 
 
 class Evil:
@@ -332,7 +388,11 @@ def test_an_unreachable_scheduler_is_a_clear_error(tmp_path):
         run_batch([Task({"x": 1}, square, 1)], tmp_path, "t", scheduler=address)
 
 
-def test_ctrl_c_keeps_the_finished_runs_and_resume_does_not_run_them_again(tmp_path):
+@pytest.mark.parametrize(("sent", "code"), [(signal.SIGINT, 130), (signal.SIGTERM, 143)],
+                         ids=["ctrl_c", "term"])  # fmt: skip
+def test_ctrl_c_keeps_the_finished_runs_and_resume_does_not_run_them_again(tmp_path, sent, code):
+    """Ctrl-C reaches the whole process group; SIGTERM (`timeout`, `docker stop`) only the
+    command: both keep the finished runs and say how to go on."""
     scenario = short_scenario(tmp_path)
     out = tmp_path / "cmp"
     command = [sys.executable, "-m", "auvsim.cli", "compare", str(scenario), "--seeds", "4",
@@ -345,9 +405,12 @@ def test_ctrl_c_keeps_the_finished_runs_and_resume_does_not_run_them_again(tmp_p
     for line in proc.stderr:  # wait until two runs are done, then Ctrl-C (the whole group)
         if line.startswith("auvsim compare: 2/4"):
             break
-    os.killpg(proc.pid, signal.SIGINT)
+    if sent == signal.SIGINT:
+        os.killpg(proc.pid, sent)
+    else:
+        proc.send_signal(sent)
     rest = proc.stderr.read()
-    assert proc.wait(timeout=120) == 130
+    assert proc.wait(timeout=120) == code
     assert "kept for a re-run with --resume" in rest and "Traceback" not in rest, rest
     assert not out.exists()
     (staging,) = tmp_path.glob(".cmp.auvsim-staging-*")
@@ -423,24 +486,69 @@ def test_a_bad_no_worker_timeout_is_refused_naming_the_variable(tmp_path, monkey
         run_batch([Task({"x": 1}, square, 1)], tmp_path, "t")
 
 
-def test_a_task_running_far_beyond_the_others_is_named_on_the_progress_line():
+class _Scheduler:
+    """What _executing reads of a Dask scheduler: its workers, each with the tasks it
+    executes now and the seconds each has run (a task only queued on a worker is not there)."""
+
+    def __init__(self, executing: dict[str, float]):
+        class Key:
+            def __init__(self, key):
+                self.key = key
+
+        class Worker:
+            pass
+
+        worker = Worker()
+        worker.executing = {Key(k): seconds for k, seconds in executing.items()}
+        self.workers = {"tcp://w": worker}
+
+
+class _Cluster:
+    def __init__(self, executing: dict[str, float]):
+        self.scheduler = _Scheduler(executing)
+
+    def run_on_scheduler(self, function):
+        return function(dask_scheduler=self.scheduler)
+
+
+def _watched(executing: dict[str, float], durations: list[float]) -> str:
     import io
 
     from auvsim.progress import Progress
     from auvsim.workers import _Watch
 
-    class Cluster:  # a worker holding both tasks
-        def processing(self):
-            return {"tcp://w": ["auvsim-" + slow.key, "auvsim-" + quick.key]}
-
     slow = Task({"scenario": "lake_15", "controller": "pid", "seed": 4}, square, 1)
     quick = Task({"scenario": "lake_15", "controller": "mfac", "seed": 4}, square, 2)
-    watch = _Watch(Cluster(), {f"auvsim-{t.key}": t for t in (slow, quick)}, "here", 60.0)
-    watch.durations = [2.0]  # one finished in 2 s: 5 x 2 s is far beyond
-    now = time.monotonic()
-    watch.started = {"auvsim-" + slow.key: now - 30.0, "auvsim-" + quick.key: now - 1.0}
+    queued = Task({"scenario": "lake_15", "controller": "adrc", "seed": 4}, square, 3)
+    named = {"slow": slow, "quick": quick, "queued": queued}
+    cluster = _Cluster({f"auvsim-{named[n].key}": s for n, s in executing.items()})
+    watch = _Watch(cluster, {f"auvsim-{t.key}": t for t in named.values()}, "here", 60.0)
+    watch.durations = durations
     stream = io.StringIO()
-    bar = Progress(3, "batch", "runs", stream=stream, every_s=1e9)
-    watch.check(bar)
-    line = stream.getvalue()
-    assert "still running: lake_15 pid 4 (30 s)" in line and "mfac" not in line, line
+    watch.check(Progress(3, "batch", "runs", stream=stream, every_s=0.0))
+    return stream.getvalue()
+
+
+def test_a_task_executing_far_beyond_the_others_is_named_on_the_progress_line():
+    # one finished in 2 s: 5 x 2 s is far beyond; the queued task (not executing) is not named
+    line = _watched({"slow": 30.0, "quick": 1.0}, [2.0])
+    assert "still running: lake_15 pid 4 (30 s)" in line, line
+    assert "mfac" not in line and "adrc" not in line, line
+
+
+def test_no_task_is_called_slow_before_one_has_finished():
+    assert "still running" not in _watched({"slow": 3000.0}, [])
+
+
+def test_a_changing_detail_prints_no_more_often_than_the_line_rate():
+    import io
+
+    from auvsim.progress import Progress
+
+    now = [0.0]
+    stream = io.StringIO()
+    bar = Progress(3, "batch", "runs", stream=stream, every_s=10.0, clock=lambda: now[0])
+    for second in range(1, 131):  # a slow task's seconds change the detail every second
+        now[0] = float(second)
+        bar.set_detail(f"still running: x ({second} s)")
+    assert len(stream.getvalue().splitlines()) == 13  # at 10, 20, ..., 130 s
