@@ -12,13 +12,16 @@ files into a folder of its own (`<folder>/.auvsim-task-<key>`), then returns a s
 JSON-able summary; the engine moves the files into `folder` and writes, last, the done mark
 `<key>.auvsim-done.json`: plain JSON (never a pickle: reading a file from disk must not run
 code) naming the batch (the digest of every task's key), the task's key, the summary and every
-file the task wrote with its size and SHA-256. A worker that cannot see the client's folder
-(another machine) writes into a temporary folder and the files travel back with the summary.
+file the task wrote with its size and SHA-256, sealed by the SHA-256 of all that (against
+accidents and hand edits, not a forger who recomputes it). A worker that cannot see the
+client's folder (another machine) writes into a temporary folder and the files travel back
+with the summary.
 
 Resume: a task is not run again only if a done mark of this batch and this task names files
-that are all there with their size and hash (in `folder`, or in `previous`, a stopped batch's
-folder, from which they are moved). Anything else (a tampered or foreign file, a mark of
-another batch, a truncated mark) is not adopted: the task runs again, and what was not
+that are all there with their size and hash, reached through no symbolic link, and a summary
+that reads back (in `folder`, or in `previous`, a stopped batch's folder, from which they are
+moved). Anything else (a tampered or foreign file, a mark of another batch, a truncated or
+edited mark, a linked folder) is not adopted: the task runs again, and what was not
 adopted is named on stderr. A worker that dies mid-task (SIGKILL) costs that task only: the
 scheduler runs it again elsewhere; a task that raises is reported with its spec after the
 others have finished. A cluster with no worker for NO_WORKER_TIMEOUT_S is an error naming the
