@@ -16,6 +16,8 @@ STATE_KEYS = (
     "x_m",
     "y_m",
     "z_m",
+    "roll_deg",
+    "pitch_deg",
     "heading_deg",
     "u_mps",
     "v_mps",

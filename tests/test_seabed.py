@@ -65,13 +65,20 @@ def test_a_scenarios_seabed_refuses_its_start_depth(radius):
 
 
 def test_a_run_that_reaches_the_water_depth_stops_with_its_state(sailfish, radius):
-    """Nose down from 20 m in 30 m of water: the run stops when the CB is within a hull radius
-    of the bottom, at the first control sample past it, with time and state named."""
+    """Nose down from 20 m in 30 m of water: the run stops at the first control sample where
+    the hull's lowest point (the nose, pitched down: a cylinder of the hull's radius between
+    its ends, read here from the geometry file) reaches the bottom, with time and state."""
+    with open(sailfish.folder / "geometry.toml", "rb") as f:
+        hull = tomllib.load(f)["hull"]
+    nose = hull["cb_from_nose_m"]
     sim = Simulation(sailfish, WaterSpec((wk.PowerLawProfile(0.5, 45.0, 30.0),)))
     with pytest.raises(SimulationDiverged, match="power_law water_depth_m = 30 m") as caught:
         sim.run(300.0, depth_m=20.0, pitch_command=lambda s: np.radians(-30.0))
     e = caught.value
     assert 0.0 < e.time_s < 300.0
-    assert 30.0 - radius <= e.state["z_m"] < 30.0 - radius + 0.5  # one sample's descent
+    pitch = np.radians(e.state["pitch_deg"])
+    assert pitch < 0  # nose down: the nose is the lowest point
+    lowest = e.state["z_m"] - nose * np.sin(pitch) + radius * np.cos(pitch)
+    assert 30.0 <= lowest < 30.0 + 0.5  # at most one sample's descent past it
     # teeth: nose up from the same start the run completes
     sim.run(20.0, depth_m=20.0, pitch_command=lambda s: np.radians(10.0))

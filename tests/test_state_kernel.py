@@ -90,6 +90,9 @@ def test_a_recorded_row_holds_the_sample_in_the_columns_units(sailfish):
     )
 
 
+NO_BOTTOM = np.array([math.inf, 1.0, -1.0, 0.1])
+
+
 @pytest.mark.parametrize("seed", range(10))
 def test_read_sample_returns_the_state_and_flags_what_check_refuses(seed):
     """The floats read_sample returns are the packed state's and qpos' own entries; its health
@@ -103,7 +106,7 @@ def test_read_sample_returns_the_state_and_flags_what_check_refuses(seed):
     qvel = np.concatenate([rng.normal(size=3) * 40, rng.normal(size=3) * 15, [0.3, 0.4]])
     out = np.empty(STATE_SIZE)
     roll, pitch, heading, rudder, stern, healthy = read_sample(
-        qpos, qvel, np.zeros(3), np.zeros(3), 7, 8, math.inf, out
+        qpos, qvel, np.zeros(3), np.zeros(3), 7, 8, NO_BOTTOM, out
     )
     assert (roll, pitch, heading) == tuple(out[ATTITUDE])
     assert (rudder, stern) == (qpos[7], qpos[8])
@@ -118,18 +121,38 @@ def test_read_sample_flags_a_non_finite_state():
 
     qpos = np.array([0, 0, -10, 1, 0, 0, 0, 0, math.nan], dtype=float)
     out = np.empty(STATE_SIZE)
-    assert read_sample(qpos, np.zeros(8), np.zeros(3), np.zeros(3), 7, 8, math.inf, out)[5] is False
+    assert read_sample(qpos, np.zeros(8), np.zeros(3), np.zeros(3), 7, 8, NO_BOTTOM, out)[5] is False
 
 
-def test_read_sample_flags_a_cb_at_or_below_the_deepest_allowed_depth():
-    """qpos z is up, the limit is NED depth: 10 m down is healthy above 10.5 m, not at 10 m."""
+def test_read_sample_flags_a_hull_at_or_below_the_bottom():
+    """qpos z is up, the bottom is NED depth: a level hull of radius 0.2 m with its CB 10 m
+    down is healthy above a 10.5 m bottom, not at 10.2 m or above."""
     from auvsim.sim.state_kernel import read_sample
 
     qpos = np.array([0, 0, -10, 1, 0, 0, 0, 0, 0], dtype=float)
     out = np.empty(STATE_SIZE)
-    flags = [read_sample(qpos, np.zeros(8), np.zeros(3), np.zeros(3), 7, 8, limit, out)[5]
-             for limit in (10.5, 10.0, 9.5)]  # fmt: skip
+    flags = [read_sample(qpos, np.zeros(8), np.zeros(3), np.zeros(3), 7, 8,
+                         np.array([bottom, 1.5, -2.0, 0.2]), out)[5]
+             for bottom in (10.5, 10.2, 9.5)]  # fmt: skip
     assert flags == [True, False, False]
+
+
+@pytest.mark.parametrize("pitch_deg", [0.0, 5.0, -12.0, 30.0, -75.0, 90.0])
+def test_the_lowest_hull_point_is_the_lowest_of_the_cylinders_surface(pitch_deg):
+    """Against brute force: 200 x 720 points on the cylinder's ends and side, pitched by a
+    rotation matrix (scipy), the deepest one's depth."""
+    from scipy.spatial.transform import Rotation
+
+    from auvsim.sim.state_kernel import lowest_hull_depth
+
+    nose, tail, r, cb = 1.655, -1.945, 0.162, 20.0
+    x, a = np.meshgrid(np.linspace(tail, nose, 200), np.linspace(0, 2 * np.pi, 720))
+    body = np.stack([x.ravel(), r * np.cos(a.ravel()), r * np.sin(a.ravel())], axis=1)  # FRD
+    # nose up positive: FRD pitch about y; a body point's NED offset is R(pitch) @ p
+    ned = Rotation.from_euler("y", pitch_deg, degrees=True).apply(body)
+    brute = cb + ned[:, 2].max()
+    got = lowest_hull_depth(cb, math.radians(pitch_deg), nose, tail, r)
+    assert got == pytest.approx(brute, abs=1e-4)  # the grid's angular step, 0.5 deg, on r
 
 
 def test_the_recorded_unwrapped_heading_is_numpys_unwrap(sailfish):

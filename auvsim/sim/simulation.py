@@ -34,6 +34,7 @@ from auvsim.sim.state_kernel import (
     RATE,
     SPEED,
     STATE_SIZE,
+    lowest_hull_depth,
     read_sample,
 )
 from auvsim.sim.stepping import advance_compiled, bind_mj_step, servo_schedule
@@ -159,8 +160,9 @@ class Simulation:
             self._seabeds.append(("sensors seabed_depth_m",
                                   require_range("seabed_depth_m", seabed_depth_m, 0.0, None,
                                                 low_open=True, unit="m")))  # fmt: skip
-        self._deepest_cb_m = min([d for _, d in self._seabeds], default=math.inf)
-        self._deepest_cb_m -= self._hull_radius_m
+        bottom = min([d for _, d in self._seabeds], default=math.inf)
+        # [bottom, nose x, tail x, radius]: read_sample stops a run whose hull reaches it
+        self._hull = np.array([bottom, *vehicle.hull_envelope_m])
         self.autopilots = autopilots or Autopilots()
         m = self.model
         # MjData's arrays, bound once: each attribute access builds a new numpy view
@@ -214,7 +216,7 @@ class Simulation:
         state = np.empty(STATE_SIZE)
         roll, pitch, heading, rudder, stern, healthy = read_sample(
             qpos, self._qvel, velocity, rotation, self._rudder_q, self._stern_q,
-            self._deepest_cb_m, state,
+            self._hull, state,
         )  # fmt: skip
         return Sample(
             self.data.time, state[POSITION], roll, pitch, heading, state[NU], state[NU_R],
@@ -427,8 +429,9 @@ class Simulation:
         """Raise SimulationDiverged if the state is non-finite or physically absurd."""
         speed, rate, finite = s.state[SPEED], s.state[RATE], s.state[FINITE] == 1.0
         depth = s.position_ned_m[2]
-        if (finite and speed <= MAX_SPEED_MPS and rate <= MAX_RATE_RAD_S
-                and depth < self._deepest_cb_m):  # fmt: skip
+        bottom, nose, tail, radius = self._hull
+        lowest = lowest_hull_depth(depth, s.pitch_rad, nose, tail, radius)
+        if finite and speed <= MAX_SPEED_MPS and rate <= MAX_RATE_RAD_S and lowest < bottom:
             return
         if not finite:
             reason = "non-finite state"
@@ -438,12 +441,15 @@ class Simulation:
             reason = f"angular rate {rate:.3g} rad/s > {MAX_RATE_RAD_S}"
         else:
             field, seabed = min(self._seabeds, key=lambda fd: fd[1])
-            reason = (f"the hull (CB depth {depth:.4g} m + radius {self._hull_radius_m:g} m) "
-                      f"reached the bottom of the water, {field} = {seabed:g} m")  # fmt: skip
+            reason = (f"the hull (its lowest point at {lowest:.4g} m: CB depth {depth:.4g} m, "
+                      f"pitch {math.degrees(s.pitch_rad):.3g} deg) reached the bottom of the "
+                      f"water, {field} = {seabed:g} m")  # fmt: skip
         state = {
             "x_m": s.position_ned_m[0],
             "y_m": s.position_ned_m[1],
             "z_m": s.position_ned_m[2],
+            "roll_deg": math.degrees(s.roll_rad),
+            "pitch_deg": math.degrees(s.pitch_rad),
             "heading_deg": math.degrees(s.heading_rad),
             "u_mps": s.nu[0],
             "v_mps": s.nu[1],

@@ -77,6 +77,18 @@ def sample_state(
 
 
 @numba.njit(cache=True, fastmath=False)
+def lowest_hull_depth(
+    cb_depth_m: float, pitch_rad: float, nose_x_m: float, tail_x_m: float, radius_m: float
+) -> float:
+    """Depth (m, NED down) of the lowest point of a cylinder of radius_m from nose_x_m to
+    tail_x_m (body x about the CB) pitched by pitch_rad (nose up positive; roll does not move
+    a body of revolution's envelope): an end's centre lies x sin(pitch) above the CB, its rim
+    radius cos(pitch) below that."""
+    s, c = math.sin(pitch_rad), math.cos(pitch_rad)
+    return cb_depth_m + max(-nose_x_m * s, -tail_x_m * s) + radius_m * abs(c)
+
+
+@numba.njit(cache=True, fastmath=False)
 def read_sample(
     qpos: np.ndarray,
     qvel: np.ndarray,
@@ -84,16 +96,18 @@ def read_sample(
     water_rotation_ned: np.ndarray,
     rudder_q: int,
     stern_q: int,
-    deepest_cb_m: float,
+    hull: np.ndarray,
     out: np.ndarray,
 ) -> tuple[float, float, float, float, float, bool]:
     """sample_state, returning what a Sample holds as floats (roll, pitch, heading, the rudder
     and stern-plane hinge angles at qpos[rudder_q], qpos[stern_q]) and whether the state is
-    healthy (finite, speed and rate within MAX_*, the CB shallower than deepest_cb_m, NED
-    down): one call a sample instead of several numpy look-ups."""
+    healthy (finite, speed and rate within MAX_*, the hull's lowest point above the bottom:
+    hull = [bottom depth, nose x, tail x, radius], as lowest_hull_depth): one call a sample
+    instead of several numpy look-ups."""
     sample_state(qpos, qvel, water_ned, water_rotation_ned, out)
+    low = lowest_hull_depth(out[2], out[4], hull[1], hull[2], hull[3])
     healthy = (out[FINITE] == 1.0 and out[SPEED] <= MAX_SPEED_MPS and out[RATE] <= MAX_RATE_RAD_S
-               and out[2] < deepest_cb_m)  # fmt: skip
+               and low < hull[0])  # fmt: skip
     return out[3], out[4], out[5], qpos[rudder_q], qpos[stern_q], healthy
 
 

@@ -200,6 +200,13 @@ class Vehicle:
         hull, _ = load_geometry(self.folder / "geometry.toml")
         return hull.diameter_m / 2.0
 
+    @property
+    def hull_envelope_m(self) -> tuple[float, float, float]:
+        """(nose x, tail x, radius) of the hull about the CB (FRD, m): a cylinder of the hull's
+        largest radius between its ends bounds it (the fins not included)."""
+        hull, _ = load_geometry(self.folder / "geometry.toml")
+        return hull.nose_x_m, hull.tail_x_m, hull.diameter_m / 2.0
+
     def compile(self) -> mujoco.MjModel:
         """A fresh MjModel of this vehicle (each simulation gets its own)."""
         try:
