@@ -121,7 +121,8 @@ def test_read_sample_flags_a_non_finite_state():
 
     qpos = np.array([0, 0, -10, 1, 0, 0, 0, 0, math.nan], dtype=float)
     out = np.empty(STATE_SIZE)
-    assert read_sample(qpos, np.zeros(8), np.zeros(3), np.zeros(3), 7, 8, NO_BOTTOM, out)[5] is False
+    flags = read_sample(qpos, np.zeros(8), np.zeros(3), np.zeros(3), 7, 8, NO_BOTTOM, out)
+    assert flags[5] is False
 
 
 def test_read_sample_flags_a_hull_at_or_below_the_bottom():
