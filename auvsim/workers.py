@@ -321,19 +321,49 @@ def run_batch(
     scheduler: str | None = None,
     unit: str = "runs",
     previous: Path | None = None,
+    then: Callable[[list[Any]], Sequence[Task]] | None = None,
 ) -> list[Any]:
     """Every task's summary, in task order; each task writes its files into `folder`.
 
     Tasks already finished in `folder` (or in `previous`, a stopped batch's folder) are not
     run again. Raises BatchError after the rest have finished if any task raised (the
     finished ones stay in `folder`), NoWorkers if the cluster has had no worker for
-    no_worker_timeout_s()."""
+    no_worker_timeout_s(). `then`: follow-up tasks made on the client from every summary
+    (the figures drawn from the runs, say), run once those are in, on the same cluster (no
+    second start-up) and into the same folder; their summaries follow the first ones'."""
     folder = Path(folder)
+    timeout_s = no_worker_timeout_s()
+    with contextlib.ExitStack() as stack:
+        opened: list[Any] = []
+
+        def cluster() -> Any:  # started only if some task must run: a resume may need none
+            if not opened:
+                opened.append(stack.enter_context(client(workers, scheduler)))
+            return opened[0]
+
+        done = _stage(tasks, folder, label, unit, previous, cluster, scheduler, timeout_s)
+        if then is None:
+            return done
+        more = list(then(done))
+        return done + _stage(more, folder, label, "tasks", previous, cluster, scheduler,
+                             timeout_s)  # fmt: skip
+
+
+def _stage(
+    tasks: Sequence[Task],
+    folder: Path,
+    label: str,
+    unit: str,
+    previous: Path | None,
+    cluster: Callable[[], Any],
+    scheduler: str | None,
+    timeout_s: float,
+) -> list[Any]:
+    """run_batch's tasks or its follow-up ones: adopt the finished, run the rest."""
     keys = [t.key for t in tasks]
     if len(set(keys)) != len(keys):
         raise ValueError(f"{label}: two tasks have the same spec")
     batch = batch_digest(keys)
-    timeout_s = no_worker_timeout_s()
     results: dict[str, Any] = {}
     todo, refused = [], []
     for t in tasks:
@@ -353,9 +383,8 @@ def run_batch(
     with Progress(len(tasks), label, unit) as bar:
         bar.update(len(results))
         if todo:
-            with client(workers, scheduler) as c:
-                where = scheduler or "the embedded cluster"
-                _gather(c, todo, folder, batch, results, failures, bar, where, timeout_s)
+            where = scheduler or "the embedded cluster"
+            _gather(cluster(), todo, folder, batch, results, failures, bar, where, timeout_s)
     if failures:
         raise BatchError(label, failures, len(tasks))
     return [results[k] for k in keys]

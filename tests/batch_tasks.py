@@ -75,3 +75,11 @@ def sleep_then_square(x: int, folder: Path) -> int:
 
     time.sleep(1.0)
     return x * x
+
+
+def total(values: list[int], folder: Path) -> int:
+    """The sum of a first stage's summaries, noted in calls.log as `total <pid>`."""
+    (folder / "total.txt").write_text(str(sum(values)))
+    with open(folder.parent / "calls.log", "a") as f:
+        f.write(f"total {os.getpid()}\n")
+    return sum(values)

@@ -291,3 +291,27 @@ def test_monte_carlo_section_states_n_and_holds_the_seeds_numbers(quick_report):
     lake = [o for o in mc["orderings"] if o["scenario"] == "lake_40"]
     assert lake and all(o["p_value"] >= 0.125 and not o["holds"] for o in lake)
     assert f"{lake[0]['better']} < {lake[0]['worse']}" in report
+
+
+def test_the_figures_drawn_on_the_workers_are_those_drawn_here(quick_report, tmp_path):
+    """Each figure group is a task on the workers: drawn here from the same runs' files, the
+    PNGs are byte for byte the report's (Agg draws deterministically)."""
+    from auvsim.experiments.paper_figures import draw_group
+    from auvsim.sim.trajectory import load_npz
+
+    runs = quick_report / "runs"
+    heading = {c: load_npz(runs / f"heading_change_current__{c}.npz") for c in CONTROLLERS}
+    parameters = {
+        (r["scenario"], r["controller"]): r["parameters"]
+        for r in json.loads((quick_report / "metrics.json").read_text())["runs"]
+        if r["plant"] == "nominal"
+    }
+    draw_group("heading_change_current", heading, {}, "sailfish", tmp_path)
+    eso = {"adrc-mfac": parameters[("heading_change_current", "adrc-mfac")]}
+    draw_group("eso", {"adrc-mfac": heading["adrc-mfac"]}, eso, "sailfish", tmp_path)
+    drawn = sorted(p.name for p in tmp_path.glob("*.png"))
+    assert drawn == ["fig07_eso.png", "fig14_15_heading_change_current.png",
+                     "fig14_15_heading_change_current_0-40s.png"]  # fmt: skip
+    for name in drawn:
+        assert (tmp_path / name).read_bytes() == (quick_report / "figures" / name).read_bytes()
+    assert not list(runs.glob("figures")) and not list(runs.glob("*.auvsim-done.json"))

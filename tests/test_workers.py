@@ -32,6 +32,7 @@ from tests.batch_tasks import (
     square,
     square_noted,
     square_or_fail,
+    total,
 )
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -157,6 +158,25 @@ def test_a_failed_task_is_named_and_the_others_are_kept_and_not_rerun(tmp_path):
 def test_the_results_come_back_in_task_order_whatever_finishes_first(tmp_path):
     tasks = [Task({"x": x}, square, x) for x in (7, 2, 5, 0, 3, 9)]
     assert run_batch(tasks, tmp_path, "order", workers=2) == [49, 4, 25, 0, 9, 81]
+
+
+def _sum_of(done: list[int]) -> list[Task]:
+    return [Task({"sum of": done}, total, done)]
+
+
+def test_follow_up_tasks_get_the_first_summaries_and_run_on_the_same_workers(tmp_path):
+    folder = tmp_path / "runs"
+    folder.mkdir()
+    tasks = [Task({"x": x}, square, x) for x in (3, 1, 2)]
+    assert run_batch(tasks, folder, "t", workers=1, then=_sum_of) == [9, 1, 4, 14]
+    assert (folder / "total.txt").read_text() == "14"
+    calls = [line.split() for line in (folder / "calls.log").read_text().splitlines()]
+    assert sorted(c[0] for c in calls[:3]) == ["1", "2", "3"] and calls[3][0] == "total"
+    # one worker process for both stages: the follow-up tasks start no second cluster
+    assert len({c[1] for c in calls}) == 1
+    # a re-run adopts both stages' done marks and calls nothing again
+    assert run_batch(tasks, folder, "t", workers=1, then=_sum_of) == [9, 1, 4, 14]
+    assert len((folder / "calls.log").read_text().splitlines()) == 4
 
 
 def test_two_tasks_of_one_spec_are_refused(tmp_path):

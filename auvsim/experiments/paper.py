@@ -8,6 +8,7 @@ engine of auvsim.workers, which writes each run's files on its worker as it fini
 runs is in paper_plan, the report's text in paper_report, the figures in paper_figures.
 """
 
+import os
 import re
 import time
 from pathlib import Path
@@ -15,7 +16,7 @@ from pathlib import Path
 from auvsim import __version__, jsonio
 from auvsim.experiments import montecarlo as mc
 from auvsim.experiments import robustness
-from auvsim.experiments.paper_figures import make_figures
+from auvsim.experiments.paper_figures import figure_tasks
 from auvsim.experiments.paper_plan import (
     BEYOND_SCENARIOS,
     CONTROLLERS,
@@ -76,10 +77,11 @@ def run_all(
     previous: Path | None = None,
 ) -> tuple[list[RunResult], list[dict]]:
     """Every scenario for every controller on the nominal vehicle, then the robustness runs
-    (RunResult.plant says which), each run's files written into `folder` as it finishes (the
-    nominal runs' trajectories are read back from there); and the Monte Carlo seeds
-    1 .. seeds-1 of every table's scenario that has random parts (their summaries; seed 0 is
-    the run above). `previous`: a stopped batch's runs folder, whose checked runs are adopted."""
+    (RunResult.plant says which), each run's files written into `folder` as it finishes, then
+    the figures drawn from those on the workers (moved to `folder`/../figures); and the Monte
+    Carlo seeds 1 .. seeds-1 of every table's scenario that has random parts (their
+    summaries; seed 0 is the run above). `previous`: a stopped batch's runs folder, whose
+    checked runs are adopted."""
     scenarios = PAPER_SCENARIOS + BEYOND_SCENARIOS + PHYSICAL_SCENARIOS
     duration = {s: load_scenario(s).duration_s for s in scenarios}
     jobs = [(s, c, vehicle_name, quick, None) for s in scenarios for c in CONTROLLERS]
@@ -96,16 +98,32 @@ def run_all(
     lengths += [duration[c.scenario] for c in extra]
     # the long runs first, so the workers finish together
     order = sorted(range(len(tasks)), key=lambda i: -lengths[i])
-    done = run_batch([tasks[i] for i in order], folder, "auvsim paper", workers, scheduler,
-                     previous=previous)
+    ordered = [tasks[i] for i in order]
+    drawn: list[Task] = []
+
+    def figures(done: list) -> list[Task]:  # drawn on the workers once the runs are in
+        keys = {run_stem(r): t.key for t, r in zip(ordered, done, strict=True)
+                if isinstance(r, RunResult)}  # fmt: skip
+        nominal = [r for r in done if isinstance(r, RunResult) and r.plant == "nominal"]
+        drawn.extend(figure_tasks(nominal, run_stem, keys, folder, vehicle_name))
+        return drawn
+
+    done = run_batch(ordered, folder, "auvsim paper", workers, scheduler, previous=previous,
+                     then=figures)  # fmt: skip
+    _publish_figures(folder, drawn)
     every = [None] * len(tasks)
-    for i, summary in zip(order, done, strict=True):
+    for i, summary in zip(order, done[: len(tasks)], strict=True):
         every[i] = summary
-    results = every[: len(jobs)]
-    for r in results:  # the figures and the video draw the nominal runs only
-        if r.plant == "nominal":
-            r.trajectory = load_npz(folder / f"{run_stem(r)}.npz")
-    return results, every[len(jobs) :]
+    return every[: len(jobs)], every[len(jobs) :]
+
+
+def _publish_figures(folder: Path, drawn: list[Task]) -> None:
+    """The figures the workers drew into `folder`/figures, moved beside it (the result set's
+    figures/); their done marks go with them (a resume draws them again: a few seconds)."""
+    (folder / "figures").mkdir(exist_ok=True)
+    os.replace(folder / "figures", folder.parent / "figures")
+    for t in drawn:
+        (folder / f"{t.key}{DONE_SUFFIX}").unlink(missing_ok=True)
 
 
 def _restore(summary: dict) -> RunResult:
@@ -186,7 +204,6 @@ def run_paper(
                                     previous and previous / "runs")  # fmt: skip
         results = [r for r in every_run if r.plant == "nominal"]
         robust = [r for r in every_run if r.plant != "nominal"]
-        make_figures(staging, str(vehicle.folder), results)
         if video:
             _comparison_video(staging, vehicle, results)
         seconds = time.perf_counter() - start
@@ -227,7 +244,7 @@ def _comparison_video(out: Path, vehicle, results: list[RunResult]) -> None:
     from auvsim.video.render import render_comparison_video
 
     runs = {
-        r.controller: r.trajectory
+        r.controller: load_npz(out / "runs" / f"{run_stem(r)}.npz")
         for r in results
         if r.scenario == "heading_change" and r.controller != "adrc"
     }
