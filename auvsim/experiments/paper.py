@@ -140,11 +140,12 @@ def table_scenarios() -> list[str]:
 def monte_carlo(results: list[RunResult], seeded: list[dict]) -> dict:
     """(scenario, controller) -> metric -> the sample over seeds 0 .. N-1 of the tables'
     scenarios (seed 0: the paper run)."""
+    tables = set(table_scenarios())  # once: each call parses paper_tables.toml
     zero = [
         {"scenario": r.scenario, "controller": r.controller, "seed": 0, "plant": None,
          "metrics": mc.with_closeness(r.metrics)}
         for r in results
-        if r.plant == "nominal" and r.scenario in table_scenarios()
+        if r.plant == "nominal" and r.scenario in tables
     ]  # fmt: skip
     return mc.samples(zero + seeded)
 
