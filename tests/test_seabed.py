@@ -82,3 +82,12 @@ def test_a_run_that_reaches_the_water_depth_stops_with_its_state(sailfish, radiu
     assert 30.0 <= lowest < 30.0 + 0.5  # at most one sample's descent past it
     # teeth: nose up from the same start the run completes
     sim.run(20.0, depth_m=20.0, pitch_command=lambda s: np.radians(10.0))
+
+
+def test_a_water_too_shallow_for_any_start_says_so(sailfish, radius):
+    """An attacker's find: a 1 m deep profile read 'depth_m must be in [1, 0.838) m', an empty
+    range; now the water's depth is named as too shallow for the hull at all."""
+    sim = Simulation(sailfish, WaterSpec((wk.PowerLawProfile(0.5, 45.0, 1.0),)))
+    with pytest.raises(InputError, match=r"power_law water_depth_m = 1 m leaves no room") as e:
+        sim.run(1.0, depth_m=1.0)
+    assert f"must exceed {1.0 + radius:g} m" in str(e.value)

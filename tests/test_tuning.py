@@ -43,6 +43,13 @@ def test_tuning_rejects_a_budget_smaller_than_its_sample():
         tune_controller(TuningSetup("remus100", budget=4, initial=4), "pid")
 
 
+@pytest.mark.parametrize("budget", [-1, 0, 2])
+def test_a_budget_too_small_for_any_search_is_named(budget):
+    """An attacker's find: --budget -1 --initial 2 blamed --initial."""
+    with pytest.raises(InputError, match=r"budget \(--budget\) must be at least 3"):
+        TuningSetup("remus100", budget=budget, initial=2)
+
+
 def test_an_extending_controller_is_tuned_over_what_it_adds():
     from auvsim.experiments.tuned import tuned_parameters
 
@@ -235,7 +242,7 @@ def test_screened_out_points_do_not_count_against_the_budget(tmp_path, monkeypat
 
 @pytest.mark.parametrize(
     ("args", "message"),
-    [(["--budget", "0"], "initial (64) must be in [2, budget = 0)"),
+    [(["--budget", "0"], "budget (--budget) must be at least 3, got 0"),
      (["--budget", "10", "--initial", "1"], "initial (1) must be in [2, budget = 10)"),
      (["--scenario", "no_such_scenario"], "no_such_scenario")],
 )  # fmt: skip

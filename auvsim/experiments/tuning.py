@@ -98,6 +98,8 @@ class TuningSetup:
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int):
                 raise InputError(f"tuning: {name} must be a whole number, got {value!r}")
+        if self.budget < 3:  # at least two screened starts and one step of the search
+            raise InputError(f"tuning: budget (--budget) must be at least 3, got {self.budget}")
         if self.initial >= self.budget or self.initial < 2:
             raise InputError(
                 f"tuning: initial ({self.initial}) must be in [2, budget = {self.budget}) "

@@ -72,6 +72,12 @@ def check_hull_above(
     """Refuse a start depth (of the CB, m) that puts the hull (radius_m about the CB) at or
     below any (field, depth) of seabeds, naming the depth's allowed range (from low_m)."""
     for field, seabed in seabeds:
+        if seabed - radius_m <= low_m:
+            raise InputError(
+                f"{field} = {seabed:g} m leaves no room for the hull (radius {radius_m:g} m) "
+                f"below the shallowest depth allowed, {low_m:g} m: it must exceed "
+                f"{low_m + radius_m:g} m"
+            )
         if depth_m + radius_m >= seabed:
             raise InputError(
                 f"depth_m {depth_m:g} m puts the hull (radius {radius_m:g} m) at or below "
