@@ -91,3 +91,14 @@ def test_a_water_too_shallow_for_any_start_says_so(sailfish, radius):
     with pytest.raises(InputError, match=r"power_law water_depth_m = 1 m leaves no room") as e:
         sim.run(1.0, depth_m=1.0)
     assert f"must exceed {1.0 + radius:g} m" in str(e.value)
+
+
+def test_a_3d_path_below_the_seabed_is_refused_before_the_run():
+    """An attacker's find: helix_descent (waypoints down to 40 m) with a 25 m DVL seabed ran
+    247 s and then stopped; now it is refused at the start, naming the waypoint and the bed."""
+    scenario = load_scenario("helix_descent")
+    deepest = max(w[2] for w in scenario.guidance.waypoints_ned_m)
+    sensors = load_scenario("path_tracking_sensors").sensors
+    shallow = dataclasses.replace(sensors, seabed_depth_m=deepest - 15.0)
+    with pytest.raises(InputError, match=f"the deepest waypoint's depth {deepest:g} m"):
+        run_scenario(dataclasses.replace(scenario, sensors=shallow), "pid")

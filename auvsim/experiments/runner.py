@@ -23,9 +23,9 @@ from auvsim.experiments.scenarios import Scenario
 from auvsim.experiments.tuned import tuned_parameters
 from auvsim.navigation.dead_reckoning import drift_metrics
 from auvsim.navigation.suite import Navigation
-from auvsim.physics.water.field import WaterSpec
+from auvsim.physics.water.field import WaterSpec, check_hull_above
 from auvsim.sim.sample import Sample
-from auvsim.sim.simulation import Simulation
+from auvsim.sim.simulation import MIN_DEPTH_M, Simulation
 from auvsim.sim.trajectory import Trajectory
 from auvsim.vehicles.vehicle import DEFAULT_VEHICLE, Vehicle, load_vehicle
 
@@ -193,8 +193,16 @@ def scenario_simulation(scenario: Scenario, plant: Vehicle) -> Simulation:
     if not scenario.water.is_still:
         water = WaterSpec.of(scenario.current) + scenario.water
     seabed = scenario.sensors.seabed_depth_m if scenario.sensors is not None else None
-    return Simulation(plant, water, dt_s=scenario.dt_s, disturbance=disturbance,
-                      seabed_depth_m=seabed)  # fmt: skip
+    sim = Simulation(plant, water, dt_s=scenario.dt_s, disturbance=disturbance,
+                     seabed_depth_m=seabed)  # fmt: skip
+    g = scenario.guidance
+    if g is not None and g.waypoints_ned_m is not None:
+        # a 3-D path below the water's bottom cannot be flown: say so before the run, not
+        # when the hull reaches the bottom minutes in (an attacker's find)
+        deepest = max(w[2] for w in g.waypoints_ned_m)
+        check_hull_above(deepest, plant.hull_radius_m, sim.seabeds, MIN_DEPTH_M,
+                         "the deepest waypoint's depth")  # fmt: skip
+    return sim
 
 
 def desired_heading(

@@ -199,6 +199,11 @@ class Simulation:
         d.qvel[0:3] = ground_ned * [1.0, -1.0, -1.0]
         mujoco.mj_forward(self.model, d)
 
+    @property
+    def seabeds(self) -> list[tuple[str, float]]:
+        """(field, depth m) of every stated bottom of the water: the hull must stay above."""
+        return list(self._seabeds)
+
     def sample(self) -> Sample:
         return self._read()[0]
 

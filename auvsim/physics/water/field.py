@@ -67,10 +67,12 @@ class WaterSpec:
 
 
 def check_hull_above(
-    depth_m: float, radius_m: float, seabeds: list[tuple[str, float]], low_m: float
-) -> None:
-    """Refuse a start depth (of the CB, m) that puts the hull (radius_m about the CB) at or
-    below any (field, depth) of seabeds, naming the depth's allowed range (from low_m)."""
+    depth_m: float, radius_m: float, seabeds: list[tuple[str, float]], low_m: float,
+    what: str = "depth_m",
+) -> None:  # fmt: skip
+    """Refuse a depth (`what`, of the CB, m; the start depth by default) that puts the hull
+    (radius_m about the CB) at or below any (field, depth) of seabeds, naming the depth's
+    allowed range (from low_m)."""
     for field, seabed in seabeds:
         if seabed - radius_m <= low_m:
             raise InputError(
@@ -80,8 +82,8 @@ def check_hull_above(
             )
         if depth_m + radius_m >= seabed:
             raise InputError(
-                f"depth_m {depth_m:g} m puts the hull (radius {radius_m:g} m) at or below "
-                f"{field} = {seabed:g} m: depth_m must be in [{low_m:g}, "
+                f"{what} {depth_m:g} m puts the hull (radius {radius_m:g} m) at or below "
+                f"{field} = {seabed:g} m: {what} must be in [{low_m:g}, "
                 f"{seabed - radius_m:g}) m"
             )
 
