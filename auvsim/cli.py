@@ -480,7 +480,7 @@ def cmd_tune(a: argparse.Namespace) -> int:
     import controllers
     from auvsim.experiments.scenarios import load_scenario
     from auvsim.experiments.tuned import tuned_file
-    from auvsim.experiments.tuning import TuningSetup, tune_all, write_tuned
+    from auvsim.experiments.tuning import TuningSetup, cycling_warning, tune_all, write_tuned
 
     names = a.controller or list(controllers.REGISTRY)
     for n in names:
@@ -509,6 +509,8 @@ def cmd_tune(a: argparse.Namespace) -> int:
         keys = ("controller", "cost", "evaluations", "screened_out", "seconds", "radius")
         keys += ("clean_step",)
         print(jsonio.dumps({k: r[k] for k in keys}))
+        if (warning := cycling_warning(r)) is not None:
+            print(f"auvsim: {warning}", file=sys.stderr)
     print(f"wrote {out}")
     return 0
 

@@ -394,3 +394,18 @@ def test_the_tracking_part_ranks_the_reverted_chattering_set_below_its_base():
     assert sum(fuzzy[k] for k in step_keys) < sum(base[k] for k in step_keys)
     assert sum(fuzzy.values()) > sum(base.values())
     assert fuzzy["tracking_rudder_travel"] > 3 * base["tracking_rudder_travel"]
+
+
+def test_a_set_that_does_not_settle_is_warned_about():
+    """An attacker's find: a 4-evaluation tune wrote an MFAC set whose clean-step rudder spread
+    18 deg with 8.6 % at the limit, silently."""
+    from auvsim.experiments.tuning import CYCLING_RUDDER_STD_DEG, cycling_warning
+
+    def result(at_limit: float, spread: float) -> dict:
+        step = {"at_limit_second_half": at_limit, "rudder_std_last_quarter_deg": spread}
+        return {"controller": "mfac", "clean_step": step}
+
+    assert cycling_warning(result(0.0, 1e-4)) is None
+    assert cycling_warning(result(0.0, CYCLING_RUDDER_STD_DEG)) is None
+    assert "8.6% of its second half" in cycling_warning(result(0.086, 18.1))
+    assert "spread 0.6 deg" in cycling_warning(result(0.0, 0.6))

@@ -275,6 +275,24 @@ def clean_step_check(
     }
 
 
+# a settled clean step holds its rudder still (the shipped sets: 1e-5 to 3e-4 deg of spread)
+CYCLING_RUDDER_STD_DEG = 0.5
+
+
+def cycling_warning(result: dict) -> str | None:
+    """A warning when a tuned set's clean step does not settle (time at the rudder limit in
+    its second half, or rudder spread over its last quarter above CYCLING_RUDDER_STD_DEG):
+    a small budget can end on such a set, and its cost alone does not say so."""
+    step = result["clean_step"]
+    at_limit, spread = step["at_limit_second_half"], step["rudder_std_last_quarter_deg"]
+    if at_limit > 0.0 or spread > CYCLING_RUDDER_STD_DEG:
+        return (f"warning: {result['controller']}'s tuned set does not settle on the clean "
+                f"step ({at_limit:.1%} of its second half at the rudder limit, rudder spread "
+                f"{spread:.3g} deg over its last quarter): do not install it; a larger "
+                "--budget may find a settled one")  # fmt: skip
+    return None
+
+
 def tracking_check(
     tracking: Scenario, vehicle: Vehicle, name: str, params: dict[str, float]
 ) -> dict[str, float]:
