@@ -34,10 +34,11 @@ from auvsim.sim.state_kernel import (
     RATE,
     SPEED,
     STATE_SIZE,
+    hold_step,
     read_sample,
 )
-from auvsim.sim.stepping import advance_compiled, bind_mj_step, servo_schedule
-from auvsim.sim.trajectory import Recorder, Trajectory
+from auvsim.sim.stepping import advance_compiled, bind_mj_step, control_sample, servo_schedule
+from auvsim.sim.trajectory import Recorder, Trajectory, water_columns
 from auvsim.vehicles.vehicle import Vehicle
 
 # RK4 is the default: against an independent solve_ivp integration of 60 s of REMUS zig-zag in
@@ -216,10 +217,13 @@ class Simulation:
             qpos, self._qvel, velocity, rotation, self._rudder_q, self._stern_q,
             self._deepest_cb_m, state,
         )  # fmt: skip
-        return Sample(
-            self.data.time, state[POSITION], roll, pitch, heading, state[NU], state[NU_R],
-            rudder, stern, state, water,
-        ), healthy  # fmt: skip
+        return self._sample(state, roll, pitch, heading, rudder, stern, water), healthy
+
+    def _sample(self, state: np.ndarray, roll: float, pitch: float, heading: float,
+                rudder: float, stern: float, water: np.ndarray | None) -> Sample:
+        """The Sample now of a packed state read_sample filled and what it returned."""
+        return Sample(self.data.time, state[POSITION], roll, pitch, heading, state[NU],
+                      state[NU_R], rudder, stern, state, water)  # fmt: skip
 
     # -- running -----------------------------------------------------------------------------
     def run(
@@ -282,11 +286,20 @@ class Simulation:
         # bound once: attribute look-ups cost a few us a sample
         read, check, hold, advance, store = (self._read, self.check, self.hold, self.advance,
                                              record.store)  # fmt: skip
-        ctrl, layer = self._ctrl, self.layer
+        ctrl, layer, table = self._ctrl, self.layer, record.table
+        qpos, qvel, rudder_q, stern_q = self._qpos, self._qvel, self._rudder_q, self._stern_q
+        model, data, columns, steps = (self._model_address, self._data_address,
+                                       self._servo_columns, self._servo_steps)  # fmt: skip
+        deepest, make_sample, wrench = self._deepest_cb_m, self._sample, layer.wrench
+        read_next = not self._moving_water  # else the water at the next position, in Python
+        hold_params = self._hold_params(holds)
         with layer:
             self.reset(heading_rad, speed, depth_m)
+            # the holds, the record's row, the physics and the next read in one compiled call a
+            # sample (the same kernels as the Python path, so the same bits)
+            fused = self._steps_compiled()
+            s, healthy = read()
             for k in range(n):
-                s, healthy = read()
                 if not healthy:
                     check(s)  # raises, saying why
                 asked = rudder_fn(s)
@@ -301,14 +314,45 @@ class Simulation:
                 command = min(max(asked, -limit), limit)
                 if pitch_command is not None:
                     holds.pitch_rad = require_finite("pitch command (rad)", pitch_command(s))
-                stern_cmd = hold(s if hold_input is None else hold_input(s), holds)
-                if stern_fn is not None:  # open loop instead of the depth hold
-                    stern_cmd = stern_fn(s)
+                hs = s if hold_input is None else hold_input(s)
+                # open loop instead of the depth hold
+                stern_open = stern_fn(s) if stern_fn is not None else None
                 extras = extra_signals() if extra_signals is not None else None
-                store(k, k * h, s, asked, float(ctrl[thrust_index]), layer, extras)
-                if k == n - 1:
-                    break
-                advance(command, stern_cmd, substeps)
+                last = k == n - 1
+                if fused:
+                    state, pitch_sp = s.state, holds.pitch_rad
+                    current_speed, current_dir = water_columns(s.water_ned)
+                    out = np.empty(STATE_SIZE)
+                    (holds.speed_int, holds.depth_int, record.last_heading_deg, roll, pitch,
+                     heading, rudder, stern, healthy) = control_sample(
+                        model, data, qpos, qvel, ctrl, columns, steps, thrust_index,
+                        hold_params, holds.speed_int, holds.depth_int, pitch_sp is not None,
+                        0.0 if pitch_sp is None else pitch_sp, float(hs.nu_r[0]),
+                        float(hs.position_ned_m[2]), hs.pitch_rad, float(hs.nu[4]),
+                        stern_open is not None, 0.0 if stern_open is None else stern_open,
+                        command, substeps, table, k, k * h, state,
+                        0.0 if k == 0 else record.last_heading_deg, k == 0, s.rudder_rad,
+                        asked, s.stern_plane_rad, current_speed, current_dir, wrench,
+                        not last, read_next and not last, _STILL, _STILL, rudder_q, stern_q,
+                        deepest, out,
+                    )  # fmt: skip
+                    if extras:
+                        record.store_extras(k, extras)
+                    if last:
+                        break
+                    if read_next:
+                        s = make_sample(out, roll, pitch, heading, rudder, stern, None)
+                    else:
+                        s, healthy = read()
+                else:
+                    stern_cmd = hold(hs, holds)
+                    if stern_open is not None:
+                        stern_cmd = stern_open
+                    store(k, k * h, s, asked, float(ctrl[thrust_index]), layer, extras)
+                    if last:
+                        break
+                    advance(command, stern_cmd, substeps)
+                    s, healthy = read()
                 if progress is not None:
                     progress(self.data.time)
         return record.trajectory
@@ -328,33 +372,26 @@ class Simulation:
 
     def hold(self, s: Sample, holds: "Holds") -> float:
         """One control sample of the speed and depth holds: sets the thrust, advances their
-        integrators and returns the stern-plane command."""
-        ap, h, gains = self.autopilots, holds.control_period_s, holds.gains
-        max_thrust = self._max_thrust
-        ctrl, ith = self._ctrl, self._thrust
-        if holds.thrust_n is None:  # speed hold
-            err_u = holds.speed_mps - float(s.nu_r[0])
-            thrust = (
-                holds.ff + ap.speed_kp_n_per_mps * err_u + ap.speed_ki_n_per_m * holds.speed_int
-            )
-            if 0.0 < thrust < max_thrust:
-                holds.speed_int += err_u * h  # conditional integration: no windup at limits
-            ctrl[ith] = min(max(thrust, 0.0), max_thrust)
-        else:
-            ctrl[ith] = holds.thrust_n
-        if holds.pitch_rad is None:  # depth hold
-            err_z = float(s.position_ned_m[2]) - holds.depth_m
-            pitch_sp = (
-                gains.depth_kp_rad_per_m * err_z + gains.depth_ki_rad_per_ms * holds.depth_int
-            )
-            if abs(pitch_sp) < ap.max_pitch_rad:
-                holds.depth_int += err_z * h
-        else:
-            pitch_sp = holds.pitch_rad
-        pitch_sp = min(max(pitch_sp, -ap.max_pitch_rad), ap.max_pitch_rad)
-        stern_cmd = gains.pitch_kp * (s.pitch_rad - pitch_sp) + gains.pitch_kd_s * float(s.nu[4])
-        limit = self._stern_limit
-        return min(max(stern_cmd, -limit), limit)
+        integrators and returns the stern-plane command (state_kernel.hold_step)."""
+        pitch_sp = holds.pitch_rad
+        thrust, stern_cmd, holds.speed_int, holds.depth_int = hold_step(
+            self._hold_params(holds), holds.speed_int, holds.depth_int, pitch_sp is not None,
+            0.0 if pitch_sp is None else pitch_sp, float(s.nu_r[0]),
+            float(s.position_ned_m[2]), s.pitch_rad, float(s.nu[4]),
+        )  # fmt: skip
+        self._ctrl[self._thrust] = thrust
+        return stern_cmd
+
+    def _hold_params(self, holds: "Holds") -> np.ndarray:
+        """The holds' constants packed for hold_step (state_kernel.HOLD_*)."""
+        ap, gains = self.autopilots, holds.gains
+        return np.array([
+            holds.control_period_s, holds.speed_mps, holds.depth_m,
+            math.nan if holds.thrust_n is None else holds.thrust_n, holds.ff,
+            ap.speed_kp_n_per_mps, ap.speed_ki_n_per_m, ap.max_pitch_rad,
+            gains.depth_kp_rad_per_m, gains.depth_ki_rad_per_ms, gains.pitch_kp,
+            gains.pitch_kd_s, self._stern_limit, self._max_thrust,
+        ], dtype=float)  # fmt: skip
 
     def servo_schedule(self, command: float, stern_cmd: float, substeps: int) -> np.ndarray:
         """The rudder and stern-plane servo set points (rad) for each physics step of one
@@ -366,7 +403,7 @@ class Simulation:
     def advance(self, command: float, stern_cmd: float, substeps: int) -> None:
         """Step the physics through one control period with the servos slewing toward the
         rudder and stern-plane commands (the thrust as set by `hold`)."""
-        if self.layer.native and self.layer.installed and self._compiled_stepping():
+        if self._steps_compiled():
             advance_compiled(self._model_address, self._data_address, self._ctrl,
                              self._servo_columns, command, stern_cmd, self._servo_steps,
                              substeps)  # fmt: skip
@@ -380,6 +417,10 @@ class Simulation:
                 mujoco.mj_step(self.model, self.data, substeps - i)
                 return
             mujoco.mj_step(self.model, self.data)
+
+    def _steps_compiled(self) -> bool:
+        """The physics steps run from compiled code (see `_compiled_stepping`)."""
+        return self.layer.native and self.layer.installed and self._compiled_stepping()
 
     @staticmethod
     def _compiled_stepping() -> bool:

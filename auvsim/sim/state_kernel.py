@@ -143,3 +143,63 @@ def fill_row(
     for i in range(6):
         row[23 + i] = wrench[i]
     return unwrapped
+
+
+# The speed and depth holds' constants (auvsim.sim.simulation.Holds and Autopilots), packed in
+# this order for hold_step; HOLD_THRUST is NaN for the speed hold, else the constant thrust (N).
+(HOLD_PERIOD, HOLD_SPEED, HOLD_DEPTH, HOLD_THRUST, HOLD_FF, HOLD_SPEED_KP, HOLD_SPEED_KI,
+ HOLD_MAX_PITCH, HOLD_DEPTH_KP, HOLD_DEPTH_KI, HOLD_PITCH_KP, HOLD_PITCH_KD, HOLD_STERN_LIMIT,
+ HOLD_MAX_THRUST) = range(14)  # fmt: skip
+
+
+@numba.njit(cache=True, fastmath=False)
+def py_clip(value: float, low: float, high: float) -> float:
+    """Python's min(max(value, low), high), ties and NaN included (max keeps its first argument
+    unless the second is greater; min unless the second is smaller), so the bits match the
+    Python expression it replaced."""
+    if low > value:
+        value = low
+    if high < value:
+        value = high
+    return value
+
+
+@numba.njit(cache=True, fastmath=False)
+def hold_step(
+    p: np.ndarray,
+    speed_int: float,
+    depth_int: float,
+    pitch_given: bool,
+    pitch_sp_given: float,
+    u_rel: float,
+    z: float,
+    pitch: float,
+    q: float,
+) -> tuple[float, float, float, float]:
+    """One control sample of the speed and depth holds (constants p, HOLD_*): from the surge
+    speed through the water u_rel, the depth z, the pitch and the pitch rate q, returns the
+    thrust (N), the stern-plane command (rad) and the two integrators advanced. The speed hold
+    is PI plus drag feed-forward, the depth hold PI to a pitch set point (pitch_sp_given
+    instead if pitch_given), PD on pitch to the stern planes; both integrate only off their
+    limits (no windup). The operations are in the order the Python holds did them."""
+    h = p[HOLD_PERIOD]
+    if math.isnan(p[HOLD_THRUST]):  # speed hold
+        err_u = p[HOLD_SPEED] - u_rel
+        thrust = p[HOLD_FF] + p[HOLD_SPEED_KP] * err_u + p[HOLD_SPEED_KI] * speed_int
+        if 0.0 < thrust < p[HOLD_MAX_THRUST]:
+            speed_int += err_u * h
+        thrust = py_clip(thrust, 0.0, p[HOLD_MAX_THRUST])
+    else:
+        thrust = p[HOLD_THRUST]
+    max_pitch = p[HOLD_MAX_PITCH]
+    if pitch_given:
+        pitch_sp = pitch_sp_given
+    else:  # depth hold
+        err_z = z - p[HOLD_DEPTH]
+        pitch_sp = p[HOLD_DEPTH_KP] * err_z + p[HOLD_DEPTH_KI] * depth_int
+        if abs(pitch_sp) < max_pitch:
+            depth_int += err_z * h
+    pitch_sp = py_clip(pitch_sp, -max_pitch, max_pitch)
+    stern_cmd = p[HOLD_PITCH_KP] * (pitch - pitch_sp) + p[HOLD_PITCH_KD] * q
+    limit = p[HOLD_STERN_LIMIT]
+    return thrust, py_clip(stern_cmd, -limit, limit), speed_int, depth_int

@@ -19,6 +19,7 @@ from numba.core import cgutils
 from numba.extending import intrinsic
 
 from auvsim.physics import native_callback
+from auvsim.sim.state_kernel import fill_row, hold_step, read_sample
 
 STEP_SYMBOL = "mj_step"
 _bound: list[bool] = []
@@ -80,6 +81,37 @@ def advance_compiled(model, data, ctrl, columns, command, stern_cmd, steps, subs
         stern = toward(stern, stern_cmd, steps[1])
         ctrl[columns[0]], ctrl[columns[1]] = rudder, stern
         mj_step_at(model, data)
+
+
+@numba.njit(cache=True, fastmath=False)
+def control_sample(model, data, qpos, qvel, ctrl, columns, steps, thrust_column, hold, speed_int,
+                   depth_int, pitch_given, pitch_sp, u_rel, z, pitch, q, stern_given, stern_value,
+                   command, substeps, table, k, t_s, state, last_unwrapped, first, rudder_rad,
+                   asked, stern_rad, current_speed, current_dir, wrench, step, read_next, water,
+                   rotation, rudder_q, stern_q, deepest_cb_m, out):
+    """The rest of one control sample after the rudder source, in one call (Simulation.run's
+    loop with the compiled callback; each part is the kernel the Python path calls): the
+    speed and depth holds (hold_step on u_rel, z, pitch, q; the thrust set, the stern planes
+    commanded unless stern_given), row k of the record (fill_row), then, if step, one control
+    period of physics (advance_compiled) and, if read_next, the next sample into out
+    (read_sample). Returns the holds' integrators, the unwrapped heading, and the next
+    sample's roll, pitch, heading, hinge angles and health (zeros and True if not read)."""
+    thrust, stern_cmd, speed_int, depth_int = hold_step(
+        hold, speed_int, depth_int, pitch_given, pitch_sp, u_rel, z, pitch, q)
+    ctrl[thrust_column] = thrust
+    if stern_given:
+        stern_cmd = stern_value
+    unwrapped = fill_row(table, k, t_s, state, last_unwrapped, first, rudder_rad, asked,
+                         stern_rad, thrust, current_speed, current_dir, wrench)
+    if step:
+        advance_compiled(model, data, ctrl, columns, command, stern_cmd, steps, substeps)
+    if read_next:
+        roll, pitch, heading, rudder, stern, healthy = read_sample(
+            qpos, qvel, water, rotation, rudder_q, stern_q, deepest_cb_m, out)
+    else:
+        roll = pitch = heading = rudder = stern = 0.0
+        healthy = True
+    return speed_int, depth_int, unwrapped, roll, pitch, heading, rudder, stern, healthy
 
 
 def servo_schedule(ctrl_rudder: float, ctrl_stern: float, command: float, stern_cmd: float,

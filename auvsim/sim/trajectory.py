@@ -132,10 +132,11 @@ class Recorder:
     base columns are views of the table."""
 
     def __init__(self, n: int, meta: dict):
-        self._table = np.full((n, len(BASE_COLUMNS)), np.nan)
-        columns = {name: self._table[:, i] for i, name in enumerate(BASE_COLUMNS)}
+        # the run loop's compiled call fills rows of `table` itself and keeps `last_heading_deg`
+        self.table = np.full((n, len(BASE_COLUMNS)), np.nan)
+        columns = {name: self.table[:, i] for i, name in enumerate(BASE_COLUMNS)}
         self.trajectory = Trajectory(columns, meta)
-        self._last_heading: float | None = None
+        self.last_heading_deg: float | None = None  # the last row's unwrapped heading
 
     def store(
         self,
@@ -147,24 +148,33 @@ class Recorder:
         layer: "HydrodynamicLayer",
         extras: dict[str, float] | None = None,
     ) -> None:
-        current_speed = current_dir = 0.0
-        if s.water_ned is not None:
-            vc = s.water_ned
-            current_speed = math.hypot(vc[0], vc[1])
-            current_dir = math.degrees(math.atan2(vc[1], vc[0])) % 360.0
-        last = self._last_heading
-        self._last_heading = fill_row(
-            self._table, k, t_s, s.state, 0.0 if last is None else last, last is None,
+        current_speed, current_dir = water_columns(s.water_ned)
+        last = self.last_heading_deg
+        self.last_heading_deg = fill_row(
+            self.table, k, t_s, s.state, 0.0 if last is None else last, last is None,
             s.rudder_rad, rudder_cmd_rad, s.stern_plane_rad, thrust_n, current_speed,
             current_dir, layer.wrench,
         )  # fmt: skip
         if extras:
-            c = self.trajectory.columns
-            for name, value in extras.items():
-                column = c.get(name)
-                if column is None:
-                    column = c[name] = np.full(len(self._table), np.nan)
-                column[k] = value
+            self.store_extras(k, extras)
+
+    def store_extras(self, k: int, extras: dict[str, float]) -> None:
+        """Row k of the extra columns (made, NaN-filled, at a signal's first value)."""
+        c = self.trajectory.columns
+        for name, value in extras.items():
+            column = c.get(name)
+            if column is None:
+                column = c[name] = np.full(len(self.table), np.nan)
+            column[k] = value
+
+
+def water_columns(water_ned: "np.ndarray | None") -> tuple[float, float]:
+    """The record's current_speed_mps and current_dir_deg (horizontal, clockwise from north)
+    of the water's NED velocity at the CB (None: still water)."""
+    if water_ned is None:
+        return 0.0, 0.0
+    return (math.hypot(water_ned[0], water_ned[1]),
+            math.degrees(math.atan2(water_ned[1], water_ned[0])) % 360.0)  # fmt: skip
 
 
 def load_npz(path: Path, required: tuple[str, ...] = ("t_s",)) -> Trajectory:
