@@ -11,6 +11,7 @@ import pytest
 from auvsim.experiments.runner import run_scenario
 from auvsim.experiments.scenarios import load_scenario
 from auvsim.physics.currents import CurrentSpec
+from auvsim.sim import simulation
 from auvsim.sim.simulation import Simulation
 from auvsim.sim.state_kernel import hold_step, py_clip
 
@@ -84,7 +85,11 @@ def test_a_fused_scenario_run_records_what_the_python_path_records(name, monkeyp
     # water is read in Python after the compiled call
     scenario = replace(load_scenario(name), duration_s=20.0)
     scenario = replace(scenario, analysis=replace(scenario.analysis, window_s=(0.0, 20.0)))
+    calls = []
+    fused_call = simulation.control_sample
+    monkeypatch.setattr(simulation, "control_sample", lambda *a: calls.append(1) or fused_call(*a))
     fused = run_scenario(scenario, "pid").trajectory
+    assert len(calls) == len(fused)  # the fused path ran, every sample
     monkeypatch.setattr(Simulation, "_steps_compiled", lambda self: False)
     stepped = run_scenario(scenario, "pid").trajectory
     assert_same_columns(fused, stepped)

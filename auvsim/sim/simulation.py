@@ -292,7 +292,7 @@ class Simulation:
                                        self._servo_columns, self._servo_steps)  # fmt: skip
         deepest, make_sample, wrench = self._deepest_cb_m, self._sample, layer.wrench
         read_next = not self._moving_water  # else the water at the next position, in Python
-        hold_params = self._hold_params(holds)
+        hold_params, fused_sample = self._hold_params(holds), control_sample
         with layer:
             self.reset(heading_rad, speed, depth_m)
             # the holds, the record's row, the physics and the next read in one compiled call a
@@ -324,7 +324,7 @@ class Simulation:
                     current_speed, current_dir = water_columns(s.water_ned)
                     out = np.empty(STATE_SIZE)
                     (holds.speed_int, holds.depth_int, record.last_heading_deg, roll, pitch,
-                     heading, rudder, stern, healthy) = control_sample(
+                     heading, rudder, stern, healthy) = fused_sample(
                         model, data, qpos, qvel, ctrl, columns, steps, thrust_index,
                         hold_params, holds.speed_int, holds.depth_int, pitch_sp is not None,
                         0.0 if pitch_sp is None else pitch_sp, float(hs.nu_r[0]),
