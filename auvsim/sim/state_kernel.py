@@ -3,7 +3,9 @@
 Assembled with numpy, the sample (attitude matrix, Euler angles, body velocities over ground and
 through the water, divergence measures) cost about 30 us of small-array calls a sample, a fifth
 of a closed-loop run; this kernel does the same arithmetic in about 1 us. The layout of the
-packed state (STATE_*) is what Sample's arrays are views of.
+packed state (STATE_*) is what Sample's arrays are views of. The record's row (fill_row) and
+the speed and depth holds (hold_step) are here too, so that the run loop can do a sample's work
+after the rudder source in one compiled call (auvsim.sim.stepping.control_sample).
 """
 
 import math

@@ -6,6 +6,9 @@ set points and one mj_step call per step: more than the steps themselves at this
 so the same bits), for layers served by the compiled callback only: MuJoCo errors raised in
 an mj_step called from here are not turned into Python exceptions (MuJoCo's default handler
 ends the process), so a Python callback, which may raise, keeps the Python path.
+`control_sample` goes one further for Simulation.run: the holds, the record's row, the control
+period and the next sample's read in one call a sample. (Call it only once `bind_mj_step` has
+said True: compiled before the symbol is bound, its mj_step would jump nowhere.)
 """
 
 import threading
