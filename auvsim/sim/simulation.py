@@ -252,6 +252,9 @@ class Simulation:
         pitch_command, if given, is asked for the pitch set point (rad, nose up) each control
         sample, after the rudder source, in place of the depth loop (3-D guidance); depth_m
         is then the start depth only.
+        Each sample asks, in this order, rudder, pitch_command, hold_input, stern_plane and
+        extra_signals (its values recorded in columns of their names), then runs the holds
+        and the physics (one compiled call with the compiled callback).
         """
         require_range("duration_s", duration_s, 0.0, 1e6, low_open=True, unit="s")
         h = require_range("control_period_s", control_period_s, 0.0, 10.0, low_open=True, unit="s")
@@ -291,7 +294,9 @@ class Simulation:
         model, data, columns, steps = (self._model_address, self._data_address,
                                        self._servo_columns, self._servo_steps)  # fmt: skip
         deepest, make_sample, wrench = self._deepest_cb_m, self._sample, layer.wrench
-        read_next = not self._moving_water  # else the water at the next position, in Python
+        # the compiled call reads the next sample, unless it needs the water at the next
+        # position (Python) or progress may change the state before the read
+        read_next = not self._moving_water and progress is None
         hold_params, fused_sample = self._hold_params(holds), control_sample
         with layer:
             self.reset(heading_rad, speed, depth_m)
@@ -338,23 +343,21 @@ class Simulation:
                     )  # fmt: skip
                     if extras:
                         record.store_extras(k, extras)
-                    if last:
-                        break
-                    if read_next:
-                        s = make_sample(out, roll, pitch, heading, rudder, stern, None)
-                    else:
-                        s, healthy = read()
                 else:
                     stern_cmd = hold(hs, holds)
                     if stern_open is not None:
                         stern_cmd = stern_open
                     store(k, k * h, s, asked, float(ctrl[thrust_index]), layer, extras)
-                    if last:
-                        break
+                if last:
+                    break
+                if not fused:
                     advance(command, stern_cmd, substeps)
-                    s, healthy = read()
                 if progress is not None:
                     progress(self.data.time)
+                if fused and read_next:
+                    s = make_sample(out, roll, pitch, heading, rudder, stern, None)
+                else:
+                    s, healthy = read()
         return record.trajectory
 
     # -- one control period at a time (run's loop, also used by auvsim.envs) ----------------
