@@ -223,24 +223,22 @@ def test_a_hull_held_still_in_a_shear_current_yaws_as_linear_theory_predicts(rem
     assert sim.layer.wrench[1] == pytest.approx(c.get("Y_ur") * u * s / 2, rel=2e-4)
 
 
-def test_a_body_of_the_waters_density_sinks_by_the_omitted_convective_acceleration():
-    """The known answer behind issue #13's sinking sea runs (docs/physics.md, "The waves'
-    mean pull"): the layer drives the body with the waves' local dv/dt at its own position,
-    the water particle moves with Dv/Dt = dv/dt + (v . grad) v, and in deep water
-    (v . grad) v = grad |v|^2 / 2 = -k (a w)^2 exp(-2 k z) (NED, up), steady. So the body's
-    depth minus the particle's grows as c t^2 / 2 with c = k (a w exp(-k z))^2, second order
-    in the wave height: the same wave at half the height sinks it a quarter as far."""
+
+def test_a_body_of_the_waters_density_does_not_sink_under_waves():
+    """Issue #13's sinking sea runs (docs/physics.md, "The waves' mean pull"): a body riding
+    the orbit must feel the particle's Dv/Dt = dv/dt + (v . grad) v. With dv/dt alone it
+    sinks against the particle as c t^2 / 2, c = k (a w exp(-k z))^2 (in deep water
+    (v . grad) v = grad |v|^2 / 2 is that steady upward c): 0.16 m in two periods of this
+    0.5 m wave, 1.4 orbit radii. With Dv/Dt it stays on the particle's path to 2 % of the
+    radius, vertically as horizontally, at both heights."""
     length = 40.0
     k = 2 * math.pi / length
     start = np.array([0.0, 0.0, DEPTH])
-    sinks = []
     for height in (0.5, 0.25):
         wave = ww.RegularWave(height, math.sqrt(2 * math.pi * length / ww.G), direction_deg=20.0)
         path, times, field = follow(WaterSpec((wave,)), 2 * wave.period_s, start)
         expect = particle_path(field, start, times)
-        velocity = height / 2 * math.exp(-k * DEPTH) * 2 * math.pi / wave.period_s
-        predicted = 0.5 * k * velocity**2 * times**2
-        sink = path[:, 2] - expect[:, 2]
-        np.testing.assert_allclose(sink, predicted, atol=0.05 * predicted[-1])
-        sinks.append(sink[-1])
-    assert sinks[1] == pytest.approx(sinks[0] / 4, rel=0.05)
+        orbit = height / 2 * math.exp(-k * DEPTH)
+        omitted = 0.5 * k * (orbit * 2 * math.pi / wave.period_s) ** 2 * times[-1] ** 2
+        assert omitted > 0.5 * orbit  # dv/dt alone: 25 times the bound below, or more
+        assert np.abs(path - expect).max() < 0.02 * orbit

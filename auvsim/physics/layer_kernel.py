@@ -24,7 +24,7 @@ MAX_FACTORS = 4
 # apply_layer's work space: 6 floats, the wrench f (6), the 6x6 block (36), a water sample
 # (18), a kind's sample (15), the strip wrench (6), the waves' station sums (12), the time and
 # value of the last wave yaw moment (2; the time NaN until the first)
-SCRATCH_SIZE = 101
+SCRATCH_SIZE = 122
 YAW_TIME = 99
 MAX_LAYERS = 64  # rows of native_callback's table
 # One table row: the MjData's address, then the kernel's arguments (array addresses and sizes).
@@ -386,7 +386,9 @@ def waves_on_hull(kinds, p, t, x0, y0, z0, ex, ey, ez, stations, finite_depth, o
     """The waves at the CB (x0, y0, z0) and along the hull: adds their v to out[0:3] and their
     dv/dt to out[12:15] (as water_point's `_waves`), puts that dv/dt in sums[9:12] too, and in
     sums[0:9] the station sums sum_j w_j a(x_j) of their dv/dt (NED) with the weights
-    w = rho A dx (0:3), (rho A + m_a) dx (3:6) and x (rho A + m_a) dx (6:9); station j at
+    w = rho A dx (0:3), (rho A + m_a) dx (3:6) and x (rho A + m_a) dx (6:9), and in
+    sums[12:21] their velocity gradient at the CB (row-major, as water_point's out[3:12]);
+    station j at
     (x0, y0, z0) + stations[j, 0] (ex, ey, ez). The stations are equally spaced, so along the
     hull a component's complex amplitude e^(-k z) e^(i theta) is multiplied by one fixed
     complex ratio per station: three sines and cosines and three exponentials per component
@@ -400,7 +402,7 @@ def waves_on_hull(kinds, p, t, x0, y0, z0, ex, ey, ez, stations, finite_depth, o
     component's own recurrence from station to station is a chain of dependent multiplies, so
     one component at a time left the core waiting); then each component's sums weighted into
     sums. Each component's arithmetic is that of a one-component sweep, in the same order."""
-    for i in range(12):
+    for i in range(21):
         sums[i] = 0.0
     n = stations.shape[0]
     s0 = stations[0, 0] if n > 0 else 0.0
@@ -428,6 +430,19 @@ def waves_on_hull(kinds, p, t, x0, y0, z0, ex, ey, ez, stations, finite_depth, o
             sums[9] += aww * f * s * cb
             sums[10] += aww * f * s * sb
             sums[11] += aww * g * c
+            # their velocity gradient d v_i / d x_j (row-major): d theta/dx = k cos beta,
+            # d theta/dy = k sin beta, d f/dz = -k g, d g/dz = -k f
+            awk = aw * kk
+            hx, hy, vz = -awk * f * s * cb, -awk * f * s * sb, -awk * g * c
+            sums[12] += hx * cb
+            sums[13] += hx * sb
+            sums[14] += vz * cb
+            sums[15] += hy * cb
+            sums[16] += hy * sb
+            sums[17] += vz * sb
+            sums[18] += vz * cb
+            sums[19] += vz * sb
+            sums[20] += awk * f * s
             if n == 0:
                 continue
             # along the hull: z_j = e^(-k z_j) e^(i theta_j) = z_0 rho^j (and the second depth
@@ -642,7 +657,7 @@ def apply_layer(
     fa1 = material_acceleration(sample, vc_ned, 1)
     fa2 = material_acceleration(sample, vc_ned, 2)
     ex, ey, ez = r[0], -r[3], -r[6]  # the body's x axis in NED
-    sums = scratch[87:99]
+    sums = scratch[101:122]
     if waves:
         waves_on_hull(kinds, params, t, px, py, pz, ex, ey, ez, stations,
                       plan[FINITE_DEPTH] != 0, sample, sums, wave_work)  # fmt: skip
@@ -652,6 +667,22 @@ def apply_layer(
     an0 = material_acceleration(sample, vc_ned, 0) + ac_ned[0]
     an1 = material_acceleration(sample, vc_ned, 1) + ac_ned[1]
     an2 = material_acceleration(sample, vc_ned, 2) + ac_ned[2]
+    if waves:
+        # the waves' part of Dv/Dt at the CB: (G_waves v + G_rest v_waves), v the whole
+        # water's velocity. Left out, the hull that rides the orbit meets dv/dt along its
+        # path, whose mean is the steady k (a w)^2 e^(-2 k z) downward (docs/physics.md,
+        # "The waves' mean pull"); uniform along a level hull, so not in the strips.
+        for i in range(3):
+            c = 0.0
+            for j in range(3):
+                c += sums[12 + 3 * i + j] * (sample[j] + vc_ned[j])
+                c += sample[3 + 3 * i + j] * (sample[j] - sample[15 + j])
+            if i == 0:
+                an0 += c
+            elif i == 1:
+                an1 += c
+            else:
+                an2 += c
     # half the vorticity, the water's rotation rate (NED)
     g = sample[3:12]
     o0 = 0.5 * (g[7] - g[5])
