@@ -21,9 +21,10 @@ Fossen's vector form about the body origin (the CB), body FRD, earth NED, unit q
 - tau_strip: the water's acceleration along the hull beyond its value at the CB, by strip
   theory (Newman 1977 sec. 7.8): a section at x feels rho A dx times its axial and
   (rho A + m_a) dx times its transverse acceleration, with moments r x F about the CB;
-- waves are linear (Airy, Dean & Dalrymple 1991 ch. 3): their velocity and dv/dt enter, their
-  gradient does not (irrotational; their convective acceleration is second order in ka), and
-  no wave-current interaction. These are the model's stated assumptions (docs/physics.md), so
+- waves are linear (Airy, Dean & Dalrymple 1991 ch. 3): their velocity, dv/dt and their part
+  of the convective acceleration enter (a hull riding the orbit sinks without it: issue #13,
+  docs/physics.md "The waves' mean pull"), their rotation is zero (irrotational), and no
+  wave-current interaction. These are the model's stated assumptions (docs/physics.md), so
   the reference makes them too: what it checks is that the layer computes this model.
 
 Integrated with scipy's solve_ivp (DOP853) at tight tolerance.
@@ -174,7 +175,7 @@ class Water:
 
     def sample(self, points: np.ndarray, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(v, G, Dv/Dt) at n points: v (n, 3) of everything; G[n, i, j] = d v_i / d x_j of
-        the currents; Dv/Dt = dv/dt + (v_currents . grad) v_currents (waves: dv/dt only)."""
+        the currents; Dv/Dt = dv/dt + (v . grad) v, everything's."""
         n = len(points)
         steps = np.concatenate([np.zeros((1, 3)), H_SPACE * np.eye(3), -H_SPACE * np.eye(3)])
         shifted = (points[None, :, :] + steps[:, None, :]).reshape(-1, 3)
@@ -184,8 +185,11 @@ class Water:
         everything = self.currents + self.waves
         dvdt = (self._sum(everything, points, t + H_TIME)
                 - self._sum(everything, points, t - H_TIME)) / (2 * H_TIME)  # fmt: skip
-        v = currents[0] + self._sum(self.waves, points, t)
-        return v, grad, dvdt + np.einsum("nij,nj->ni", grad, currents[0])
+        waves = self._sum(self.waves, shifted, t).reshape(7, n, 3)
+        wave_grad = np.stack([(waves[1 + j] - waves[4 + j]) / (2 * H_SPACE) for j in range(3)],
+                             axis=2)  # fmt: skip
+        v = currents[0] + waves[0]
+        return v, grad, dvdt + np.einsum("nij,nj->ni", grad + wave_grad, v)
 
     def velocity(self, points: np.ndarray, t: float) -> np.ndarray:
         return self._sum(self.currents + self.waves, points, t)
