@@ -91,7 +91,10 @@ def test_strip_theory_on_a_spheroid_is_the_slender_body_integral(wavelength_over
                                                                   beta_deg):  # fmt: skip
     """Sway and heave force, yaw and pitch moment on a spheroid held still (heading north)
     in a regular wave: the slender-body integral int (rho A + m_a) a(x) dx (and x times it),
-    by adaptive quadrature of the Airy acceleration, to 0.1 % of the long-wave force scale."""
+    by adaptive quadrature of the Airy acceleration, to 0.1 % of the long-wave force scale;
+    heave plus the waves' steady convective acceleration at the CB, (v . grad) v =
+    -k (a w e^(-k z))^2 (NED, up) on the whole int (rho A + m_a) dx (docs/physics.md, "The
+    waves' mean pull"): uniform, so no moment."""
     wavelength = wavelength_over_length * 2 * A
     omega = math.sqrt(ww.G * 2 * math.pi / wavelength)
     wave = ww.RegularWave(0.3, 2 * math.pi / omega, direction_deg=beta_deg)
@@ -108,6 +111,9 @@ def test_strip_theory_on_a_spheroid_is_the_slender_body_integral(wavelength_over
         return quad(f, -A, A, limit=400, epsabs=1e-12)[0]
 
     sway, heave = integral(1, lambda x: 1.0), integral(2, lambda x: 1.0)
+    k = omega * omega / ww.G
+    convective = -k * (0.15 * omega * math.exp(-k * DEPTH)) ** 2
+    heave += 2 * RHO * VOLUME * convective  # int 2 rho pi r^2 dx = 2 rho V
     yaw, pitch = integral(1, lambda x: x), integral(2, lambda x: -x)
     scale = 2 * RHO * VOLUME * 0.5 * 0.3 * omega * omega * math.exp(-(omega**2) / ww.G * DEPTH)
     wrench = layer.wrench
@@ -118,7 +124,8 @@ def test_strip_theory_on_a_spheroid_is_the_slender_body_integral(wavelength_over
     if wavelength_over_length >= 40:  # the long-wave limit: (rho V + m_a) a at the centre
         a0 = airy_acceleration(0.0, t, 0.3, omega, beta)
         assert wrench[1] == pytest.approx(2 * RHO * VOLUME * a0[1], abs=3e-3 * scale)
-        assert wrench[2] == pytest.approx(2 * RHO * VOLUME * a0[2], abs=3e-3 * scale)
+        assert wrench[2] == pytest.approx(2 * RHO * VOLUME * (a0[2] + convective),
+                                          abs=3e-3 * scale)  # fmt: skip
     if beta_deg == 90.0:  # a beam sea on a symmetric hull: no yaw moment
         assert abs(wrench[5]) < 1e-9 * scale
 
