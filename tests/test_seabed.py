@@ -65,13 +65,40 @@ def test_a_scenarios_seabed_refuses_its_start_depth(radius):
 
 
 def test_a_run_that_reaches_the_water_depth_stops_with_its_state(sailfish, radius):
-    """Nose down from 20 m in 30 m of water: the run stops when the CB is within a hull radius
-    of the bottom, at the first control sample past it, with time and state named."""
+    """Nose down from 20 m in 30 m of water: the run stops at the first control sample where
+    the hull's lowest point (the nose, pitched down: a cylinder of the hull's radius between
+    its ends, read here from the geometry file) reaches the bottom, with time and state."""
+    with open(sailfish.folder / "geometry.toml", "rb") as f:
+        hull = tomllib.load(f)["hull"]
+    nose = hull["cb_from_nose_m"]
     sim = Simulation(sailfish, WaterSpec((wk.PowerLawProfile(0.5, 45.0, 30.0),)))
     with pytest.raises(SimulationDiverged, match="power_law water_depth_m = 30 m") as caught:
         sim.run(300.0, depth_m=20.0, pitch_command=lambda s: np.radians(-30.0))
     e = caught.value
     assert 0.0 < e.time_s < 300.0
-    assert 30.0 - radius <= e.state["z_m"] < 30.0 - radius + 0.5  # one sample's descent
+    pitch = np.radians(e.state["pitch_deg"])
+    assert pitch < 0  # nose down: the nose is the lowest point
+    lowest = e.state["z_m"] - nose * np.sin(pitch) + radius * np.cos(pitch)
+    assert 30.0 <= lowest < 30.0 + 0.5  # at most one sample's descent past it
     # teeth: nose up from the same start the run completes
     sim.run(20.0, depth_m=20.0, pitch_command=lambda s: np.radians(10.0))
+
+
+def test_a_water_too_shallow_for_any_start_says_so(sailfish, radius):
+    """An attacker's find: a 1 m deep profile read 'depth_m must be in [1, 0.838) m', an empty
+    range; now the water's depth is named as too shallow for the hull at all."""
+    sim = Simulation(sailfish, WaterSpec((wk.PowerLawProfile(0.5, 45.0, 1.0),)))
+    with pytest.raises(InputError, match=r"power_law water_depth_m = 1 m leaves no room") as e:
+        sim.run(1.0, depth_m=1.0)
+    assert f"must exceed {1.0 + radius:g} m" in str(e.value)
+
+
+def test_a_3d_path_below_the_seabed_is_refused_before_the_run():
+    """An attacker's find: helix_descent (waypoints down to 40 m) with a 25 m DVL seabed ran
+    247 s and then stopped; now it is refused at the start, naming the waypoint and the bed."""
+    scenario = load_scenario("helix_descent")
+    deepest = max(w[2] for w in scenario.guidance.waypoints_ned_m)
+    sensors = load_scenario("path_tracking_sensors").sensors
+    shallow = dataclasses.replace(sensors, seabed_depth_m=deepest - 15.0)
+    with pytest.raises(InputError, match=f"the deepest waypoint's depth {deepest:g} m"):
+        run_scenario(dataclasses.replace(scenario, sensors=shallow), "pid")
