@@ -515,6 +515,9 @@ def cmd_tune(a: argparse.Namespace) -> int:
         if (warning := cycling_warning(r)) is not None:
             print(f"auvsim: {warning}", file=sys.stderr)
     print(f"wrote {out}")
+    if not a.install:
+        print(f"to run with it: AUVSIM_TUNED_FILE={shlex.quote(str(out))} auvsim run ... "
+              "(local workers inherit it; --install makes it the package's)")  # fmt: skip
     return 0
 
 

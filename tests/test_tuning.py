@@ -409,3 +409,21 @@ def test_a_set_that_does_not_settle_is_warned_about():
     assert cycling_warning(result(0.0, CYCLING_RUDDER_STD_DEG)) is None
     assert "8.6% of its second half" in cycling_warning(result(0.086, 18.1))
     assert "spread 0.6 deg" in cycling_warning(result(0.0, 0.6))
+
+
+def test_a_retune_can_be_tried_before_it_is_installed(tmp_path, monkeypatch):
+    """A newcomer's find: `auvsim tune --out FILE` was a dead end (only --install, which
+    rewrites the package's file, made runs use a retune). AUVSIM_TUNED_FILE names the file the
+    runs read; a missing one is refused, naming the variable."""
+    from auvsim.experiments.tuned import tuned_parameters
+
+    shipped = tuned_parameters("sailfish", "pid")
+    mine = tmp_path / "tuned.toml"
+    mine.write_text("[sailfish.simulation.pid]\nkp = 0.123\n")
+    monkeypatch.setenv("AUVSIM_TUNED_FILE", str(mine))
+    assert tuned_parameters("sailfish", "pid") == {"kp": 0.123} != shipped
+    monkeypatch.setenv("AUVSIM_TUNED_FILE", str(tmp_path / "typo.toml"))
+    with pytest.raises(InputError, match="AUVSIM_TUNED_FILE must name a tuned-parameters file"):
+        tuned_parameters("sailfish", "pid")
+    monkeypatch.delenv("AUVSIM_TUNED_FILE")
+    assert tuned_parameters("sailfish", "pid") == shipped
