@@ -338,6 +338,15 @@ def test_the_run_record_says_what_water_the_hull_moved_in(tmp_path):
     traj = Simulation(load_vehicle("sailfish"), WaterSpec((shear,))).run(1.0, rudder=0.0)
     traj.save(tmp_path / "r", "run")
     meta = json.loads((tmp_path / "r" / "run.json").read_text())
-    assert meta["water"] == [repr(shear)]
+    assert meta["water"] == [{"kind": "LinearShear", "speed_mps": 0.3, "direction_deg": 90.0,
+                              "rate_per_s": 0.01, "north_m": 0.0, "east_m": 0.0, "tide": None}]
+    # and a nested part (its tide) and a sea, as plain JSON (a newcomer read Python reprs)
+    tide = wk.Tide(period_s=44_700.0, amplitude=0.5, phase_deg=0.0, mean=1.0)
+    sea = ww.IrregularSea(0.9, 3.0, 30.0, components=20)
+    both = WaterSpec((wk.LinearShear(0.3, 90.0, 0.01, tide=tide), sea)).description()
+    assert both[0]["tide"] == {"kind": "Tide", "period_s": 44_700.0, "amplitude": 0.5,
+                               "phase_deg": 0.0, "mean": 1.0}
+    assert both[1]["kind"] == "IrregularSea" and both[1]["hs_m"] == 0.9
+    assert json.loads(json.dumps(both)) == both
     still = Simulation(load_vehicle("sailfish")).run(1.0, rudder=0.0)
     assert still.meta["water"] == []

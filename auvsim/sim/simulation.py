@@ -450,7 +450,7 @@ class Simulation:
             "frames": "earth NED (x north, y east, z down), body FRD; heading clockwise from north",
             # every part of the water the hull moved in (a scenario's, a --water file's), so two
             # result folders can be told apart
-            "water": [repr(part) for part in self.water_spec.parts],
+            "water": self.water_spec.description(),
         }
 
     @staticmethod

@@ -10,7 +10,7 @@ uniform velocity and acceleration; every other kind is evaluated inside the kern
 """
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, fields, is_dataclass
 
 import numpy as np
 
@@ -36,6 +36,11 @@ class WaterSpec:
             if not isinstance(part, PARTS):
                 names = ", ".join(c.__name__ for c in PARTS)
                 raise TypeError(f"water parts[{i}] must be one of {names}, got {part!r}")
+
+    def description(self) -> list[dict]:
+        """Each part as plain data for a run's JSON: its kind and its fields (a grid's arrays
+        left out, as in its repr)."""
+        return [_described(part) for part in self.parts]
 
     @classmethod
     def of(cls, *parts: object) -> "WaterSpec":
@@ -86,6 +91,15 @@ def check_hull_above(
                 f"{field} = {seabed:g} m: {what} must be in [{low_m:g}, "
                 f"{seabed - radius_m:g}) m"
             )
+
+
+def _described(value: object) -> object:
+    if is_dataclass(value) and not isinstance(value, type):
+        shown = {f.name: _described(getattr(value, f.name)) for f in fields(value) if f.repr}
+        return {"kind": type(value).__name__, **shown}
+    if isinstance(value, tuple | list):
+        return [_described(v) for v in value]
+    return value
 
 
 def _tide_row(tide: wk.Tide | None) -> list[float]:
