@@ -14,8 +14,10 @@ from auvsim.video.defaults import DEFAULT_FPS, DEFAULT_HEIGHT_PX, DEFAULT_WIDTH_
 
 def add_render_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
     """Register `auvsim render TRAJECTORY.npz --out video.mp4 ...`."""
-    p = subparsers.add_parser("render", help="MP4 video of a recorded trajectory (off-screen)")
-    p.add_argument("trajectory", type=Path, help="trajectory.npz written by `auvsim simulate`")
+    what = "MP4 video of a recorded trajectory (off-screen)"
+    p = subparsers.add_parser("render", help=what, description=what)
+    p.add_argument("trajectory", type=Path,
+                   help="a run's .npz (written by `auvsim simulate` or `auvsim run`)")  # fmt: skip
     p.add_argument(
         "--out",
         type=Path,
