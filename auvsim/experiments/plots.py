@@ -281,6 +281,7 @@ def run_figure(traj: Trajectory, path: Path, title: str = "") -> Path:
     ar.set(ylabel="rudder (deg; + turns to port)", xlabel="time (s)")
     at.plot(traj["y_m"], traj["x_m"], lw=1.2)
     at.plot(traj["y_m"][:1], traj["x_m"][:1], "go", label="start")
+    at.plot(traj["y_m"][-1:], traj["x_m"][-1:], "rs", label="end")
     at.set(xlabel="east (m)", ylabel="north (m)")
     at.set_aspect("equal", adjustable="datalim")
     ad.plot(t, traj["z_m"], lw=1.2, color="tab:brown", label="depth")
@@ -289,9 +290,15 @@ def run_figure(traj: Trajectory, path: Path, title: str = "") -> Path:
     ap = ad.twinx()
     ap.plot(t, traj["pitch_deg"], lw=0.8, color="tab:purple", label="pitch")
     ap.set_ylabel("pitch (deg)")
-    for ax in (ah, at, ar, ad):
+    # a depth held to a few mm would read as an offset ("+1e1") over ticks of 0.001 m
+    ad.ticklabel_format(axis="y", useOffset=False)
+    ap.ticklabel_format(axis="y", useOffset=False)
+    for ax in (ah, at, ar):
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8, loc="best")
+    ad.grid(alpha=0.3)
+    lines = ad.get_lines() + ap.get_lines()  # depth and pitch share one legend
+    ad.legend(lines, [x.get_label() for x in lines], fontsize=8, loc="best")
     fig.suptitle(title)
     fig.tight_layout()
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=path.suffix)
