@@ -565,6 +565,11 @@ def cmd_plot(a: argparse.Namespace) -> int:
     run = a.run
     if run.is_dir():
         found = sorted(run.glob("*.npz"))
+        if not found and (below := sorted(run.glob("*/*.npz"))):  # e.g. a paper's runs/
+            raise InputError(
+                f"{run} holds no .npz run; {below[0].parent} holds {len(below)} (e.g. "
+                f"{below[0]}): name one of them"
+            )
         if len(found) != 1:
             raise InputError(f"{run} holds {len(found)} .npz runs; name one of them")
         run = found[0]

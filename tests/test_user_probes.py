@@ -254,6 +254,13 @@ def test_plot_a_run_in_each_format(tmp_path, capsys, suffix, magic):
     refused(["plot", str(out), "--out", str(tmp_path / "fig.gif")], capsys, ".png, .svg, .pdf")
 
 
+def test_plot_on_a_folder_whose_runs_are_one_level_down_names_them(tmp_path, capsys):
+    out = tmp_path / "paper" / "runs"
+    assert run(["simulate", *SHORT, "--out", str(out)], capsys)[0] == 0
+    err = refused(["plot", str(tmp_path / "paper")], capsys, "holds no .npz run")
+    assert f"{out} holds 1" in err and str(next(out.glob("*.npz"))) in err
+
+
 def test_to_pandas_has_the_columns_and_the_metadata(sailfish):
     traj = Simulation(sailfish).run(2.0, math.radians(5))
     frame = traj.to_pandas()
