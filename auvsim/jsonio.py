@@ -7,15 +7,17 @@ from typing import Any
 
 
 def json_safe(value: Any) -> Any:
-    """value with every non-finite float replaced by None (numpy scalars become floats)."""
+    """value with every non-finite float replaced by None, -0.0 by 0.0 (numpy scalars become
+    floats)."""
     if isinstance(value, dict):
         return {k: json_safe(v) for k, v in value.items()}
     if isinstance(value, list | tuple):
         return [json_safe(v) for v in value]
     if hasattr(value, "item") and not isinstance(value, str):  # numpy scalar
         value = value.item()
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
+    if isinstance(value, float):
+        # + 0.0 writes a negative zero (e.g. an overshoot of -0.0) as 0.0
+        return value + 0.0 if math.isfinite(value) else None
     return value
 
 

@@ -40,6 +40,7 @@ class Progress:
         self._every_s, self._clock = every_s, clock
         self._start = self._last = clock()
         self._bar = None
+        self._shown: tuple[float, str] | None = None  # (done, detail) of the last line
         if self.stream.isatty():
             from tqdm import tqdm
 
@@ -71,12 +72,12 @@ class Progress:
     def close(self) -> None:
         if self._bar is not None:
             self._bar.close()
-        else:
+        elif (self.done, self.detail) != self._shown:  # not the last line again
             self._line()
 
     def _line(self) -> None:
         now = self._clock()
-        self._last = now
+        self._last, self._shown = now, (self.done, self.detail)
         share = 100.0 * self.done / self.total if self.total else 100.0
         print(
             f"{self.label}: {self.done:g}/{self.total:g} {self.unit} ({share:.0f} %), "

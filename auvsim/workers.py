@@ -183,12 +183,30 @@ def _alive(pid: int) -> bool:
         return False
 
 
+@dataclass(frozen=True)
+class _Refused:
+    """A task that stopped on the user's input (an AuvsimError): returned, not raised, so
+    that the client says it once and Dask does not log it with a traceback on the worker."""
+
+    error: str
+
+
 def _execute(
     function: Callable[[Any, Path], Any], argument: Any, folder: str, key: str, batch: str
-) -> tuple[str, dict[str, bytes] | None]:
+) -> tuple[str, dict[str, bytes] | None] | _Refused:
     """On a worker: run the task into a folder of its own, move its files into `folder` and
     write its done mark, if this machine sees `folder`; else run it into a temporary folder
-    whose files go back with the summary. Returns the summary as JSON text (and the files)."""
+    whose files go back with the summary. Returns the summary as JSON text (and the files).
+    Any other exception (a defect) is raised, and Dask logs its traceback."""
+    try:
+        return _run_task(function, argument, folder, key, batch)
+    except AuvsimError as exc:
+        return _Refused(f"{type(exc).__name__}: {exc}")
+
+
+def _run_task(
+    function: Callable[[Any, Path], Any], argument: Any, folder: str, key: str, batch: str
+) -> tuple[str, dict[str, bytes] | None]:
     target = Path(folder)
     if target.is_dir():
         own = target / f"{TASK_PREFIX}{key}"
@@ -475,11 +493,14 @@ def _gather(c, todo: list[Task], folder: Path, batch: str, results: dict, failur
             task = futures[future]
             watch.finished(f"auvsim-{task.key}")
             try:
-                text, files = future.result()
-            except Exception as exc:  # the task's own error, or its workers kept dying
-                failures.append((task.spec, f"{type(exc).__name__}: {exc}"))
+                out = future.result()
+            except Exception as exc:  # a defect in the task, or its workers kept dying
+                out = _Refused(f"{type(exc).__name__}: {exc}")
+            if isinstance(out, _Refused):
+                failures.append((task.spec, out.error))
                 bar.advance()
                 continue
+            text, files = out
             if files is not None:  # ran where the folder is not: write what came back
                 written = {}
                 for name, data in files.items():

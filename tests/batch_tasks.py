@@ -61,6 +61,13 @@ def square_or_fail(x: int, folder: Path) -> int:
     return square(x, folder)
 
 
+def refuse_input(x: int, folder: Path) -> int:
+    """A task stopped by its input, as a scenario refused at its start is."""
+    from auvsim.errors import require_range
+
+    return require_range("speed_mps", -x, 0.0, 20.0, low_open=True, unit="m/s")
+
+
 def square_noted(arg: tuple[int, str], folder: Path) -> int:
     """square, noting each call in the log file given (outside the batch's folder)."""
     x, log = arg

@@ -28,6 +28,7 @@ from auvsim.workers import (
     spec_digest,
 )
 from tests.batch_tasks import (
+    refuse_input,
     short_scenario,
     sleep_then_square,
     square,
@@ -572,3 +573,30 @@ def test_a_changing_detail_prints_no_more_often_than_the_line_rate():
         now[0] = float(second)
         bar.set_detail(f"still running: x ({second} s)")
     assert len(stream.getvalue().splitlines()) == 13  # at 10, 20, ..., 130 s
+
+
+def test_closing_prints_the_last_line_only_if_it_would_say_something_new():
+    import io
+
+    from auvsim.progress import Progress
+
+    now = [0.0]
+    stream = io.StringIO()
+    bar = Progress(2, "batch", "runs", stream=stream, every_s=10.0, clock=lambda: now[0])
+    now[0] = 12.0
+    bar.advance()  # 10 s passed: a line
+    bar.close()  # 1/2 was said: no second line
+    assert stream.getvalue().splitlines() == ["batch: 1/2 runs (50 %), 12 s"]
+    now[0] = 13.0
+    bar.advance()
+    bar.close()  # 2/2 is new
+    assert stream.getvalue().splitlines()[-1] == "batch: 2/2 runs (100 %), 13 s"
+
+
+def test_a_task_refused_on_its_input_is_reported_once_without_a_worker_traceback(
+    tmp_path, capfd
+):
+    with pytest.raises(BatchError) as caught:
+        run_batch([Task({"n": 1}, refuse_input, 1)], tmp_path, "probe", workers=1)
+    assert "InputError: speed_mps must be in (0, 20]" in str(caught.value), caught.value
+    assert "Compute Failed" not in capfd.readouterr().err

@@ -345,7 +345,8 @@ def _write_csv(path: Path, rows: list[dict]) -> None:
     def write(f) -> None:
         w = csv.DictWriter(f, names)
         w.writeheader()
-        w.writerows(rows)
+        # + 0.0: a negative zero is written 0.0
+        w.writerows({k: v + 0.0 if isinstance(v, float) else v for k, v in r.items()} for r in rows)
 
     atomic_write(path, write)
 

@@ -102,7 +102,8 @@ class Trajectory:
         """Write <stem>.csv, .npz and .json into an existing folder, each file atomically."""
         safe_stem(stem, "stem", RUN_STEM_LENGTH)
         names = list(self.columns)
-        data = np.column_stack([self.columns[n] for n in names])
+        # + 0.0: the CSV, read by people, shows 0 for a negative zero; the npz keeps the bits
+        data = np.column_stack([self.columns[n] for n in names]) + 0.0
 
         def write_csv(f):
             w = csv.writer(f)
