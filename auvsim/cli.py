@@ -436,7 +436,7 @@ def cmd_run(a: argparse.Namespace) -> int:
             )  # fmt: skip
             names.append(figure.name)
         if a.video:
-            path = None if g is None else g.waypoints_ned_m or g.waypoints_ne_m
+            path = result.trajectory.meta.get("desired_path_m")
             video = render_video(a, vehicle, result.trajectory, staging / f"{stem}.mp4", path)
             names.append(video.name)
     paths = [out / n for n in names]

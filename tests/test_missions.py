@@ -6,6 +6,7 @@ import dataclasses
 import json
 import math
 import re
+from pathlib import Path
 
 import matplotlib.image
 import numpy as np
@@ -190,7 +191,7 @@ def test_a_mission_analysis_needs_a_3d_path():
         parse_scenario(data, "t.toml")
 
 
-def test_auvsim_run_writes_the_mission_metrics_and_its_3d_figure(tmp_path, capsys):
+def test_auvsim_run_writes_the_mission_metrics_and_its_3d_figure(tmp_path, capsys, monkeypatch):
     from auvsim.cli import main
 
     scenario = tmp_path / "short_dive.toml"
@@ -215,6 +216,19 @@ def test_auvsim_run_writes_the_mission_metrics_and_its_3d_figure(tmp_path, capsy
     assert metrics["vertical_track_max_m"] == pytest.approx(np.max(np.abs(vertical)))
     image = matplotlib.image.imread(out / "short_dive__pid_3d.png")
     assert image.ndim == 3 and np.std(image[..., :3]) > 0.05
+    # the JSON keeps the path, so that `auvsim render` of the run draws it (renderer stubbed)
+    assert summary["desired_path_m"] == [[0.0, 0.0, 10.0], [30.0, 0.0, 13.0]]
+    drawn = {}
+
+    def render(vehicle, trajectory, path, **kwargs):
+        drawn.update(kwargs, vehicle=vehicle.name)
+        Path(path).write_bytes(b"")
+
+    monkeypatch.setattr("auvsim.video.replay.render_trajectory_video", render)
+    video = tmp_path / "dive.mp4"
+    assert main(["render", str(out / "short_dive__pid.npz"), "--out", str(video)]) == 0
+    assert drawn["desired_path"] == summary["desired_path_m"]
+    assert drawn["vehicle"] == summary["vehicle"]
 
 
 def test_the_learning_task_refuses_a_3d_path_instead_of_holding_a_constant_depth():

@@ -154,6 +154,10 @@ def run_scenario(
     traj.meta.update(
         scenario=scenario.name, controller=controller_name, plant=plant_label, metrics=metrics
     )
+    g = scenario.guidance
+    if g is not None:  # so that `auvsim render` of the run draws the path too
+        path = g.waypoints_ned_m or g.waypoints_ne_m
+        traj.meta["desired_path_m"] = [list(w) for w in path]
     used = {k: v for k, v in vars(ctrl.params).items()} if hasattr(ctrl, "params") else {}
     return RunResult(
         scenario.name, controller_name, vehicle.name, used, traj, metrics, plant_label

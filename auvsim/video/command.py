@@ -55,19 +55,23 @@ def cmd_render(a: argparse.Namespace) -> int:
     out = a.out if a.out is not None else a.trajectory.with_suffix(".mp4")
     check_new_file(out, a.force)
     trajectory = load_npz(a.trajectory)
-    vehicle = load_vehicle(a.vehicle or _recorded_vehicle(a.trajectory))
+    summary = _summary_beside(a.trajectory)
+    vehicle = load_vehicle(a.vehicle or str(summary.get("vehicle", DEFAULT_VEHICLE)))
     with single_writer(out):
         check_new_file(out, a.force)
         render_trajectory_video(vehicle, trajectory, out, camera=a.camera, width=a.width,
-                                height=a.height, fps=a.fps, speed=a.speed)  # fmt: skip
+                                height=a.height, fps=a.fps, speed=a.speed,
+                                desired_path=summary.get("desired_path_m"))  # fmt: skip
     add_to_result(out)
     print(f"wrote {out}")
     return 0
 
 
-def _recorded_vehicle(npz: Path) -> str:
-    """The vehicle named in the summary that Trajectory.save writes beside the NPZ."""
+def _summary_beside(npz: Path) -> dict:
+    """The JSON summary that a run writes beside its NPZ (its vehicle, a mission's desired
+    path), or {} where there is none."""
     try:
-        return str(json.loads(npz.with_suffix(".json").read_text())["vehicle"])
-    except (OSError, ValueError, KeyError, TypeError):
-        return DEFAULT_VEHICLE
+        summary = json.loads(npz.with_suffix(".json").read_text())
+    except (OSError, ValueError):
+        return {}
+    return summary if isinstance(summary, dict) else {}
