@@ -281,3 +281,16 @@ def test_a_refused_compare_does_not_say_that_nothing_was_kept(tmp_path, monkeypa
         assert main(args) == 2
     err = capsys.readouterr().err
     assert "another auvsim process is writing" in err and "nothing was kept" not in err, err
+
+
+def test_box_figures_skip_a_metric_no_controller_spreads_on(tmp_path):
+    from auvsim.experiments.montecarlo import box_figures
+
+    by_key = {
+        ("s.toml", "pid"): {"rmse_deg": [1.0, 1.2, 0.9], "sse_deg": [0.5, 0.5, 0.5],
+                            "settle_s": [math.nan, math.nan, 3.0]},
+        ("s.toml", "mfac"): {"rmse_deg": [2.0, 2.0, 2.0], "sse_deg": [0.7, 0.7, 0.7],
+                             "settle_s": [math.nan, 4.0, math.nan]},
+    }  # fmt: skip
+    box_figures(tmp_path / "figures", by_key, ["pid", "mfac"])
+    assert sorted(p.name for p in (tmp_path / "figures").iterdir()) == ["s__rmse_deg.png"]

@@ -410,7 +410,9 @@ def ordering_line(o: dict) -> str:
 
 
 def box_figures(folder: Path, by_key: dict, controllers_: list[str]) -> None:
-    """A box plot per scenario and metric: each controller's sample."""
+    """A box plot per scenario and metric: each controller's sample (its finite values). None
+    where no controller's sample spreads (a deterministic run, a constant metric): its box
+    would be a line, and the report's table gives the value."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -421,8 +423,12 @@ def box_figures(folder: Path, by_key: dict, controllers_: list[str]) -> None:
     for scenario in scenarios:
         ctrls = [c for c in controllers_ if (scenario, c) in by_key]
         for metric in by_key[(scenario, ctrls[0])]:
+            values = [np.asarray(by_key[(scenario, c)][metric], dtype=float) for c in ctrls]
+            values = [v[np.isfinite(v)] for v in values]
+            if all(v.size < 2 or np.ptp(v) == 0.0 for v in values):
+                continue
             fig, ax = plt.subplots(figsize=(6, 3.5))
-            ax.boxplot([by_key[(scenario, c)][metric] for c in ctrls], tick_labels=ctrls)
+            ax.boxplot(values, tick_labels=ctrls)
             ax.set_title(f"{scenario}: {metric}")
             ax.set_ylabel(metric)
             ax.tick_params(axis="x", labelrotation=20)
