@@ -193,6 +193,13 @@ _WAVE_DEPTH = sc.Number(
     default_text="deep water", **_DEPTH,
 )  # fmt: skip
 _TRAVEL = "where the waves travel toward, clockwise from north"
+_UPDATE_PERIOD = sc.Number(
+    key="update_period_s", doc="evaluate the waves on the hull exactly every this long along "
+    "the hull's predicted path and interpolate between (docs/physics.md, \"The sea on a "
+    "coarser time grid\"); refused beyond the sea's own limit, where the interpolation error "
+    f"bound reaches {ww.UPDATE_ERROR_LIMIT:g}", default=0.0, default_text="0: every "
+    "evaluation", unit="s", low=0.0, high=ww.UPDATE_PERIOD_MAX_S,
+)  # fmt: skip
 SEA = sc.Variants(
     "regular (one Airy wave) or irregular (a sea from a spectrum)",
     (
@@ -209,6 +216,7 @@ SEA = sc.Variants(
                 sc.Number(key="phase_deg", doc="phase at the origin at t = 0", default=0.0,
                           unit="deg", low=-360, high=360),
                 _WAVE_DEPTH,
+                _UPDATE_PERIOD,
             ),
             variant="regular",
         ),
@@ -240,6 +248,7 @@ SEA = sc.Variants(
                 sc.Integer(key="seed", doc="seed of the phases and directions (the same seed, "
                            "the same sea)", default=0, low=SEED_RANGE[0], high=SEED_RANGE[1]),
                 _WAVE_DEPTH,
+                _UPDATE_PERIOD,
             ),
             variant="irregular",
         ),

@@ -23,9 +23,19 @@ from numba.extending import intrinsic
 MAX_FACTORS = 4
 # apply_layer's work space: 6 floats, the wrench f (6), the 6x6 block (36), a water sample
 # (18), a kind's sample (15), the strip wrench (6), the waves' station sums (12), the time and
-# value of the last wave yaw moment (2; the time NaN until the first)
-SCRATCH_SIZE = 122
+# value of the last wave yaw moment (2; the time NaN until the first), then the sea on a
+# coarser time grid (`waves_interpolated`: WAVE_STATE floats from WAVE_TIME, then the hull's
+# velocity and angular velocity in NED (6) and a wave sample's work space (18))
 YAW_TIME = 99
+WAVE_TIME = 122
+# the update's time, the CB (3), its velocity (3), the hull axis (3) and angular velocity (3),
+# all NED, then the waves' values (v at the CB and the 21 sums) at three nodes 0, T/2, T
+WAVE_VALUES = 24
+WAVE_STATE = 13 + 3 * WAVE_VALUES
+SCRATCH_SIZE = WAVE_TIME + WAVE_STATE + 6 + 18
+# scalars: the displaced mass (kg), the buoyancy (N), the waves' update period T (s; 0: every
+# evaluation) and how far (m) a station may stray from the predicted path before an update
+SCALARS_SIZE = 4
 MAX_LAYERS = 64  # rows of native_callback's table
 # One table row: the MjData's address, then the kernel's arguments (array addresses and sizes).
 FIELDS = (
@@ -467,6 +477,81 @@ def waves_on_hull(kinds, p, t, x0, y0, z0, ex, ey, ez, stations, finite_depth, o
 
 
 @numba.njit(cache=True, fastmath=False)
+def _rotated(ex, ey, ez, w0, w1, w2, tau):
+    """The axis e turned by the angular velocity w (NED) for tau seconds (Rodrigues)."""
+    rate = math.sqrt(w0 * w0 + w1 * w1 + w2 * w2)
+    if rate == 0.0:
+        return ex, ey, ez
+    n0, n1, n2 = w0 / rate, w1 / rate, w2 / rate
+    c, s = math.cos(rate * tau), math.sin(rate * tau)
+    d = (n0 * ex + n1 * ey + n2 * ez) * (1.0 - c)
+    return (ex * c + (n1 * ez - n2 * ey) * s + n0 * d,
+            ey * c + (n2 * ex - n0 * ez) * s + n1 * d,
+            ez * c + (n0 * ey - n1 * ex) * s + n2 * d)  # fmt: skip
+
+
+@numba.njit(cache=True, fastmath=False)
+def _wave_node(kinds, p, t, x0, y0, z0, ex, ey, ez, stations, finite_depth, sums, work, tmp,
+               node):  # fmt: skip
+    """waves_on_hull's values (v at the CB, then sums) into node (WAVE_VALUES)."""
+    for i in range(18):
+        tmp[i] = 0.0
+    waves_on_hull(kinds, p, t, x0, y0, z0, ex, ey, ez, stations, finite_depth, tmp, sums, work)
+    for i in range(3):
+        node[i] = tmp[i]
+    for i in range(21):
+        node[3 + i] = sums[i]
+
+
+@numba.njit(cache=True, fastmath=False)
+def waves_interpolated(kinds, p, t, period, tolerance, x0, y0, z0, ex, ey, ez, v_ned, w_ned,
+                       stations, finite_depth, out, sums, work, state, tmp):  # fmt: skip
+    """waves_on_hull on a coarser time grid (the opt-in `update_period_s`, docs/physics.md):
+    the same outputs, from a quadratic in time through three exact evaluations at 0, T/2 and
+    T along the path the hull would follow at its present velocity v_ned and angular
+    velocity w_ned (NED), made at an update. An update is made when t leaves [t_u, t_u + T]
+    or a station has strayed more than tolerance (m) from that path (a reset, a
+    manoeuvre): then the first node is this evaluation's own exact result. state
+    (WAVE_STATE): the update's time (NaN: none yet), path and nodes; tmp: 18 floats."""
+    n = stations.shape[0]
+    reach = max(abs(stations[0, 0]), abs(stations[n - 1, 0])) if n > 0 else 0.0
+    tau = t - state[0]
+    fresh = not (0.0 <= tau <= period)  # also when state[0] is NaN
+    if not fresh:
+        px = state[1] + state[4] * tau
+        py = state[2] + state[5] * tau
+        pz = state[3] + state[6] * tau
+        qx, qy, qz = _rotated(state[7], state[8], state[9], state[10], state[11], state[12],
+                              tau)  # fmt: skip
+        stray = math.sqrt((x0 - px) ** 2 + (y0 - py) ** 2 + (z0 - pz) ** 2) + reach * math.sqrt(
+            (ex - qx) ** 2 + (ey - qy) ** 2 + (ez - qz) ** 2)
+        fresh = stray > tolerance
+    if fresh:
+        tau = 0.0
+        state[0], state[1], state[2], state[3] = t, x0, y0, z0
+        state[4], state[5], state[6] = v_ned[0], v_ned[1], v_ned[2]
+        state[7], state[8], state[9] = ex, ey, ez
+        state[10], state[11], state[12] = w_ned[0], w_ned[1], w_ned[2]
+        for node in range(3):
+            dt = 0.5 * period * node
+            qx, qy, qz = _rotated(ex, ey, ez, w_ned[0], w_ned[1], w_ned[2], dt)
+            first = 13 + WAVE_VALUES * node
+            _wave_node(kinds, p, t + dt, x0 + v_ned[0] * dt, y0 + v_ned[1] * dt,
+                       z0 + v_ned[2] * dt, qx, qy, qz, stations, finite_depth, sums, work,
+                       tmp, state[first:first + WAVE_VALUES])  # fmt: skip
+    # Lagrange's quadratic through s = 0, 1/2, 1
+    s = tau / period
+    l0, l1, l2 = (2.0 * s - 1.0) * (s - 1.0), 4.0 * s * (1.0 - s), s * (2.0 * s - 1.0)
+    a, b, c = 13, 13 + WAVE_VALUES, 13 + 2 * WAVE_VALUES
+    for i in range(3):
+        out[i] += l0 * state[a + i] + l1 * state[b + i] + l2 * state[c + i]
+    for i in range(21):
+        sums[i] = l0 * state[a + 3 + i] + l1 * state[b + 3 + i] + l2 * state[c + 3 + i]
+    for i in range(3):
+        out[12 + i] += sums[9 + i]
+
+
+@numba.njit(cache=True, fastmath=False)
 def _station_sums(kinds, p, stations, finite_depth, nc, sums, work):
     """waves_on_hull's second and third passes (its nc components' rows filled)."""
     n = stations.shape[0]
@@ -628,8 +713,9 @@ def apply_layer(
     nu_r, wrench. The water: the packed field (kinds, params) plus a uniform vc_ned, ac_ned
     (a Gauss-Markov current, evaluated in Python); plan (`water_plan`) says which parts the
     water needs (FULL_PLAN evaluates all, to the same result: to the bit but for an affine
-    field, within rounding). scalars = [displaced mass (kg),
-    buoyancy (N)]; stations (n, 3): x forward of the CB, axial weight rho A dx, transverse weight
+    field, within rounding). scalars (SCALARS_SIZE) = [displaced mass (kg), buoyancy (N),
+    the waves' update period (s; 0: exact at every evaluation), its path tolerance (m)];
+    stations (n, 3): x forward of the CB, axial weight rho A dx, transverse weight
     (rho A + m_a) dx, equally spaced; scratch (SCRATCH_SIZE) and strip_acc (n, 3): work
     space (no allocation here: the compiled callback runs it four times an RK4 step);
     yaw_rows (n, 3): the synthetic wave yaw moment's components (amplitude N m, angular
@@ -658,7 +744,20 @@ def apply_layer(
     fa2 = material_acceleration(sample, vc_ned, 2)
     ex, ey, ez = r[0], -r[3], -r[6]  # the body's x axis in NED
     sums = scratch[101:122]
-    if waves:
+    if waves and scalars[2] > 0.0:
+        # qvel: the world (NWU) velocity of the body origin and the body (FLU) angular
+        # velocity; the path is predicted in NED
+        v_ned = scratch[WAVE_TIME + WAVE_STATE:WAVE_TIME + WAVE_STATE + 6]
+        v_ned[0], v_ned[1], v_ned[2] = qvel[0], -qvel[1], -qvel[2]
+        wb0, wb1, wb2 = qvel[3], qvel[4], qvel[5]
+        v_ned[3] = r[0] * wb0 + r[1] * wb1 + r[2] * wb2
+        v_ned[4] = -(r[3] * wb0 + r[4] * wb1 + r[5] * wb2)
+        v_ned[5] = -(r[6] * wb0 + r[7] * wb1 + r[8] * wb2)
+        waves_interpolated(kinds, params, t, scalars[2], scalars[3], px, py, pz, ex, ey, ez,
+                           v_ned[0:3], v_ned[3:6], stations, plan[FINITE_DEPTH] != 0, sample,
+                           sums, wave_work, scratch[WAVE_TIME:WAVE_TIME + WAVE_STATE],
+                           scratch[WAVE_TIME + WAVE_STATE + 6:SCRATCH_SIZE])  # fmt: skip
+    elif waves:
         waves_on_hull(kinds, params, t, px, py, pz, ex, ey, ez, stations,
                       plan[FINITE_DEPTH] != 0, sample, sums, wave_work)  # fmt: skip
     vw0 = sample[0] + vc_ned[0]
@@ -930,7 +1029,7 @@ def build_passive():
                 numba.carray(_float_array_at(t[STATIONS]), (ns, 3)),
                 numba.carray(_float_array_at(t[VC]), 3),
                 numba.carray(_float_array_at(t[AC]), 3),
-                numba.carray(_float_array_at(t[SCALARS]), 2),
+                numba.carray(_float_array_at(t[SCALARS]), SCALARS_SIZE),
                 numba.carray(_float_array_at(t[EXTRA]), 6),
                 numba.carray(_float_array_at(t[NU_R]), 6),
                 numba.carray(_float_array_at(t[WRENCH]), 6),

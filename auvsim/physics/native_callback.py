@@ -153,7 +153,7 @@ def register(data_address: int, model_address: int, time_offset: int, args: tupl
     row[k.PLAN] = _address(plan, np.int64, (k.PLAN_SIZE,))
     row[k.STATIONS], row[k.NSTATIONS] = _address(stations, np.float64, (ns, 3)), ns
     row[k.VC], row[k.AC] = _address(vc, np.float64, (3,)), _address(ac, np.float64, (3,))
-    row[k.SCALARS] = _address(scalars, np.float64, (2,))
+    row[k.SCALARS] = _address(scalars, np.float64, (k.SCALARS_SIZE,))
     row[k.EXTRA] = _address(extra, np.float64, (6,))
     row[k.NU_R] = _address(nu_r, np.float64, (6,))
     row[k.WRENCH] = _address(wrench, np.float64, (6,))

@@ -31,7 +31,9 @@ from auvsim.physics.hydrodynamics import PackedTerms
 from auvsim.physics.layer_kernel import (
     KIND_CACHE,
     NO_LAYER_MESSAGE,
+    SCALARS_SIZE,
     SCRATCH_SIZE,
+    WAVE_TIME,
     WAVE_WORK_ROWS,
     YAW_TIME,
     apply_layer,
@@ -185,7 +187,7 @@ class HydrodynamicLayer:
         self._strip = np.zeros((len(self.stations), 3))
         self.nu_r = np.zeros(6)  # last relative velocity, FRD
         self.wrench = np.zeros(6)  # last water wrench, FRD, about the CB
-        self._scalars = np.zeros(2)  # displaced mass, buoyancy: filled at install
+        self._scalars = np.zeros(SCALARS_SIZE)  # filled at install
         self._scratch = np.zeros(SCRATCH_SIZE)
         self.allow_native = allow_native
         self.native = False  # set on install: served by the compiled callback
@@ -228,7 +230,8 @@ class HydrodynamicLayer:
         creation cost more than the kernel itself at this size (mujoco-notes)."""
         d, water = self.data, self.water
         self._water = water  # keeps the packed arrays alive for the native table
-        self._scalars[:] = self._displaced_mass, self.buoyancy_n
+        period, tolerance = water.wave_update
+        self._scalars[:] = self._displaced_mass, self.buoyancy_n, period, tolerance
         self._plan = water_plan(water.kinds, water.params)  # what this water needs evaluated
         self._update = water.update if water.needs_python else None
         # the synthetic wave yaw moment is evaluated in the kernel; any other disturbance is
@@ -236,6 +239,7 @@ class HydrodynamicLayer:
         compiled = isinstance(self.disturbance, WaveSampler)
         self._yaw = self.disturbance.rows if compiled else np.zeros((0, 3))
         self._scratch[YAW_TIME] = np.nan  # no moment computed yet
+        self._scratch[WAVE_TIME] = np.nan  # no wave update made yet
         self._python_disturbance = None if compiled else self.disturbance
         self._args = (
             self._xmat, d.qvel, d.qpos, self._rudder_qpos, self._stern_qpos, d.M,

@@ -186,6 +186,17 @@ class WaterField:
         """The same water at every point (only uniform currents, however scheduled)."""
         return bool((self.kinds[:, 0] == lk.UNIFORM).all())
 
+    @property
+    def wave_update(self) -> tuple[float, float]:
+        """(update period s, path tolerance m) of the waves on the hull (`update_period_s`):
+        (0, 0), exact at every evaluation, unless every wave part asks for a period; then the
+        shortest period and the tightest tolerance of them."""
+        seas = [part for part in self.spec.parts if isinstance(part, ww.WAVE_KINDS)]
+        if not seas or any(sea.update_period_s == 0.0 for sea in seas):
+            return 0.0, 0.0
+        return (min(sea.update_period_s for sea in seas),
+                min(ww.path_tolerance_m(sea.components_array()) for sea in seas))  # fmt: skip
+
     def update(self, t: float) -> None:
         self.extra_velocity[:] = 0.0
         self.extra_acceleration[:] = 0.0

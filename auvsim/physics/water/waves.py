@@ -37,6 +37,19 @@ INFINITE_DEPTH = math.inf
 BAND_PER_PEAK = (0.5, 5.0)
 # WMO sea-state code: its significant-wave-height band (WMO No. 306, code table 3700), each
 # mapped to the band's middle (code 9: its lower bound, 14 m).
+# The opt-in cheaper sea (`update_period_s`, docs/physics.md "The sea on a coarser time
+# grid"): the waves' hull quantities are evaluated exactly at 0, T/2 and T along the hull's
+# path at constant velocity and angular rate and interpolated quadratically between. For one
+# harmonic of encounter frequency w_e the interpolation's error is at most
+# (w_e T)^3 / (72 sqrt 3) of its amplitude (max |s (s - 1/2) (s - 1)| = 1/(12 sqrt 3) on
+# [0, 1], times the third derivative's w_e^3 T^3 / 6); a period is refused when that bound
+# exceeds UPDATE_ERROR_LIMIT at the sea's highest significant frequency (below it lies
+# SIGNIFICANT_ENERGY of the elevation variance), encountered at ENCOUNTER_SPEED_M_S (above the
+# vehicles' top speed: orbital velocity and a station's speed from the turn rate included).
+UPDATE_ERROR_LIMIT = 1e-3
+SIGNIFICANT_ENERGY = 0.99
+ENCOUNTER_SPEED_M_S = 3.0
+UPDATE_PERIOD_MAX_S = 1.0  # the TOML range; the sea's own bound is tighter
 WMO_HS_BANDS_M = {1: (0.0, 0.1), 2: (0.1, 0.5), 3: (0.5, 1.25), 4: (1.25, 2.5), 5: (2.5, 4.0),
                   6: (4.0, 6.0), 7: (6.0, 9.0), 8: (9.0, 14.0), 9: (14.0, 14.0)}  # fmt: skip
 
@@ -60,6 +73,45 @@ def wavenumber(omega: float, depth_m: float = INFINITE_DEPTH, g: float = G) -> f
     raise ArithmeticError(f"dispersion relation did not converge for w = {omega}, d = {depth_m}")
 
 
+def interpolation_error_bound(omega_e: float, period_s: float) -> float:
+    """The quadratic interpolation's largest error over one update period, as a fraction of
+    a harmonic's amplitude, for encounter frequency omega_e (rad/s)."""
+    return (omega_e * period_s) ** 3 / (72.0 * math.sqrt(3.0))
+
+
+def significant_component(rows: np.ndarray) -> tuple[float, float]:
+    """(omega, k) of the sea's highest significant frequency: the lowest component frequency
+    at or below which SIGNIFICANT_ENERGY of the elevation variance (sum of a^2) lies."""
+    order = np.argsort(rows[:, OMEGA], kind="stable")
+    energy = np.cumsum(rows[order, AMPLITUDE] ** 2)
+    i = order[min(int(np.searchsorted(energy, SIGNIFICANT_ENERGY * energy[-1])), len(order) - 1)]
+    return float(rows[i, OMEGA]), float(rows[i, K])
+
+
+def max_update_period(rows: np.ndarray) -> float:
+    """The longest update_period_s whose interpolation bound is UPDATE_ERROR_LIMIT at the
+    significant frequency encountered at ENCOUNTER_SPEED_M_S."""
+    omega, k = significant_component(rows)
+    omega_e = omega + k * ENCOUNTER_SPEED_M_S
+    return (72.0 * math.sqrt(3.0) * UPDATE_ERROR_LIMIT) ** (1.0 / 3.0) / omega_e
+
+
+def path_tolerance_m(rows: np.ndarray) -> float:
+    """How far a station may stray from the predicted path before the sea is evaluated
+    again: the phase error k delta at the significant wavenumber is UPDATE_ERROR_LIMIT."""
+    return UPDATE_ERROR_LIMIT / significant_component(rows)[1]
+
+
+def _update_period(name: str, value: float, rows: np.ndarray) -> None:
+    require_range(name, value, 0.0, UPDATE_PERIOD_MAX_S, unit="s")
+    if value > 0.0:
+        limit = max_update_period(rows)
+        require_range(name, value, 0.0, limit, unit=(
+            f"s (0: every evaluation; at most {limit:.4g} s for this sea, where the "
+            f"interpolation error bound is {UPDATE_ERROR_LIMIT:g} at its highest significant "
+            f"frequency encountered at {ENCOUNTER_SPEED_M_S:g} m/s)"))  # fmt: skip
+
+
 def _depth(name: str, value: float) -> float:
     if value == INFINITE_DEPTH:
         return value
@@ -75,6 +127,7 @@ class RegularWave:
     direction_deg: float = 0.0
     phase_deg: float = 0.0
     water_depth_m: float = INFINITE_DEPTH
+    update_period_s: float = 0.0  # 0: exact at every evaluation (see UPDATE_ERROR_LIMIT)
 
     def __post_init__(self) -> None:
         require_range("regular wave height_m", self.height_m, *HS_RANGE_M, unit="m")
@@ -82,6 +135,8 @@ class RegularWave:
         require_range("regular wave direction_deg", self.direction_deg, -360, 360, unit="deg")
         require_range("regular wave phase_deg", self.phase_deg, -360, 360, unit="deg")
         _depth("regular wave water_depth_m", self.water_depth_m)
+        _update_period("regular wave update_period_s", self.update_period_s,
+                       self.components_array())
 
     def components_array(self) -> np.ndarray:
         """The wave as one component row (see `_rows`)."""
@@ -104,6 +159,7 @@ class IrregularSea:
     components: int = 200
     seed: int = 0
     water_depth_m: float = INFINITE_DEPTH
+    update_period_s: float = 0.0  # 0: exact at every evaluation (see UPDATE_ERROR_LIMIT)
 
     def __post_init__(self) -> None:
         require_range("sea hs_m", self.hs_m, *HS_RANGE_M, unit="m")
@@ -117,6 +173,8 @@ class IrregularSea:
         require_range("sea components", self.components, *COMPONENTS_RANGE)
         check_seed("sea seed", self.seed)
         _depth("sea water_depth_m", self.water_depth_m)
+        if self.update_period_s != 0.0:  # draws the components: only when asked
+            _update_period("sea update_period_s", self.update_period_s, self.components_array())
 
     def spectrum(self, omega: np.ndarray) -> np.ndarray:
         """S(w), m^2 s/rad: DNV-RP-C205 Eqs. 3.5.5.1-3.5.5.4."""
