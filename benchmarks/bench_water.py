@@ -16,6 +16,7 @@ depend on the machine; the ratios are what to compare (issue #13's target: 1.3x)
 """
 
 import argparse
+import dataclasses
 import statistics
 import time
 
@@ -55,7 +56,20 @@ def cases(vehicle) -> dict[str, Simulation]:
         out[f"scenario {name}"] = scenario_simulation(load_scenario(name), vehicle)
     for name, water in KINDS.items():
         out[name] = Simulation(vehicle, water, dt_s=0.01)
+    # the opt-in cheaper sea (update_period_s) at the longest period its error bound allows
+    for name in ("irregular sea, 200 components", "scenario lake_40_sea"):
+        sim = out[name]
+        water = WaterSpec(tuple(at_limit(part) for part in sim.water_spec.parts))
+        out[f"{name}, update_period_s at its limit"] = Simulation(
+            vehicle, water, dt_s=0.01, disturbance=sim.layer.disturbance)
     return out
+
+
+def at_limit(part: object) -> object:
+    """A wave part with the longest update period its error bound allows; others as given."""
+    if not isinstance(part, ww.WAVE_KINDS):
+        return part
+    return dataclasses.replace(part, update_period_s=ww.max_update_period(part.components_array()))
 
 
 def cpu_per_step(m: mujoco.MjModel, d: mujoco.MjData, steps: int) -> float:

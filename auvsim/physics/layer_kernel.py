@@ -32,7 +32,15 @@ WAVE_TIME = 122
 # all NED, then the waves' values (v at the CB and the 21 sums) at three nodes 0, T/2, T
 WAVE_VALUES = 24
 WAVE_STATE = 13 + 3 * WAVE_VALUES
-SCRATCH_SIZE = WAVE_TIME + WAVE_STATE + 6 + 18
+# A reduced rule for the strips of a water smooth on the hull's scale (`smooth_rule`): its
+# node count at RULE (0: every station), then RULE_NODES rows (x, rho A dx, (rho A + m_a) dx,
+# x (rho A + m_a) dx weights)
+RULE = WAVE_TIME + WAVE_STATE + 6 + 18
+RULE_NODES = 6
+SCRATCH_SIZE = RULE + 1 + 4 * RULE_NODES
+# Smooth on the hull's scale: every varying kind is a shear (affine) or an eddy whose core
+# radius is at least this many times the farthest station's distance from the CB
+SMOOTH_RADII = 10.0
 # scalars: the displaced mass (kg), the buoyancy (N), the waves' update period T (s; 0: every
 # evaluation) and how far (m) a station may stray from the predicted path before an update
 SCALARS_SIZE = 4
@@ -96,6 +104,42 @@ PLAN_SIZE = 4
 HAS_WAVES, FIELD_VARIES, FINITE_DEPTH, AFFINE = range(PLAN_SIZE)
 # everything evaluated, station by station (the tests' reference)
 FULL_PLAN = np.array([1, 1, 1, 0], dtype=np.int64)
+
+
+def smooth_rule(kinds: np.ndarray, params: np.ndarray, stations: np.ndarray) -> np.ndarray:
+    """The reduced strip rule (RULE_NODES rows: x, then the three weights) for a water smooth
+    on the hull's scale, or an empty array. Its nodes are Gauss-Legendre's on the hull's span
+    and its weights give each station sum, sum_j w_j f(x_j), exactly for every polynomial f
+    of degree below RULE_NODES: for such a water the strip integrand a(x) - a(CB) is that
+    polynomial plus a remainder of order (x / r_c)^RULE_NODES (docs/physics.md)."""
+    n = len(stations)
+    if n <= RULE_NODES:
+        return np.zeros((0, 4))
+    x = stations[:, 0]
+    reach = float(np.abs(x).max())
+    varies = False
+    for kind, offset, _ in kinds.tolist():
+        if kind == EDDY:
+            varies = True
+            if params[offset + 1] < SMOOTH_RADII * reach:
+                return np.zeros((0, 4))
+        elif kind not in (UNIFORM, SHEAR, WAVES):
+            return np.zeros((0, 4))
+    if not varies:  # no eddy: nothing to reduce (affine or uniform)
+        return np.zeros((0, 4))
+    h = x[1] - x[0]
+    lo, hi = x[0] - h / 2, x[-1] + h / 2
+    g, _ = np.polynomial.legendre.leggauss(RULE_NODES)
+    nodes = 0.5 * (lo + hi) + 0.5 * (hi - lo) * g
+    # moments in the scaled variable x / reach (a well-conditioned Vandermonde system)
+    powers = np.arange(RULE_NODES)
+    v = (nodes[None, :] / reach) ** powers[:, None]
+    station_powers = (x[None, :] / reach) ** powers[:, None]
+    rule = np.empty((RULE_NODES, 4))
+    rule[:, 0] = nodes
+    for column, w in enumerate((stations[:, 1], stations[:, 2], x * stations[:, 2])):
+        rule[:, 1 + column] = np.linalg.solve(v, station_powers @ w)
+    return rule
 
 
 def water_plan(kinds: np.ndarray, params: np.ndarray) -> np.ndarray:
@@ -841,6 +885,25 @@ def apply_layer(
         strip[2] += wtx * b2
         strip[4] -= wtxx * b2
         strip[5] += wtxx * b1
+    elif ns > 0 and varies and scratch[RULE] > 0:
+        # smooth on the hull's scale: the reduced rule's nodes stand for the stations
+        for j in range(int(scratch[RULE])):
+            row = RULE + 1 + 4 * j
+            x = scratch[row]
+            water_point(kinds, params, t, px + x * ex, py + x * ey, pz + x * ez, False,
+                        sample, work, kind_cache, True)  # fmt: skip
+            d0 = material_acceleration(sample, vc_ned, 0) - fa0
+            d1 = -(material_acceleration(sample, vc_ned, 1) - fa1)
+            d2 = -(material_acceleration(sample, vc_ned, 2) - fa2)
+            b0 = r[0] * d0 + r[3] * d1 + r[6] * d2
+            b1 = -(r[1] * d0 + r[4] * d1 + r[7] * d2)
+            b2 = -(r[2] * d0 + r[5] * d1 + r[8] * d2)
+            wa, wt, wx = scratch[row + 1], scratch[row + 2], scratch[row + 3]
+            strip[0] += wa * b0
+            strip[1] += wt * b1
+            strip[2] += wt * b2
+            strip[4] -= wx * b2
+            strip[5] += wx * b1
     elif ns > 0 and varies:
         for j in range(ns):
             x = stations[j, 0]

@@ -31,12 +31,14 @@ from auvsim.physics.hydrodynamics import PackedTerms
 from auvsim.physics.layer_kernel import (
     KIND_CACHE,
     NO_LAYER_MESSAGE,
+    RULE,
     SCALARS_SIZE,
     SCRATCH_SIZE,
     WAVE_TIME,
     WAVE_WORK_ROWS,
     YAW_TIME,
     apply_layer,
+    smooth_rule,
     water_plan,
     wave_components,
 )  # fmt: skip
@@ -240,6 +242,9 @@ class HydrodynamicLayer:
         self._yaw = self.disturbance.rows if compiled else np.zeros((0, 3))
         self._scratch[YAW_TIME] = np.nan  # no moment computed yet
         self._scratch[WAVE_TIME] = np.nan  # no wave update made yet
+        rule = smooth_rule(water.kinds, water.params, self.stations)
+        self._scratch[RULE] = len(rule)  # 0: every station
+        self._scratch[RULE + 1 : RULE + 1 + rule.size] = rule.ravel()
         self._python_disturbance = None if compiled else self.disturbance
         self._args = (
             self._xmat, d.qvel, d.qpos, self._rudder_qpos, self._stern_qpos, d.M,

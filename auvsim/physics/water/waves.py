@@ -46,7 +46,7 @@ BAND_PER_PEAK = (0.5, 5.0)
 # exceeds UPDATE_ERROR_LIMIT at the sea's highest significant frequency (below it lies
 # SIGNIFICANT_ENERGY of the elevation variance), encountered at ENCOUNTER_SPEED_M_S (above the
 # vehicles' top speed: orbital velocity and a station's speed from the turn rate included).
-UPDATE_ERROR_LIMIT = 1e-3
+UPDATE_ERROR_LIMIT = 1e-2  # of the significant component's amplitude
 SIGNIFICANT_ENERGY = 0.99
 ENCOUNTER_SPEED_M_S = 3.0
 UPDATE_PERIOD_MAX_S = 1.0  # the TOML range; the sea's own bound is tighter
