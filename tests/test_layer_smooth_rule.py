@@ -17,7 +17,7 @@ from auvsim.physics.water.field import WaterField, WaterSpec
 from auvsim.vehicles.vehicle import load_vehicle
 
 # a hull's strip wrench differs from the full quadrature's by at most this fraction of the
-# strips' own size (measured: below 1e-8 for the 50 m core, see docs/physics.md)
+# strips' own size (measured: at most 2.5e-10 for the 50 m core, docs/physics.md)
 TOLERANCE = 1e-6
 
 
