@@ -29,10 +29,11 @@ def sailfish():
 def test_the_rule_reproduces_the_station_sums_of_polynomials(sailfish):
     stations = sailfish.stations()
     field = WaterField(WaterSpec((wk.LambOseenEddy(250.0, 50.0, 0.0, 0.0),)))
-    rule = lk.smooth_rule(field.kinds, field.params, stations)
+    rule, z_lo, z_hi, reach = lk.smooth_rule(field.kinds, field.params, stations)
+    assert (z_lo, z_hi) == (-math.inf, math.inf)  # an eddy: at any depth
     assert rule.shape == (lk.RULE_NODES, 4)
     x = stations[:, 0]
-    reach = np.abs(x).max()
+    assert reach == np.abs(x).max()
     for degree in range(lk.RULE_NODES):
         f, fr = (x / reach) ** degree, (rule[:, 0] / reach) ** degree
         for column, w in enumerate((stations[:, 1], stations[:, 2], x * stations[:, 2])):
@@ -45,21 +46,27 @@ def test_the_rule_is_taken_only_for_a_smooth_water(sailfish):
 
     def rule(*parts):
         field = WaterField(WaterSpec(parts))
-        return lk.smooth_rule(field.kinds, field.params, stations)
+        return lk.smooth_rule(field.kinds, field.params, stations)[0]
 
     big = wk.LambOseenEddy(250.0, lk.SMOOTH_RADII * reach * 1.01, 0.0, 0.0)
     small = wk.LambOseenEddy(250.0, lk.SMOOTH_RADII * reach * 0.99, 0.0, 0.0)
     assert len(rule(big)) == lk.RULE_NODES
     assert len(rule(big, CurrentSpec(0.5, 45.0), ww.RegularWave(1.0, 5.0))) == lk.RULE_NODES
     assert len(rule(small)) == 0
-    assert len(rule(big, wk.PowerLawProfile(0.5, 45.0, 100.0))) == 0  # kinked at the surface
+    assert len(rule(big, wk.TabulatedProfile(((0.0, 0.5, 0.0), (50.0, 0.2, 0.0))))) == 0
+    assert len(rule(wk.PowerLawProfile(0.5, 45.0, 100.0))) == lk.RULE_NODES
+    field = WaterField(WaterSpec((wk.PowerLawProfile(0.5, 45.0, 100.0),
+                                  wk.LogProfile(0.3, 0.0, 60.0))))  # fmt: skip
+    # a profile: only below the surface (where its depth is clipped) and away from its seabed
+    _, z_lo, z_hi, _ = lk.smooth_rule(field.kinds, field.params, stations)
+    assert (z_lo, z_hi) == (0.0, 60.0 - lk.SMOOTH_RADII * reach)
     assert len(rule(wk.LinearShear(0.5, 45.0, 0.01))) == 0  # affine: one point already
 
 
-def layer_at(vehicle, water, north, east, angles_deg, t=2.0):
+def layer_at(vehicle, water, north, east, angles_deg, t=2.0, depth=4.0):
     model = vehicle.compile()
     data = mujoco.MjData(model)
-    data.qpos[0:3] = [north, -east, -4.0]
+    data.qpos[0:3] = [north, -east, -depth]
     quat = np.zeros(4)
     mujoco.mju_euler2Quat(quat, np.radians(angles_deg), "xyz")
     data.qpos[3:7] = quat
@@ -70,6 +77,31 @@ def layer_at(vehicle, water, north, east, angles_deg, t=2.0):
                               WaterField(water), stations=vehicle.stations())  # fmt: skip
     layer._bind()
     return layer
+
+
+@pytest.mark.parametrize("depth", [0.2, 3.0, 10.0, 35.0, 41.2])
+def test_a_profile_takes_the_rule_only_away_from_the_surface_and_the_bed(sailfish, depth):
+    """A tidal power-law profile and a log profile (seabed 60 m): the rule where the hull's
+    span is below the surface and 10 reaches above the bed, within TOLERANCE of the full
+    quadrature; elsewhere (0.2 m: the span reaches the surface; 41.2 m: within 10 reaches of
+    the bed) the full quadrature itself."""
+    parts = (wk.PowerLawProfile(0.5, 45.0, 60.0, tide=wk.Tide(700.0)),
+             wk.LogProfile(0.3, 20.0, 60.0), CurrentSpec(0.3, 0.0))  # fmt: skip
+    layer = layer_at(sailfish, WaterSpec(parts), 5.0, 3.0, [4.0, -15.0, 70.0], depth=depth)
+    fast, full = strip_wrench(layer, True), strip_wrench(layer, False)
+    no_profile = strip_wrench(layer_at(sailfish, WaterSpec(parts[2:]), 5.0, 3.0,
+                                       [4.0, -15.0, 70.0], depth=depth), False)  # fmt: skip
+    scale = np.abs(full - no_profile).max()
+    assert scale > 0.0
+    reach, ez = layer._scratch[lk.RULE + 3], -layer._xmat[6]  # the axis' NED z part
+    span = reach * abs(ez)
+    inside = depth - span > 0.0 and depth + span <= 60.0 - lk.SMOOTH_RADII * reach
+    assert inside == (depth in (3.0, 10.0, 35.0))
+    if inside:
+        assert np.abs(fast - full).max() <= TOLERANCE * scale
+        assert not np.array_equal(fast, full)  # the rule was taken
+    else:
+        assert np.array_equal(fast, full)
 
 
 def strip_wrench(layer, with_rule: bool) -> np.ndarray:

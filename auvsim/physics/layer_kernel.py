@@ -33,13 +33,17 @@ WAVE_TIME = 122
 WAVE_VALUES = 24
 WAVE_STATE = 13 + 3 * WAVE_VALUES
 # A reduced rule for the strips of a water smooth on the hull's scale (`smooth_rule`): its
-# node count at RULE (0: every station), then RULE_NODES rows (x, rho A dx, (rho A + m_a) dx,
-# x (rho A + m_a) dx weights)
+# node count at RULE (0: every station), the depths (NED z) between which the hull's span must
+# lie for it, the farthest station's distance from the CB, then RULE_NODES rows (x, then the
+# weights rho A dx, (rho A + m_a) dx, x (rho A + m_a) dx)
 RULE = WAVE_TIME + WAVE_STATE + 6 + 18
 RULE_NODES = 6
-SCRATCH_SIZE = RULE + 1 + 4 * RULE_NODES
-# Smooth on the hull's scale: every varying kind is a shear (affine) or an eddy whose core
-# radius is at least this many times the farthest station's distance from the CB
+RULE_ROWS = RULE + 4
+SCRATCH_SIZE = RULE_ROWS + 4 * RULE_NODES
+# Smooth on the hull's scale: every varying kind is a shear (affine), an eddy whose core
+# radius, or a power-law or log profile whose height above its seabed, is at least this many
+# times the farthest station's distance from the CB (a profile only while the whole hull is
+# below the surface, where its depth is clipped)
 SMOOTH_RADII = 10.0
 # scalars: the displaced mass (kg), the buoyancy (N), the waves' update period T (s; 0: every
 # evaluation) and how far (m) a station may stray from the predicted path before an update
@@ -106,27 +110,36 @@ HAS_WAVES, FIELD_VARIES, FINITE_DEPTH, AFFINE = range(PLAN_SIZE)
 FULL_PLAN = np.array([1, 1, 1, 0], dtype=np.int64)
 
 
-def smooth_rule(kinds: np.ndarray, params: np.ndarray, stations: np.ndarray) -> np.ndarray:
-    """The reduced strip rule (RULE_NODES rows: x, then the three weights) for a water smooth
-    on the hull's scale, or an empty array. Its nodes are Gauss-Legendre's on the hull's span
-    and its weights give each station sum, sum_j w_j f(x_j), exactly for every polynomial f
-    of degree below RULE_NODES: for such a water the strip integrand a(x) - a(CB) is that
-    polynomial plus a remainder of order (x / r_c)^RULE_NODES (docs/physics.md)."""
+def smooth_rule(
+    kinds: np.ndarray, params: np.ndarray, stations: np.ndarray
+) -> tuple[np.ndarray, float, float, float]:
+    """(rule, z_lo, z_hi, reach): the reduced strip rule (RULE_NODES rows: x, then the three
+    weights) for a water smooth on the hull's scale (an empty array if it is not), to be
+    taken while the hull's span lies in depth (z_lo, z_hi], and the farthest station's
+    distance from the CB. Its nodes are Gauss-Legendre's on the hull's span and its weights
+    give each station sum, sum_j w_j f(x_j), exactly for every polynomial f of degree below
+    RULE_NODES: for such a water the strip integrand a(x) - a(CB) is that polynomial plus a
+    remainder of order (reach / scale)^RULE_NODES (docs/physics.md)."""
+    none = np.zeros((0, 4)), 0.0, 0.0, 0.0
     n = len(stations)
     if n <= RULE_NODES:
-        return np.zeros((0, 4))
+        return none
     x = stations[:, 0]
     reach = float(np.abs(x).max())
-    varies = False
+    varies, z_lo, z_hi = False, -math.inf, math.inf
     for kind, offset, _ in kinds.tolist():
         if kind == EDDY:
             varies = True
             if params[offset + 1] < SMOOTH_RADII * reach:
-                return np.zeros((0, 4))
+                return none
+        elif kind in (POWER_LAW, LOG_PROFILE):
+            # analytic in depth below the surface (z > 0) and away from the seabed
+            varies, z_lo = True, 0.0
+            z_hi = min(z_hi, params[offset + 3] - SMOOTH_RADII * reach)
         elif kind not in (UNIFORM, SHEAR, WAVES):
-            return np.zeros((0, 4))
-    if not varies:  # no eddy: nothing to reduce (affine or uniform)
-        return np.zeros((0, 4))
+            return none
+    if not varies:  # nothing to reduce (affine or uniform)
+        return none
     h = x[1] - x[0]
     lo, hi = x[0] - h / 2, x[-1] + h / 2
     g, _ = np.polynomial.legendre.leggauss(RULE_NODES)
@@ -139,7 +152,7 @@ def smooth_rule(kinds: np.ndarray, params: np.ndarray, stations: np.ndarray) -> 
     rule[:, 0] = nodes
     for column, w in enumerate((stations[:, 1], stations[:, 2], x * stations[:, 2])):
         rule[:, 1 + column] = np.linalg.solve(v, station_powers @ w)
-    return rule
+    return rule, z_lo, z_hi, reach
 
 
 def water_plan(kinds: np.ndarray, params: np.ndarray) -> np.ndarray:
@@ -885,10 +898,13 @@ def apply_layer(
         strip[2] += wtx * b2
         strip[4] -= wtxx * b2
         strip[5] += wtxx * b1
-    elif ns > 0 and varies and scratch[RULE] > 0:
+    elif ns > 0 and varies and scratch[RULE] > 0 and (
+        scratch[RULE + 1] < pz - scratch[RULE + 3] * abs(ez)
+        and pz + scratch[RULE + 3] * abs(ez) <= scratch[RULE + 2]
+    ):
         # smooth on the hull's scale: the reduced rule's nodes stand for the stations
         for j in range(int(scratch[RULE])):
-            row = RULE + 1 + 4 * j
+            row = RULE_ROWS + 4 * j
             x = scratch[row]
             water_point(kinds, params, t, px + x * ex, py + x * ey, pz + x * ez, False,
                         sample, work, kind_cache, True)  # fmt: skip

@@ -32,6 +32,7 @@ from auvsim.physics.layer_kernel import (
     KIND_CACHE,
     NO_LAYER_MESSAGE,
     RULE,
+    RULE_ROWS,
     SCALARS_SIZE,
     SCRATCH_SIZE,
     WAVE_TIME,
@@ -242,9 +243,9 @@ class HydrodynamicLayer:
         self._yaw = self.disturbance.rows if compiled else np.zeros((0, 3))
         self._scratch[YAW_TIME] = np.nan  # no moment computed yet
         self._scratch[WAVE_TIME] = np.nan  # no wave update made yet
-        rule = smooth_rule(water.kinds, water.params, self.stations)
-        self._scratch[RULE] = len(rule)  # 0: every station
-        self._scratch[RULE + 1 : RULE + 1 + rule.size] = rule.ravel()
+        rule, z_lo, z_hi, reach = smooth_rule(water.kinds, water.params, self.stations)
+        self._scratch[RULE : RULE_ROWS] = len(rule), z_lo, z_hi, reach  # count 0: every station
+        self._scratch[RULE_ROWS : RULE_ROWS + rule.size] = rule.ravel()
         self._python_disturbance = None if compiled else self.disturbance
         self._args = (
             self._xmat, d.qvel, d.qpos, self._rudder_qpos, self._stern_qpos, d.M,
