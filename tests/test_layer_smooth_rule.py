@@ -13,7 +13,9 @@ from auvsim.physics.currents import CurrentSpec
 from auvsim.physics.plugin import HydrodynamicLayer
 from auvsim.physics.water import kinds as wk
 from auvsim.physics.water import waves as ww
+from auvsim.physics.water.example_grid import PATH
 from auvsim.physics.water.field import WaterField, WaterSpec
+from auvsim.physics.water.gridded import load_grid
 from auvsim.vehicles.vehicle import load_vehicle
 
 # a hull's strip wrench differs from the full quadrature's by at most this fraction of the
@@ -33,7 +35,8 @@ def test_the_rule_reproduces_the_station_sums_of_polynomials(sailfish):
     assert (z_lo, z_hi) == (-math.inf, math.inf)  # an eddy: at any depth
     assert rule.shape == (lk.RULE_NODES, 4)
     x = stations[:, 0]
-    assert reach == np.abs(x).max()
+    h = x[1] - x[0]
+    assert reach == max(abs(x[0] - h / 2), abs(x[-1] + h / 2))  # the strips' farthest end
     for degree in range(lk.RULE_NODES):
         f, fr = (x / reach) ** degree, (rule[:, 0] / reach) ** degree
         for column, w in enumerate((stations[:, 1], stations[:, 2], x * stations[:, 2])):
@@ -42,7 +45,8 @@ def test_the_rule_reproduces_the_station_sums_of_polynomials(sailfish):
 
 def test_the_rule_is_taken_only_for_a_smooth_water(sailfish):
     stations = sailfish.stations()
-    reach = np.abs(stations[:, 0]).max()
+    h = stations[1, 0] - stations[0, 0]
+    reach = max(abs(stations[0, 0] - h / 2), abs(stations[-1, 0] + h / 2))
 
     def rule(*parts):
         field = WaterField(WaterSpec(parts))
@@ -131,3 +135,27 @@ def test_the_rule_gives_the_full_quadratures_strip_wrench(sailfish, distance, wa
         scale = np.abs(full - no_eddy).max()  # the eddy's own strips
         assert scale > 0.0
         assert np.abs(fast - full).max() <= TOLERANCE * scale
+
+
+@pytest.mark.parametrize(("north", "east", "depth", "inside"), [
+    (-145.0, -125.0, 10.0, True),  # mid-cell on every axis
+    (-105.0, 35.0, 30.0, True),
+    (-150.0, -120.0, 10.0, False),  # on a north and an east cell face
+    (-145.0, -125.0, 20.0, False),  # on a depth face
+    (-145.0, -125.0, 80.0, True),  # below the grid (held) and mid-cell across
+])  # fmt: skip
+def test_a_grid_takes_the_rule_only_within_one_cell(sailfish, north, east, depth, inside):
+    """Within one cell of each axis the grid's a(x) along the hull is a polynomial of degree
+    5 (multilinear in three coordinates, each affine in x; G v adds the degrees of G and v),
+    which the six-node rule integrates exactly: the full quadrature's strip wrench to 1e-12.
+    Across a face the full quadrature itself is taken."""
+    water = WaterSpec((load_grid(PATH), CurrentSpec(0.2, 30.0)))
+    layer = layer_at(sailfish, water, north, east, [4.0, -15.0, 70.0], t=45.0, depth=depth)
+    fast, full = strip_wrench(layer, True), strip_wrench(layer, False)
+    scale = np.abs(full).max()
+    assert scale > 0.0
+    if inside:
+        assert np.abs(fast - full).max() <= 1e-12 * scale
+        assert not np.array_equal(fast, full)  # the rule was taken
+    else:
+        assert np.array_equal(fast, full)

@@ -34,7 +34,7 @@ WAVE_VALUES = 24
 WAVE_STATE = 13 + 3 * WAVE_VALUES
 # A reduced rule for the strips of a water smooth on the hull's scale (`smooth_rule`): its
 # node count at RULE (0: every station), the depths (NED z) between which the hull's span must
-# lie for it, the farthest station's distance from the CB, then RULE_NODES rows (x, then the
+# lie for it, the reach (the farthest strip end from the CB), then RULE_NODES rows (x, then the
 # weights rho A dx, (rho A + m_a) dx, x (rho A + m_a) dx)
 RULE = WAVE_TIME + WAVE_STATE + 6 + 18
 RULE_NODES = 6
@@ -42,8 +42,10 @@ RULE_ROWS = RULE + 4
 SCRATCH_SIZE = RULE_ROWS + 4 * RULE_NODES
 # Smooth on the hull's scale: every varying kind is a shear (affine), an eddy whose core
 # radius, or a power-law or log profile whose height above its seabed, is at least this many
-# times the farthest station's distance from the CB (a profile only while the whole hull is
-# below the surface, where its depth is clipped)
+# times the reach (the farthest of the strips' ends from the CB; a profile only while the
+# whole hull is below the surface, where its depth is clipped), or a grid while the hull lies
+# in one cell of each axis (there a(x) is a polynomial of degree 5 along the hull, which the
+# rule integrates exactly)
 SMOOTH_RADII = 10.0
 # scalars: the displaced mass (kg), the buoyancy (N), the waves' update period T (s; 0: every
 # evaluation) and how far (m) a station may stray from the predicted path before an update
@@ -106,7 +108,8 @@ WAVE_WORK_ROWS = 20
 # one point stands for the stations.
 PLAN_SIZE = 4
 HAS_WAVES, FIELD_VARIES, FINITE_DEPTH, AFFINE = range(PLAN_SIZE)
-# everything evaluated, station by station (the tests' reference)
+# everything evaluated, station by station (the tests' reference; the reduced strip rule for a
+# smooth water, `smooth_rule`, is the layer's scratch's: scratch[RULE] = 0 switches it off)
 FULL_PLAN = np.array([1, 1, 1, 0], dtype=np.int64)
 
 
@@ -115,17 +118,20 @@ def smooth_rule(
 ) -> tuple[np.ndarray, float, float, float]:
     """(rule, z_lo, z_hi, reach): the reduced strip rule (RULE_NODES rows: x, then the three
     weights) for a water smooth on the hull's scale (an empty array if it is not), to be
-    taken while the hull's span lies in depth (z_lo, z_hi], and the farthest station's
-    distance from the CB. Its nodes are Gauss-Legendre's on the hull's span and its weights
-    give each station sum, sum_j w_j f(x_j), exactly for every polynomial f of degree below
-    RULE_NODES: for such a water the strip integrand a(x) - a(CB) is that polynomial plus a
-    remainder of order (reach / scale)^RULE_NODES (docs/physics.md)."""
+    taken while the hull's span lies in depth (z_lo, z_hi] (and, for a grid, in one cell
+    of each axis: `_rule_applies`), and the reach (the farthest strip end from the CB).
+    Its nodes are Gauss-Legendre's on the hull's span and its weights give each station
+    sum, sum_j w_j f(x_j), exactly for every polynomial f of degree below RULE_NODES: for
+    such a water the strip integrand a(x) - a(CB) is that polynomial plus a remainder of
+    order (reach / scale)^RULE_NODES (docs/physics.md)."""
     none = np.zeros((0, 4)), 0.0, 0.0, 0.0
     n = len(stations)
     if n <= RULE_NODES:
         return none
     x = stations[:, 0]
-    reach = float(np.abs(x).max())
+    h = x[1] - x[0]
+    lo, hi = x[0] - h / 2, x[-1] + h / 2  # the strips' span: the nodes and stations lie in it
+    reach = max(abs(lo), abs(hi))
     varies, z_lo, z_hi = False, -math.inf, math.inf
     for kind, offset, _ in kinds.tolist():
         if kind == EDDY:
@@ -136,12 +142,12 @@ def smooth_rule(
             # analytic in depth below the surface (z > 0) and away from the seabed
             varies, z_lo = True, 0.0
             z_hi = min(z_hi, params[offset + 3] - SMOOTH_RADII * reach)
+        elif kind == GRID:
+            varies = True  # checked at each evaluation (`_rule_applies`)
         elif kind not in (UNIFORM, SHEAR, WAVES):
             return none
     if not varies:  # nothing to reduce (affine or uniform)
         return none
-    h = x[1] - x[0]
-    lo, hi = x[0] - h / 2, x[-1] + h / 2
     g, _ = np.polynomial.legendre.leggauss(RULE_NODES)
     nodes = 0.5 * (lo + hi) + 0.5 * (hi - lo) * g
     # moments in the scaled variable x / reach (a well-conditioned Vandermonde system)
@@ -309,6 +315,39 @@ def _cell(p, start, n, value):
             hi = mid
     h = p[start + lo + 1] - p[start + lo]
     return lo, (value - p[start + lo]) / h, 1.0 / h
+
+
+@numba.njit(cache=True, fastmath=False)
+def _one_cell(p, start, n, a, b):
+    """Whether a and b lie in one closed cell of the increasing axis p[start:start+n], or
+    both beyond the same end (where the grid is held)."""
+    lo, hi = min(a, b), max(a, b)
+    if n == 1 or hi <= p[start] or lo >= p[start + n - 1]:
+        return True
+    i, _, _ = _cell(p, start, n, lo)
+    return p[start + i] <= lo and hi <= p[start + i + 1]
+
+
+@numba.njit(cache=True, fastmath=False)
+def _rule_applies(kinds, p, scratch, x0, y0, z0, ex, ey, ez):
+    """Whether the reduced strip rule (`smooth_rule`, kept in scratch) holds for the hull's
+    span at the CB (x0, y0, z0) along the axis e: its depth window, and one cell per axis of
+    every grid."""
+    reach = scratch[RULE + 3]
+    if not (scratch[RULE + 1] < z0 - reach * abs(ez) and z0 + reach * abs(ez) <= scratch[RULE + 2]):
+        return False
+    for row in range(kinds.shape[0]):
+        if kinds[row, 0] != GRID:
+            continue
+        o = kinds[row, 1]
+        nt, nz, nn, ne = int(p[o]), int(p[o + 1]), int(p[o + 2]), int(p[o + 3])
+        az, an = o + 4 + nt, o + 4 + nt + nz
+        ae = an + nn
+        if not (_one_cell(p, az, nz, z0 - reach * ez, z0 + reach * ez)
+                and _one_cell(p, an, nn, x0 - reach * ex, x0 + reach * ex)
+                and _one_cell(p, ae, ne, y0 - reach * ey, y0 + reach * ey)):  # fmt: skip
+            return False
+    return True
 
 
 @numba.njit(cache=True, fastmath=False)
@@ -898,9 +937,8 @@ def apply_layer(
         strip[2] += wtx * b2
         strip[4] -= wtxx * b2
         strip[5] += wtxx * b1
-    elif ns > 0 and varies and scratch[RULE] > 0 and (
-        scratch[RULE + 1] < pz - scratch[RULE + 3] * abs(ez)
-        and pz + scratch[RULE + 3] * abs(ez) <= scratch[RULE + 2]
+    elif ns > 0 and varies and scratch[RULE] > 0 and _rule_applies(
+        kinds, params, scratch, px, py, pz, ex, ey, ez
     ):
         # smooth on the hull's scale: the reduced rule's nodes stand for the stations
         for j in range(int(scratch[RULE])):
