@@ -488,6 +488,17 @@ def material_acceleration(sample, extra_v, i):
 
 
 @numba.njit(cache=True, fastmath=False)
+def _body_difference(sample, extra_v, fa0, fa1, fa2, r):
+    """The body FRD components of the material acceleration at a sample (NED) less the CB's
+    (fa0, fa1, fa2); r the body-to-world rotation (MuJoCo NWU/FLU)."""
+    d0 = material_acceleration(sample, extra_v, 0) - fa0
+    d1 = -(material_acceleration(sample, extra_v, 1) - fa1)
+    d2 = -(material_acceleration(sample, extra_v, 2) - fa2)
+    return (r[0] * d0 + r[3] * d1 + r[6] * d2, -(r[1] * d0 + r[4] * d1 + r[7] * d2),
+            -(r[2] * d0 + r[5] * d1 + r[8] * d2))  # fmt: skip
+
+
+@numba.njit(cache=True, fastmath=False)
 def waves_on_hull(kinds, p, t, x0, y0, z0, ex, ey, ez, stations, finite_depth, out, sums, work):
     """The waves at the CB (x0, y0, z0) and along the hull: adds their v to out[0:3] and their
     dv/dt to out[12:15] (as water_point's `_waves`), puts that dv/dt in sums[9:12] too, and in
@@ -920,12 +931,7 @@ def apply_layer(
         # v and dv/dt affine in space, G constant: a(x) - a(CB) = x (a(CB + e) - a(CB))
         water_point(kinds, params, t, px + ex, py + ey, pz + ez, False, sample, work,
                     kind_cache, True)  # fmt: skip
-        d0 = material_acceleration(sample, vc_ned, 0) - fa0
-        d1 = -(material_acceleration(sample, vc_ned, 1) - fa1)
-        d2 = -(material_acceleration(sample, vc_ned, 2) - fa2)
-        b0 = r[0] * d0 + r[3] * d1 + r[6] * d2
-        b1 = -(r[1] * d0 + r[4] * d1 + r[7] * d2)
-        b2 = -(r[2] * d0 + r[5] * d1 + r[8] * d2)
+        b0, b1, b2 = _body_difference(sample, vc_ned, fa0, fa1, fa2, r)
         wax = wtx = wtxx = 0.0
         for j in range(ns):
             x, wa, wt = stations[j, 0], stations[j, 1], stations[j, 2]
@@ -946,12 +952,7 @@ def apply_layer(
             x = scratch[row]
             water_point(kinds, params, t, px + x * ex, py + x * ey, pz + x * ez, False,
                         sample, work, kind_cache, True)  # fmt: skip
-            d0 = material_acceleration(sample, vc_ned, 0) - fa0
-            d1 = -(material_acceleration(sample, vc_ned, 1) - fa1)
-            d2 = -(material_acceleration(sample, vc_ned, 2) - fa2)
-            b0 = r[0] * d0 + r[3] * d1 + r[6] * d2
-            b1 = -(r[1] * d0 + r[4] * d1 + r[7] * d2)
-            b2 = -(r[2] * d0 + r[5] * d1 + r[8] * d2)
+            b0, b1, b2 = _body_difference(sample, vc_ned, fa0, fa1, fa2, r)
             wa, wt, wx = scratch[row + 1], scratch[row + 2], scratch[row + 3]
             strip[0] += wa * b0
             strip[1] += wt * b1
