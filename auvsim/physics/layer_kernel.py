@@ -23,9 +23,33 @@ from numba.extending import intrinsic
 MAX_FACTORS = 4
 # apply_layer's work space: 6 floats, the wrench f (6), the 6x6 block (36), a water sample
 # (18), a kind's sample (15), the strip wrench (6), the waves' station sums (12), the time and
-# value of the last wave yaw moment (2; the time NaN until the first)
-SCRATCH_SIZE = 122
+# value of the last wave yaw moment (2; the time NaN until the first), then the sea on a
+# coarser time grid (`waves_interpolated`: WAVE_STATE floats from WAVE_TIME, then the hull's
+# velocity and angular velocity in NED (6) and a wave sample's work space (18))
 YAW_TIME = 99
+WAVE_TIME = 122
+# the update's time, the CB (3), its velocity (3), the hull axis (3) and angular velocity (3),
+# all NED, then the waves' values (v at the CB and the 21 sums) at three nodes 0, T/2, T
+WAVE_VALUES = 24
+WAVE_STATE = 13 + 3 * WAVE_VALUES
+# A reduced rule for the strips of a water smooth on the hull's scale (`smooth_rule`): its
+# node count at RULE (0: every station), the depths (NED z) between which the hull's span must
+# lie for it, the reach (the farthest strip end from the CB), then RULE_NODES rows (x, then the
+# weights rho A dx, (rho A + m_a) dx, x (rho A + m_a) dx)
+RULE = WAVE_TIME + WAVE_STATE + 6 + 18
+RULE_NODES = 6
+RULE_ROWS = RULE + 4
+SCRATCH_SIZE = RULE_ROWS + 4 * RULE_NODES
+# Smooth on the hull's scale: every varying kind is a shear (affine), an eddy whose core
+# radius, or a power-law or log profile whose height above its seabed, is at least this many
+# times the reach (the farthest of the strips' ends from the CB; a profile only while the
+# whole hull is below the surface, where its depth is clipped), or a grid while the hull lies
+# in one cell of each axis (there a(x) is a polynomial of degree 5 along the hull, which the
+# rule integrates exactly)
+SMOOTH_RADII = 10.0
+# scalars: the displaced mass (kg), the buoyancy (N), the waves' update period T (s; 0: every
+# evaluation) and how far (m) a station may stray from the predicted path before an update
+SCALARS_SIZE = 4
 MAX_LAYERS = 64  # rows of native_callback's table
 # One table row: the MjData's address, then the kernel's arguments (array addresses and sizes).
 FIELDS = (
@@ -84,8 +108,57 @@ WAVE_WORK_ROWS = 20
 # one point stands for the stations.
 PLAN_SIZE = 4
 HAS_WAVES, FIELD_VARIES, FINITE_DEPTH, AFFINE = range(PLAN_SIZE)
-# everything evaluated, station by station (the tests' reference)
+# everything evaluated, station by station (the tests' reference; the reduced strip rule for a
+# smooth water, `smooth_rule`, is the layer's scratch's: scratch[RULE] = 0 switches it off)
 FULL_PLAN = np.array([1, 1, 1, 0], dtype=np.int64)
+
+
+def smooth_rule(
+    kinds: np.ndarray, params: np.ndarray, stations: np.ndarray
+) -> tuple[np.ndarray, float, float, float]:
+    """(rule, z_lo, z_hi, reach): the reduced strip rule (RULE_NODES rows: x, then the three
+    weights) for a water smooth on the hull's scale (an empty array if it is not), to be
+    taken while the hull's span lies in depth (z_lo, z_hi] (and, for a grid, in one cell
+    of each axis: `_rule_applies`), and the reach (the farthest strip end from the CB).
+    Its nodes are Gauss-Legendre's on the hull's span and its weights give each station
+    sum, sum_j w_j f(x_j), exactly for every polynomial f of degree below RULE_NODES: for
+    such a water the strip integrand a(x) - a(CB) is that polynomial plus a remainder of
+    order (reach / scale)^RULE_NODES (docs/physics.md)."""
+    none = np.zeros((0, 4)), 0.0, 0.0, 0.0
+    n = len(stations)
+    if n <= RULE_NODES:
+        return none
+    x = stations[:, 0]
+    h = x[1] - x[0]
+    lo, hi = x[0] - h / 2, x[-1] + h / 2  # the strips' span: the nodes and stations lie in it
+    reach = max(abs(lo), abs(hi))
+    varies, z_lo, z_hi = False, -math.inf, math.inf
+    for kind, offset, _ in kinds.tolist():
+        if kind == EDDY:
+            varies = True
+            if params[offset + 1] < SMOOTH_RADII * reach:
+                return none
+        elif kind in (POWER_LAW, LOG_PROFILE):
+            # analytic in depth below the surface (z > 0) and away from the seabed
+            varies, z_lo = True, 0.0
+            z_hi = min(z_hi, params[offset + 3] - SMOOTH_RADII * reach)
+        elif kind == GRID:
+            varies = True  # checked at each evaluation (`_rule_applies`)
+        elif kind not in (UNIFORM, SHEAR, WAVES):
+            return none
+    if not varies:  # nothing to reduce (affine or uniform)
+        return none
+    g, _ = np.polynomial.legendre.leggauss(RULE_NODES)
+    nodes = 0.5 * (lo + hi) + 0.5 * (hi - lo) * g
+    # moments in the scaled variable x / reach (a well-conditioned Vandermonde system)
+    powers = np.arange(RULE_NODES)
+    v = (nodes[None, :] / reach) ** powers[:, None]
+    station_powers = (x[None, :] / reach) ** powers[:, None]
+    rule = np.empty((RULE_NODES, 4))
+    rule[:, 0] = nodes
+    for column, w in enumerate((stations[:, 1], stations[:, 2], x * stations[:, 2])):
+        rule[:, 1 + column] = np.linalg.solve(v, station_powers @ w)
+    return rule, z_lo, z_hi, reach
 
 
 def water_plan(kinds: np.ndarray, params: np.ndarray) -> np.ndarray:
@@ -245,6 +318,39 @@ def _cell(p, start, n, value):
 
 
 @numba.njit(cache=True, fastmath=False)
+def _one_cell(p, start, n, a, b):
+    """Whether a and b lie in one closed cell of the increasing axis p[start:start+n], or
+    both beyond the same end (where the grid is held)."""
+    lo, hi = min(a, b), max(a, b)
+    if n == 1 or hi <= p[start] or lo >= p[start + n - 1]:
+        return True
+    i, _, _ = _cell(p, start, n, lo)
+    return p[start + i] <= lo and hi <= p[start + i + 1]
+
+
+@numba.njit(cache=True, fastmath=False)
+def _rule_applies(kinds, p, scratch, x0, y0, z0, ex, ey, ez):
+    """Whether the reduced strip rule (`smooth_rule`, kept in scratch) holds for the hull's
+    span at the CB (x0, y0, z0) along the axis e: its depth window, and one cell per axis of
+    every grid."""
+    reach = scratch[RULE + 3]
+    if not (scratch[RULE + 1] < z0 - reach * abs(ez) and z0 + reach * abs(ez) <= scratch[RULE + 2]):
+        return False
+    for row in range(kinds.shape[0]):
+        if kinds[row, 0] != GRID:
+            continue
+        o = kinds[row, 1]
+        nt, nz, nn, ne = int(p[o]), int(p[o + 1]), int(p[o + 2]), int(p[o + 3])
+        az, an = o + 4 + nt, o + 4 + nt + nz
+        ae = an + nn
+        if not (_one_cell(p, az, nz, z0 - reach * ez, z0 + reach * ez)
+                and _one_cell(p, an, nn, x0 - reach * ex, x0 + reach * ex)
+                and _one_cell(p, ae, ne, y0 - reach * ey, y0 + reach * ey)):  # fmt: skip
+            return False
+    return True
+
+
+@numba.njit(cache=True, fastmath=False)
 def _grid(p, o, it, st, ht, x, y, z, k):
     """params nt, nz, nn, ne, the axes (time, depth, north, east), then u_north and u_east
     (nt, nz, nn, ne), C order: quadrilinear interpolation, held beyond the grid; (it, st, ht)
@@ -382,6 +488,17 @@ def material_acceleration(sample, extra_v, i):
 
 
 @numba.njit(cache=True, fastmath=False)
+def _body_difference(sample, extra_v, fa0, fa1, fa2, r):
+    """The body FRD components of the material acceleration at a sample (NED) less the CB's
+    (fa0, fa1, fa2); r the body-to-world rotation (MuJoCo NWU/FLU)."""
+    d0 = material_acceleration(sample, extra_v, 0) - fa0
+    d1 = -(material_acceleration(sample, extra_v, 1) - fa1)
+    d2 = -(material_acceleration(sample, extra_v, 2) - fa2)
+    return (r[0] * d0 + r[3] * d1 + r[6] * d2, -(r[1] * d0 + r[4] * d1 + r[7] * d2),
+            -(r[2] * d0 + r[5] * d1 + r[8] * d2))  # fmt: skip
+
+
+@numba.njit(cache=True, fastmath=False)
 def waves_on_hull(kinds, p, t, x0, y0, z0, ex, ey, ez, stations, finite_depth, out, sums, work):
     """The waves at the CB (x0, y0, z0) and along the hull: adds their v to out[0:3] and their
     dv/dt to out[12:15] (as water_point's `_waves`), puts that dv/dt in sums[9:12] too, and in
@@ -462,6 +579,81 @@ def waves_on_hull(kinds, p, t, x0, y0, z0, ex, ey, ez, stations, finite_depth, o
             c_ += 1
     if n > 0:
         _station_sums(kinds, p, stations, finite_depth, c_, sums, work)
+    for i in range(3):
+        out[12 + i] += sums[9 + i]
+
+
+@numba.njit(cache=True, fastmath=False)
+def _rotated(ex, ey, ez, w0, w1, w2, tau):
+    """The axis e turned by the angular velocity w (NED) for tau seconds (Rodrigues)."""
+    rate = math.sqrt(w0 * w0 + w1 * w1 + w2 * w2)
+    if rate == 0.0:
+        return ex, ey, ez
+    n0, n1, n2 = w0 / rate, w1 / rate, w2 / rate
+    c, s = math.cos(rate * tau), math.sin(rate * tau)
+    d = (n0 * ex + n1 * ey + n2 * ez) * (1.0 - c)
+    return (ex * c + (n1 * ez - n2 * ey) * s + n0 * d,
+            ey * c + (n2 * ex - n0 * ez) * s + n1 * d,
+            ez * c + (n0 * ey - n1 * ex) * s + n2 * d)  # fmt: skip
+
+
+@numba.njit(cache=True, fastmath=False)
+def _wave_node(kinds, p, t, x0, y0, z0, ex, ey, ez, stations, finite_depth, sums, work, tmp,
+               node):  # fmt: skip
+    """waves_on_hull's values (v at the CB, then sums) into node (WAVE_VALUES)."""
+    for i in range(18):
+        tmp[i] = 0.0
+    waves_on_hull(kinds, p, t, x0, y0, z0, ex, ey, ez, stations, finite_depth, tmp, sums, work)
+    for i in range(3):
+        node[i] = tmp[i]
+    for i in range(21):
+        node[3 + i] = sums[i]
+
+
+@numba.njit(cache=True, fastmath=False)
+def waves_interpolated(kinds, p, t, period, tolerance, x0, y0, z0, ex, ey, ez, v_ned, w_ned,
+                       stations, finite_depth, out, sums, work, state, tmp):  # fmt: skip
+    """waves_on_hull on a coarser time grid (the opt-in `update_period_s`, docs/physics.md):
+    the same outputs, from a quadratic in time through three exact evaluations at 0, T/2 and
+    T along the path the hull would follow at its present velocity v_ned and angular
+    velocity w_ned (NED), made at an update. An update is made when t leaves [t_u, t_u + T]
+    or a station has strayed more than tolerance (m) from that path (a reset, a
+    manoeuvre): then the first node is this evaluation's own exact result. state
+    (WAVE_STATE): the update's time (NaN: none yet), path and nodes; tmp: 18 floats."""
+    n = stations.shape[0]
+    reach = max(abs(stations[0, 0]), abs(stations[n - 1, 0])) if n > 0 else 0.0
+    tau = t - state[0]
+    fresh = not (0.0 <= tau <= period)  # also when state[0] is NaN
+    if not fresh:
+        px = state[1] + state[4] * tau
+        py = state[2] + state[5] * tau
+        pz = state[3] + state[6] * tau
+        qx, qy, qz = _rotated(state[7], state[8], state[9], state[10], state[11], state[12],
+                              tau)  # fmt: skip
+        stray = math.sqrt((x0 - px) ** 2 + (y0 - py) ** 2 + (z0 - pz) ** 2) + reach * math.sqrt(
+            (ex - qx) ** 2 + (ey - qy) ** 2 + (ez - qz) ** 2)
+        fresh = stray > tolerance
+    if fresh:
+        tau = 0.0
+        state[0], state[1], state[2], state[3] = t, x0, y0, z0
+        state[4], state[5], state[6] = v_ned[0], v_ned[1], v_ned[2]
+        state[7], state[8], state[9] = ex, ey, ez
+        state[10], state[11], state[12] = w_ned[0], w_ned[1], w_ned[2]
+        for node in range(3):
+            dt = 0.5 * period * node
+            qx, qy, qz = _rotated(ex, ey, ez, w_ned[0], w_ned[1], w_ned[2], dt)
+            first = 13 + WAVE_VALUES * node
+            _wave_node(kinds, p, t + dt, x0 + v_ned[0] * dt, y0 + v_ned[1] * dt,
+                       z0 + v_ned[2] * dt, qx, qy, qz, stations, finite_depth, sums, work,
+                       tmp, state[first:first + WAVE_VALUES])  # fmt: skip
+    # Lagrange's quadratic through s = 0, 1/2, 1
+    s = tau / period
+    l0, l1, l2 = (2.0 * s - 1.0) * (s - 1.0), 4.0 * s * (1.0 - s), s * (2.0 * s - 1.0)
+    a, b, c = 13, 13 + WAVE_VALUES, 13 + 2 * WAVE_VALUES
+    for i in range(3):
+        out[i] += l0 * state[a + i] + l1 * state[b + i] + l2 * state[c + i]
+    for i in range(21):
+        sums[i] = l0 * state[a + 3 + i] + l1 * state[b + 3 + i] + l2 * state[c + 3 + i]
     for i in range(3):
         out[12 + i] += sums[9 + i]
 
@@ -628,8 +820,9 @@ def apply_layer(
     nu_r, wrench. The water: the packed field (kinds, params) plus a uniform vc_ned, ac_ned
     (a Gauss-Markov current, evaluated in Python); plan (`water_plan`) says which parts the
     water needs (FULL_PLAN evaluates all, to the same result: to the bit but for an affine
-    field, within rounding). scalars = [displaced mass (kg),
-    buoyancy (N)]; stations (n, 3): x forward of the CB, axial weight rho A dx, transverse weight
+    field, within rounding). scalars (SCALARS_SIZE) = [displaced mass (kg), buoyancy (N),
+    the waves' update period (s; 0: exact at every evaluation), its path tolerance (m)];
+    stations (n, 3): x forward of the CB, axial weight rho A dx, transverse weight
     (rho A + m_a) dx, equally spaced; scratch (SCRATCH_SIZE) and strip_acc (n, 3): work
     space (no allocation here: the compiled callback runs it four times an RK4 step);
     yaw_rows (n, 3): the synthetic wave yaw moment's components (amplitude N m, angular
@@ -658,7 +851,20 @@ def apply_layer(
     fa2 = material_acceleration(sample, vc_ned, 2)
     ex, ey, ez = r[0], -r[3], -r[6]  # the body's x axis in NED
     sums = scratch[101:122]
-    if waves:
+    if waves and scalars[2] > 0.0:
+        # qvel: the world (NWU) velocity of the body origin and the body (FLU) angular
+        # velocity; the path is predicted in NED
+        v_ned = scratch[WAVE_TIME + WAVE_STATE:WAVE_TIME + WAVE_STATE + 6]
+        v_ned[0], v_ned[1], v_ned[2] = qvel[0], -qvel[1], -qvel[2]
+        wb0, wb1, wb2 = qvel[3], qvel[4], qvel[5]
+        v_ned[3] = r[0] * wb0 + r[1] * wb1 + r[2] * wb2
+        v_ned[4] = -(r[3] * wb0 + r[4] * wb1 + r[5] * wb2)
+        v_ned[5] = -(r[6] * wb0 + r[7] * wb1 + r[8] * wb2)
+        waves_interpolated(kinds, params, t, scalars[2], scalars[3], px, py, pz, ex, ey, ez,
+                           v_ned[0:3], v_ned[3:6], stations, plan[FINITE_DEPTH] != 0, sample,
+                           sums, wave_work, scratch[WAVE_TIME:WAVE_TIME + WAVE_STATE],
+                           scratch[WAVE_TIME + WAVE_STATE + 6:SCRATCH_SIZE])  # fmt: skip
+    elif waves:
         waves_on_hull(kinds, params, t, px, py, pz, ex, ey, ez, stations,
                       plan[FINITE_DEPTH] != 0, sample, sums, wave_work)  # fmt: skip
     vw0 = sample[0] + vc_ned[0]
@@ -725,12 +931,7 @@ def apply_layer(
         # v and dv/dt affine in space, G constant: a(x) - a(CB) = x (a(CB + e) - a(CB))
         water_point(kinds, params, t, px + ex, py + ey, pz + ez, False, sample, work,
                     kind_cache, True)  # fmt: skip
-        d0 = material_acceleration(sample, vc_ned, 0) - fa0
-        d1 = -(material_acceleration(sample, vc_ned, 1) - fa1)
-        d2 = -(material_acceleration(sample, vc_ned, 2) - fa2)
-        b0 = r[0] * d0 + r[3] * d1 + r[6] * d2
-        b1 = -(r[1] * d0 + r[4] * d1 + r[7] * d2)
-        b2 = -(r[2] * d0 + r[5] * d1 + r[8] * d2)
+        b0, b1, b2 = _body_difference(sample, vc_ned, fa0, fa1, fa2, r)
         wax = wtx = wtxx = 0.0
         for j in range(ns):
             x, wa, wt = stations[j, 0], stations[j, 1], stations[j, 2]
@@ -742,6 +943,22 @@ def apply_layer(
         strip[2] += wtx * b2
         strip[4] -= wtxx * b2
         strip[5] += wtxx * b1
+    elif ns > 0 and varies and scratch[RULE] > 0 and _rule_applies(
+        kinds, params, scratch, px, py, pz, ex, ey, ez
+    ):
+        # smooth on the hull's scale: the reduced rule's nodes stand for the stations
+        for j in range(int(scratch[RULE])):
+            row = RULE_ROWS + 4 * j
+            x = scratch[row]
+            water_point(kinds, params, t, px + x * ex, py + x * ey, pz + x * ez, False,
+                        sample, work, kind_cache, True)  # fmt: skip
+            b0, b1, b2 = _body_difference(sample, vc_ned, fa0, fa1, fa2, r)
+            wa, wt, wx = scratch[row + 1], scratch[row + 2], scratch[row + 3]
+            strip[0] += wa * b0
+            strip[1] += wt * b1
+            strip[2] += wt * b2
+            strip[4] -= wx * b2
+            strip[5] += wx * b1
     elif ns > 0 and varies:
         for j in range(ns):
             x = stations[j, 0]
@@ -930,7 +1147,7 @@ def build_passive():
                 numba.carray(_float_array_at(t[STATIONS]), (ns, 3)),
                 numba.carray(_float_array_at(t[VC]), 3),
                 numba.carray(_float_array_at(t[AC]), 3),
-                numba.carray(_float_array_at(t[SCALARS]), 2),
+                numba.carray(_float_array_at(t[SCALARS]), SCALARS_SIZE),
                 numba.carray(_float_array_at(t[EXTRA]), 6),
                 numba.carray(_float_array_at(t[NU_R]), 6),
                 numba.carray(_float_array_at(t[WRENCH]), 6),
