@@ -16,7 +16,7 @@ water it displaces, it sinks.
 """
 
 import itertools
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from concurrent.futures import Future, ThreadPoolExecutor
 
 import mujoco
@@ -72,7 +72,9 @@ def rollout(
 
 
 @intrinsic
-def _float_array_at(typingctx, address):
+def float_array_at(typingctx, address):
+    """A float64 pointer at an address (int64), for numba.carray in compiled code."""
+
     def codegen(context, builder, signature, args):
         return builder.inttoptr(args[0], context.get_value_type(types.CPointer(types.float64)))
 
@@ -83,7 +85,7 @@ def _float_array_at(typingctx, address):
 def _step_chunk(models, datas, ctrls, nu, schedules, columns, lo, hi):  # pragma: no cover
     """Vehicles lo..hi-1: set the servo set points of each physics step, then mj_step."""
     for i in range(lo, hi):
-        ctrl = numba.carray(_float_array_at(ctrls[i]), nu)
+        ctrl = numba.carray(float_array_at(ctrls[i]), nu)
         for k in range(schedules.shape[1]):
             ctrl[columns[0]] = schedules[i, k, 0]
             ctrl[columns[1]] = schedules[i, k, 1]
@@ -121,12 +123,16 @@ class BatchStepper:
     ) -> Future:
         """As run, on one pool thread (the calling thread if nthread is 0). The caller must
         not change MuJoCo's callback (install a layer needing Python) until it is done."""
-        args = self._arguments(models, data, schedules)
+        return self.submit_kernel(_step_chunk, self._arguments(models, data, schedules))
+
+    def submit_kernel(self, kernel: Callable[..., None], arguments: tuple) -> Future:
+        """kernel(*arguments) (a compiled function holding no GIL) on one pool thread, or at
+        once on the calling thread if nthread is 0."""
         if self._pool is None:
             done: Future = Future()
-            done.set_result(_step_chunk(*args))
+            done.set_result(kernel(*arguments))
             return done
-        return self._pool.submit(_step_chunk, *args)
+        return self._pool.submit(kernel, *arguments)
 
     def step(
         self,

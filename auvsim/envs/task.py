@@ -208,6 +208,15 @@ class Task:
         """Take the normalised rudder command (1 = the rudder's limit) for this control period;
         returns the servo commands (rudder, stern plane, rad) and sets the thrust (speed and
         depth hold)."""
+        asked = self.take_action(action)
+        stern_cmd = self.sim.hold(self._hold_sample(), self._holds)
+        self._store(asked)
+        return min(max(asked, -self.limit_rad), self.limit_rad), stern_cmd
+
+    def take_action(self, action: float) -> float:
+        """begin_step's part before the holds: checks the action, keeps it for the reward and
+        returns the rudder command asked (rad; the servo saturates it at the limit). The batch
+        path (auvsim.envs.kernels) runs the holds itself, then the physics."""
         if self.sim is None or self.done:
             raise RuntimeError("reset the task before stepping it")
         asked = float(action) * self.limit_rad
@@ -215,11 +224,26 @@ class Task:
             raise InputError(f"rudder action at t = {self.sample.time_s:.2f} s is {action!r}")
         # beyond +-1 the servo saturates, as Simulation.run; the record keeps what was asked
         u = min(max(float(action), -1.0), 1.0)
-        stern_cmd = self.sim.hold(self._hold_sample(), self._holds)
-        self._store(asked)
         self._du = u - self.last_action
         self.last_action = u
-        return min(max(asked, -self.limit_rad), self.limit_rad), stern_cmd
+        return asked
+
+    def hold_inputs(self) -> tuple[float, float, float, float, float, float]:
+        """What this sample's speed and depth holds start from (Simulation.hold's arguments):
+        their integrators, then the surge speed through the water, the depth, the pitch and
+        the pitch rate of what they read (the navigation sensors' view, else the truth)."""
+        s, h = self._hold_sample(), self._holds
+        return (h.speed_int, h.depth_int, float(s.nu_r[0]), float(s.position_ned_m[2]),
+                s.pitch_rad, float(s.nu[4]))  # fmt: skip
+
+    def hold_constants(self) -> np.ndarray:
+        """The episode's speed and depth holds' constants packed for state_kernel.hold_step
+        (the depth loop's own pitch set point: the task gives none)."""
+        return self.sim._hold_params(self._holds)
+
+    def set_integrators(self, speed_int: float, depth_int: float) -> None:
+        """The holds' integrators after a period the batch path ran."""
+        self._holds.speed_int, self._holds.depth_int = speed_int, depth_int
 
     def advance(self, command: float, stern_cmd: float) -> None:
         """The physics of one control period on this process's thread."""
@@ -234,14 +258,13 @@ class Task:
         if self._close is not None:
             self._close()
 
-    def schedule(self, command: float, stern_cmd: float) -> np.ndarray:
-        """The servo set points of each physics step of the period, for the batch path."""
-        return self.sim.servo_schedule(command, stern_cmd, self.substeps)
-
-    def end_step(self) -> tuple[float, bool, bool]:
-        """After the period's physics: the new sample's reward, terminated, truncated."""
+    def end_step(
+        self, sample: Sample | None = None, healthy: bool = True
+    ) -> tuple[float, bool, bool]:
+        """After the period's physics: the new sample's reward, terminated, truncated. The
+        sample is read here unless given (read by the batch path, with its health)."""
         self.k += 1
-        self._read_sample()
+        self._read_sample(sample, healthy)
         if self.diverged:
             return -self.worst_reward, True, False
         lost = self._lost
@@ -257,11 +280,14 @@ class Task:
         return g is not None and abs(g.cross_track_m) > LOST_PATH_LOOKAHEADS * g.lookahead_m
 
     # -- what the sample shows ---------------------------------------------------------------
-    def _read_sample(self) -> None:
-        s = self.sim.sample()
-        try:
-            self.sim.check(s)
-        except SimulationDiverged:
+    def _read_sample(self, s: Sample | None = None, healthy: bool = True) -> None:
+        if s is None:
+            s = self.sim.sample()
+            try:
+                self.sim.check(s)
+            except SimulationDiverged:
+                self.diverged = True
+        elif not healthy:  # what check would raise for
             self.diverged = True
         self.sample = s
         # once a sample, as run_scenario: the LOS state and the noise draws advance here

@@ -17,11 +17,13 @@ from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode
 from gymnasium.vector.utils import batch_space
 
-from auvsim.envs.batch import BatchStepper
+from auvsim.envs.batch import BatchStepper, require_layers
 from auvsim.envs.gym_env import ACTION_SPACE, flat_space
+from auvsim.envs.kernels import READ_SIZE, VehicleTable, control_periods
 from auvsim.envs.task import NOMINAL, Randomisation, RewardWeights, Task
 from auvsim.experiments.scenarios import Scenario
 from auvsim.sim.simulation import Simulation
+from auvsim.sim.state_kernel import STATE_SIZE
 from auvsim.vehicles.vehicle import Vehicle
 
 # one chunk a thread: each chunk costs the pool threads the GIL twice (start, finish), and
@@ -61,6 +63,7 @@ class AuvVectorEnv(gymnasium.vector.VectorEnv):
         self._rngs: list[np.random.Generator | None] = [None] * num_envs
         self._autoreset = np.zeros(num_envs, dtype=bool)
         self._stepper: BatchStepper | None = None
+        self._table = VehicleTable(num_envs)
         self._nthread = nthread
 
     # -- Gymnasium's API ---------------------------------------------------------------------
@@ -89,35 +92,13 @@ class AuvVectorEnv(gymnasium.vector.VectorEnv):
         stepping = ~self._autoreset
         for i in np.flatnonzero(self._autoreset):
             self._reset_one(i, None)
-        # a pipeline: each chunk's physics runs on a pool thread while this thread prepares
-        # the next chunk, then reads the finished ones (the holds, sensors and rewards are
-        # Python; overlapping them with the compiled physics keeps both cores busy)
+        # the batch: each chunk of vehicles one compiled call (holds, servos, physics, the
+        # next read: auvsim.envs.kernels) on a pool thread, while this thread prepares the
+        # next chunk, then finishes the done ones (desired heading, noise, reward: Python)
         native = np.array([t.persistent for t in self.tasks])
-        indices = np.flatnonzero(stepping & native)
-        if len(indices) == 1:  # nothing to overlap: the calling thread, no hand-over
-            i = indices[0]
-            schedule = self.tasks[i].schedule(*self.tasks[i].begin_step(actions[i]))
-            sim = self.tasks[i].sim
-            self._batch_stepper(sim).run([sim.model], [sim.data], schedule[None])
-            rewards[i], terminated[i], truncated[i] = self.tasks[i].end_step()
-            indices = indices[:0]
-        chunk = max(1, -(-len(indices) // (PIPELINE_CHUNKS_PER_THREAD * max(self._nthread, 1))))
-        running = []
-        for start in range(0, len(indices), chunk):
-            part = indices[start : start + chunk]
-            schedules = [
-                self.tasks[i].schedule(*self.tasks[i].begin_step(actions[i])) for i in part
-            ]
-            sims = [self.tasks[i].sim for i in part]
-            stepper = self._batch_stepper(sims[0])
-            future = stepper.submit(
-                [s.model for s in sims], [s.data for s in sims], np.array(schedules)
-            )
-            running.append((part, future))
-        for part, future in running:
-            future.result()
-            for i in part:
-                rewards[i], terminated[i], truncated[i] = self.tasks[i].end_step()
+        order = np.flatnonzero(stepping & native)
+        if len(order):
+            self._step_batch(order, actions, rewards, terminated, truncated)
         # after the batch: while one of these is installed, MuJoCo's callback is Python's
         for i in np.flatnonzero(stepping & ~native):
             task = self.tasks[i]
@@ -136,7 +117,38 @@ class AuvVectorEnv(gymnasium.vector.VectorEnv):
     def _reset_one(self, i: int, seed: int | None) -> None:
         if seed is not None or self._rngs[i] is None:
             self._rngs[i], _ = seeding.np_random(seed)
-        self.tasks[i].reset(self._rngs[i])
+        task = self.tasks[i]
+        task.reset(self._rngs[i])
+        if task.persistent:  # batched: its episode's constants in the kernel's table
+            self._table.load(i, task)
+
+    def _step_batch(self, order: np.ndarray, actions: np.ndarray, rewards: np.ndarray,
+                    terminated: np.ndarray, truncated: np.ndarray) -> None:  # fmt: skip
+        """One control period of vehicles `order` (their layers compiled) in the kernel."""
+        table, tasks = self._table, self.tasks
+        require_layers([tasks[i].sim.data for i in order])
+        states = np.empty((self.num_envs, STATE_SIZE))
+        samples = np.empty((self.num_envs, READ_SIZE))
+        for i in order:  # every action checked before any physics runs
+            table.prepare(i, tasks[i], actions[i])
+        stepper = self._batch_stepper(tasks[order[0]].sim)
+        substeps = tasks[order[0]].substeps
+        chunk = -(-len(order) // (PIPELINE_CHUNKS_PER_THREAD * max(self._nthread, 1)))
+        running = []
+        for lo in range(0, len(order), chunk):
+            hi = min(lo + chunk, len(order))
+            arguments = table.arguments(order, lo, hi, substeps, states, samples)
+            if len(order) == 1:  # nothing to overlap: the calling thread, no hand-over
+                control_periods(*arguments)
+                running.append((lo, hi, None))
+            else:
+                running.append((lo, hi, stepper.submit_kernel(control_periods, arguments)))
+        for lo, hi, future in running:
+            if future is not None:
+                future.result()
+            for i in order[lo:hi]:
+                rewards[i], terminated[i], truncated[i] = table.finish(i, tasks[i], states,
+                                                                       samples)  # fmt: skip
 
     def _batch_stepper(self, sim: Simulation) -> BatchStepper:
         if self._stepper is None:
