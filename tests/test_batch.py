@@ -8,8 +8,10 @@ import pytest
 
 from auvsim.envs.batch import BatchStepper, NoLayerError, rollout
 from auvsim.envs.gym_env import AuvEnv
-from auvsim.envs.task import DOMAIN, Randomisation, Task
+from auvsim.envs.kernels import READ_SIZE, VehicleTable, control_periods
+from auvsim.envs.task import DOMAIN, NOMINAL, Randomisation, Task
 from auvsim.envs.vector import AuvVectorEnv
+from auvsim.sim.state_kernel import STATE_SIZE
 from tests.helpers import python_water
 
 WATER = Randomisation(current_speed_mps=(0.0, 0.3), initial_heading_deg=30.0, plant=0.2)
@@ -47,6 +49,65 @@ def test_batched_vector_env_is_the_single_env_to_the_bit(num_envs, nthread):
     compare_with_singles(vector, "tracking", WATER, 45)
     assert all(t.persistent for t in vector.tasks)
     vector.close()
+
+
+# still water: the compiled batch reads each vehicle's next sample itself (in moving water the
+# sample needs the water's velocity there, a Python look-up, and is read after the batch)
+STILL = Randomisation(initial_heading_deg=30.0, plant=0.2, reseed=True)
+
+
+@pytest.mark.parametrize(("scenario", "randomisation"), [("tracking", STILL), ("lake_40", NOMINAL)])
+def test_vector_env_in_still_water_reads_in_the_batch_and_is_identical(scenario, randomisation):
+    """Plant errors, start headings and fresh noise seeds (tracking), the lake's wave moment
+    and heading noise (lake_40): every sample read in the compiled batch, the same bits as
+    single envs, over autoresets."""
+    vector = AuvVectorEnv(4, scenario, randomisation=randomisation, duration_s=2.0, nthread=2)
+    compare_with_singles(vector, scenario, randomisation, 40)
+    assert all(t.persistent and t.sim.water_spec.is_still for t in vector.tasks)
+    vector.close()
+
+
+def test_the_batch_kernel_is_the_simulators_own_period_to_the_bit():
+    """control_periods on three vehicles against each one's twin stepped by Simulation's own
+    API (hold, advance, sample): the same MuJoCo state, controls, hold integrators and sample,
+    to the bit, over several periods with the servos slewing."""
+    randomisation = Randomisation(initial_heading_deg=30.0, plant=0.2)
+    batch, twins = [], []
+    for seed in range(3):
+        for tasks in (batch, twins):
+            tasks.append(Task("tracking", randomisation=randomisation))
+            tasks[-1].reset(np.random.default_rng(seed))
+    table = VehicleTable(3)
+    for i, task in enumerate(batch):
+        table.load(i, task)
+    order = np.arange(3)
+    actions = np.random.default_rng(0).uniform(-1.5, 1.5, (6, 3))
+    try:
+        for a in actions:
+            for i, task in enumerate(batch):
+                table.prepare(i, task, a[i])
+            states, samples = np.empty((3, STATE_SIZE)), np.empty((3, READ_SIZE))
+            control_periods(*table.arguments(order, 0, 3, batch[0].substeps, states, samples))
+            for i, twin in enumerate(twins):
+                sim = twin.sim
+                command, stern = twin.begin_step(a[i])  # Simulation.hold inside
+                sim.advance(command, stern, twin.substeps)
+                s = sim.sample()
+                b = batch[i].sim
+                for name in ("qpos", "qvel", "ctrl", "qacc"):
+                    assert np.array_equal(getattr(b.data, name), getattr(sim.data, name)), name
+                assert b.data.time == sim.data.time
+                assert np.array_equal(states[i], s.state)
+                assert samples[i].tolist() == [s.roll_rad, s.pitch_rad, s.heading_rad,
+                                               s.rudder_rad, s.stern_plane_rad, 1.0]
+                holds = twin._holds
+                assert table.integrators[i].tolist() == [holds.speed_int, holds.depth_int]
+                assert table.finish(i, batch[i], states, samples) == twin.end_step()
+        assert not np.array_equal(actions[0], actions[1])
+        assert twins[0]._holds.speed_int != 0.0  # the speed hold integrated
+    finally:
+        for task in batch + twins:
+            task.close()
 
 
 def test_vector_env_with_waves_is_batched_and_identical():

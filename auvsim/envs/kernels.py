@@ -16,10 +16,10 @@ Python WaterField look-up).
 import numba
 import numpy as np
 
-from auvsim.envs.batch import float_array_at
+from auvsim.envs.batch import NoLayerError, float_array_at
 from auvsim.envs.task import Task
 from auvsim.sim.state_kernel import hold_step, py_clip, read_sample
-from auvsim.sim.stepping import advance_compiled
+from auvsim.sim.stepping import advance_compiled, bind_mj_step
 
 # addresses[i]: vehicle i's MjModel, MjData and that MjData's qpos, qvel and ctrl arrays
 MODEL, DATA, QPOS, QVEL, CTRL = range(5)
@@ -40,7 +40,8 @@ def control_periods(order, lo, hi, addresses, sizes, columns, joints, steps, hol
     set, the rudder command commands[i] saturated at +-limits[i], substeps physics steps with
     the servos slewing by steps[i] a step, then, if read[i], the new sample into states[i]
     (state_kernel's packed state) and samples[i] (READ_SIZE). sizes = (nq, nv, nu); joints =
-    the rudder's and stern plane's qpos addresses."""
+    the rudder's and stern plane's qpos addresses. Call it through a VehicleTable (which binds
+    mj_step first) on MjData whose layers the compiled callback serves (require_layers)."""
     still = np.zeros(3)  # the water's velocity and rotation where it is still
     nq, nv, nu = sizes[0], sizes[1], sizes[2]
     for j in range(lo, hi):
@@ -74,6 +75,9 @@ class VehicleTable:
     holds' integrators and inputs) by `prepare`."""
 
     def __init__(self, n: int):
+        # before control_periods is first called: compiled unbound, its mj_step jumps nowhere
+        if not bind_mj_step():
+            raise NoLayerError("MuJoCo's shared library (mj_step) cannot be found")
         self.addresses = np.zeros((n, 5), dtype=np.int64)
         self.steps = np.zeros((n, 2))
         self.holds: np.ndarray | None = None  # (n, the holds' constants), sized at first load

@@ -129,14 +129,17 @@ class AuvVectorEnv(gymnasium.vector.VectorEnv):
         require_layers([tasks[i].sim.data for i in order])
         states = np.empty((self.num_envs, STATE_SIZE))
         samples = np.empty((self.num_envs, READ_SIZE))
-        for i in order:  # every action checked before any physics runs
-            table.prepare(i, tasks[i], actions[i])
+        # every action checked before any physics runs (the task's error names the bad one)
+        for i in order[~np.isfinite(actions[order] * table.limits[order])]:
+            tasks[i].take_action(actions[i])
         stepper = self._batch_stepper(tasks[order[0]].sim)
         substeps = tasks[order[0]].substeps
         chunk = -(-len(order) // (PIPELINE_CHUNKS_PER_THREAD * max(self._nthread, 1)))
         running = []
         for lo in range(0, len(order), chunk):
             hi = min(lo + chunk, len(order))
+            for i in order[lo:hi]:
+                table.prepare(i, tasks[i], actions[i])
             arguments = table.arguments(order, lo, hi, substeps, states, samples)
             if len(order) == 1:  # nothing to overlap: the calling thread, no hand-over
                 control_periods(*arguments)
