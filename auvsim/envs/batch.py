@@ -40,10 +40,14 @@ def require_layers(data: Sequence[mujoco.MjData]) -> np.ndarray:
     """Raise NoLayerError unless the compiled callback is MuJoCo's passive callback and serves
     every MjData given (its hydrodynamic layer installed and served natively); returns their
     addresses."""
+    return require_served(np.array([d._address for d in data], dtype=np.int64))
+
+
+def require_served(addresses: np.ndarray) -> np.ndarray:
+    """require_layers on the MjData addresses (int64) themselves."""
     callback = native_callback.native_callback()
     if callback is None:
         raise NoLayerError("the compiled hydrodynamic callback is not available here")
-    addresses = np.array([d._address for d in data], dtype=np.int64)
     missing = np.flatnonzero(~native_callback.registered(addresses))
     if len(missing):
         raise NoLayerError(

@@ -357,21 +357,24 @@ class Task:
         last command over the limit), speed through the water (m/s), and for paths the
         cross-track error over the lookahead, in one vector. Each is clipped to its bound
         (observation_layout) and non-finite values (a diverged state) read 0."""
+        return np.array(self.observation_values())
+
+    def observation_values(self) -> list[float]:
+        """observation_vector's values as a list (a vector env stacks many in one array)."""
         e = wrap_pi(self.desired_rad - self.measured_heading_rad)
         s = self.sample
+        # Python floats: min, max and np.array on numpy scalars cost several times more
         values = [
-            math.sin(e), math.cos(e), self.measured_rate_rad_s, s.rudder_rad / self.limit_rad,
-            self.last_action, s.nu_r[0],
+            math.sin(e), math.cos(e), float(self.measured_rate_rad_s),
+            s.rudder_rad / self.limit_rad, self.last_action, float(s.nu_r[0]),
         ]  # fmt: skip
         if self.guidance is not None:
             values.append(self.guidance.cross_track_m / self.guidance.lookahead_m)
         # scalar clipping: numpy's nan_to_num and clip cost more than the rest of a step here
-        return np.array(
-            [
-                min(max(v, -b), b) if math.isfinite(v) else 0.0
-                for v, b in zip(values, self._bound_list, strict=True)
-            ]
-        )
+        return [
+            min(max(v, -b), b) if math.isfinite(v) else 0.0
+            for v, b in zip(values, self._bound_list, strict=True)
+        ]
 
     def observation(self) -> dict[str, np.ndarray]:
         """observation_vector's parts by name (observation_layout)."""

@@ -17,9 +17,9 @@ from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode
 from gymnasium.vector.utils import batch_space
 
-from auvsim.envs.batch import BatchStepper, require_layers
+from auvsim.envs.batch import BatchStepper, require_served
 from auvsim.envs.gym_env import ACTION_SPACE, flat_space
-from auvsim.envs.kernels import READ_SIZE, VehicleTable, control_periods
+from auvsim.envs.kernels import DATA, READ_SIZE, VehicleTable, control_periods
 from auvsim.envs.task import NOMINAL, Randomisation, RewardWeights, Task
 from auvsim.experiments.scenarios import Scenario
 from auvsim.sim.simulation import Simulation
@@ -126,7 +126,7 @@ class AuvVectorEnv(gymnasium.vector.VectorEnv):
                     terminated: np.ndarray, truncated: np.ndarray) -> None:  # fmt: skip
         """One control period of vehicles `order` (their layers compiled) in the kernel."""
         table, tasks = self._table, self.tasks
-        require_layers([tasks[i].sim.data for i in order])
+        require_served(table.addresses[order, DATA])
         states = np.empty((self.num_envs, STATE_SIZE))
         samples = np.empty((self.num_envs, READ_SIZE))
         # every action checked before any physics runs (the task's error names the bad one)
@@ -160,12 +160,15 @@ class AuvVectorEnv(gymnasium.vector.VectorEnv):
         return self._stepper
 
     def _observations(self) -> np.ndarray:
-        return np.stack([t.observation_vector() for t in self.tasks])
+        return np.array([t.observation_values() for t in self.tasks])
 
     def _infos(self) -> dict[str, Any]:
-        rows = [{"time_s": t.sample.time_s, **t.measurement()} for t in self.tasks]
+        # one row a vehicle, in INFO_KEYS' order (time, then Task.measurement's), one array
+        columns = np.array(
+            [(t.sample.time_s, *t.measurement().values()) for t in self.tasks], dtype=float
+        ).T
         infos: dict[str, Any] = {}
-        for key in INFO_KEYS:
-            infos[key] = np.array([r[key] for r in rows], dtype=float)
+        for key, column in zip(INFO_KEYS, columns, strict=True):
+            infos[key] = np.ascontiguousarray(column)
             infos[f"_{key}"] = np.ones(self.num_envs, dtype=bool)
         return infos
