@@ -7,7 +7,8 @@ One env step is one control period of the scenario (tracking: 0.1 s = 10 RK4 ste
 0.01 s), random rudder actions, nominal water (still: every layer served by the compiled
 callback). Measured in one run, interleaved per repeat, medians:
 - single: one AuvEnv stepped from a Python loop (env.step: sensors, holds, servo, mj_step);
-- vector N: AuvVectorEnv(N), physics in BatchStepper on --nthread threads, N = 1, 16, 64;
+- vector N: AuvVectorEnv(N), each chunk of vehicles' holds, servos, physics and next read in
+  one compiled call (auvsim.envs.kernels) on --nthread threads, N = 1, 16, 64;
 - rollout N: auvsim.envs.batch.rollout (mujoco.rollout, one MjData with its layer per
   thread) of the same N x periods x substeps physics steps from the same start, open loop:
   the bare physics, with no Python between control periods.

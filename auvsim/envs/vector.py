@@ -1,12 +1,13 @@
-"""N vehicles as one Gymnasium VectorEnv, their physics stepped together in compiled code.
+"""N vehicles as one Gymnasium VectorEnv, their control periods run together in compiled code.
 
 Each sub-environment is a Task (its own MjModel, MjData, plant, water and seeds), so env i of
 a vector seeded s runs exactly the episodes of AuvEnv reset with seed s + i (Gymnasium's
-convention). Per control period the sensors, the speed and depth holds and the servo schedule
-run per vehicle in Python (the simulator's own code); the physics of every vehicle whose layer
-the compiled callback can serve (still water or a steady current, no wave callback) runs in
-one BatchStepper call on `nthread` threads; the others step one by one afterwards, on this
-thread, through their Python callback. Autoreset: Gymnasium's NEXT_STEP mode.
+convention). Per control period, every vehicle whose layer the compiled callback can serve
+(any water but a Gauss-Markov current, no Python disturbance) runs its speed and depth holds,
+servos, physics and next read in one compiled call a chunk of vehicles (auvsim.envs.kernels)
+on `nthread` threads; what needs Python (the desired heading, the heading noise, the reward
+and observation) follows per vehicle on this thread. The others step one by one afterwards,
+on this thread, through their Python callback. Autoreset: Gymnasium's NEXT_STEP mode.
 """
 
 from typing import Any
@@ -26,8 +27,8 @@ from auvsim.sim.simulation import Simulation
 from auvsim.sim.state_kernel import STATE_SIZE
 from auvsim.vehicles.vehicle import Vehicle
 
-# one chunk a thread: each chunk costs the pool threads the GIL twice (start, finish), and
-# measured at N = 64, one a thread ran about 1.3x faster than four
+# one chunk a thread: each chunk costs the pool threads the GIL twice (start, finish); measured
+# at N = 64 with the compiled period, two or four a thread were no faster (2026-12-15)
 PIPELINE_CHUNKS_PER_THREAD = 1
 INFO_KEYS = ("time_s", "desired_heading_rad", "heading_rad", "yaw_rate_rad_s", "rudder_rad")
 
