@@ -11,6 +11,7 @@ from auvsim.envs.gym_env import AuvEnv
 from auvsim.envs.kernels import READ_SIZE, VehicleTable, control_periods
 from auvsim.envs.task import DOMAIN, NOMINAL, Randomisation, Task
 from auvsim.envs.vector import AuvVectorEnv
+from auvsim.errors import InputError
 from auvsim.sim.state_kernel import STATE_SIZE
 from tests.helpers import python_water
 
@@ -200,3 +201,13 @@ def test_batch_stepper_refuses_unserved_data_and_a_python_callback():
             if s.layer.installed:
                 s.layer.remove()
         stepper.close()
+
+
+def test_a_bad_action_in_a_batch_is_refused_before_any_physics_runs():
+    vector = AuvVectorEnv(3, "tracking", duration_s=2.0, nthread=2)
+    vector.reset(seed=0)
+    times = [t.sim.data.time for t in vector.tasks]
+    with pytest.raises(InputError, match=r"rudder action at t = 0\.00 s is nan"):
+        vector.step(np.array([[0.1], [0.2], [np.nan]]))
+    assert [t.sim.data.time for t in vector.tasks] == times
+    vector.close()

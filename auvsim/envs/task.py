@@ -221,7 +221,10 @@ class Task:
             raise RuntimeError("reset the task before stepping it")
         asked = float(action) * self.limit_rad
         if not math.isfinite(asked):
-            raise InputError(f"rudder action at t = {self.sample.time_s:.2f} s is {action!r}")
+            raise InputError(  # float(): a numpy scalar's repr would read np.float64(nan)
+                f"rudder action at t = {self.sample.time_s:.2f} s is {float(action)}; it must "
+                "be a finite number (1 = the rudder's limit)"
+            )
         # beyond +-1 the servo saturates, as Simulation.run; the record keeps what was asked
         u = min(max(float(action), -1.0), 1.0)
         self._du = u - self.last_action
