@@ -15,11 +15,13 @@ from gymnasium.utils.env_checker import check_env
 import auvsim.envs  # noqa: F401 (registers the environments)
 from auvsim.envs.dm import AuvDmEnv
 from auvsim.envs.gym_env import AuvEnv, HeadingEnv, PathFollowingEnv
+from auvsim.envs.kernels import observation_row, observation_rows
 from auvsim.envs.policies import ControllerPolicy, evaluate
 from auvsim.envs.task import DOMAIN, NOMINAL, Randomisation, Task
 from auvsim.errors import InputError
 from auvsim.experiments.runner import run_scenario
 from auvsim.experiments.scenarios import load_scenario
+from auvsim.physics.frames import wrap_pi
 from tests.helpers import python_water
 
 
@@ -211,3 +213,44 @@ def test_envs_leave_no_python_callback_installed_and_release_their_layers():
     other.reset(seed=0)
     other.close()
     assert DISPATCHER.active == before
+
+
+def test_the_compiled_observation_is_the_python_formula_to_the_bit():
+    """kernels.observation_row (what every env's observation now is) against the Python it
+    replaced, on random and edge values (the heading error wrapped, as the task gives it, from
+    small and huge angles; values at and beyond the bounds, signed zeros, NaN and infinities):
+    the same bits."""
+    rng = np.random.default_rng(0)
+    bounds = np.array([1.0, 1.0, 20.0, 1.0, 1.0, 50.0, 10.0])
+    edges = [0.0, -0.0, 1.0, -1.0, 20.0, -20.0, 50.0, 1e300, -1e300, np.nan, np.inf, -np.inf]
+
+    def pick(spread: float) -> float:  # a value within +-spread, or an edge value
+        return float(rng.choice(edges)) if rng.random() < 0.3 else rng.uniform(-spread, spread)
+
+    def heading_error() -> float:  # wrapped, as the task gives it (never infinite)
+        if rng.random() < 0.2:
+            return float(rng.choice([0.0, -0.0, math.pi, -math.pi, np.nan]))
+        return wrap_pi(rng.uniform(-1e6, 1e6) if rng.random() < 0.2 else rng.uniform(-4, 4))
+
+    rows = [
+        (heading_error(), pick(60.0), pick(0.6),
+         rng.uniform(0.1, 0.6), pick(1.5), pick(60.0), pick(30.0), rng.uniform(1.0, 20.0))
+        for _ in range(20_000)
+    ]  # fmt: skip
+
+    def python(e, rate, rudder, limit, last, speed, cross, lookahead):
+        values = [math.sin(e), math.cos(e), rate, rudder / limit, last, speed, cross / lookahead]
+        pairs = zip(values, bounds.tolist(), strict=True)
+        return [min(max(v, -b), b) if math.isfinite(v) else 0.0 for v, b in pairs]
+
+    out = np.empty(len(bounds))
+    for row in rows:
+        row = tuple(float(v) for v in row)
+        observation_row(*row, bounds, out)
+        assert out.tobytes() == np.array(python(*row)).tobytes(), row
+    # the batch form, rows at once, and the six-part (heading) observation
+    inputs = np.array(rows, dtype=float)
+    batch = np.empty((len(rows), 6))
+    observation_rows(inputs, bounds[:6], batch)
+    expected = np.array([python(*r)[:6] for r in inputs.tolist()])
+    assert batch.tobytes() == expected.tobytes()

@@ -14,6 +14,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from auvsim.envs.kernels import observation_row
 from auvsim.errors import InputError, SimulationDiverged, require_range
 from auvsim.experiments.robustness import PlantError
 from auvsim.experiments.runner import desired_heading, heading_sensor, scenario_simulation
@@ -166,7 +167,6 @@ class Task:
         self.record = record
         self.limit_rad = self.vehicle.spec.rudder.limit_rad
         self.bounds = np.concatenate([np.full(n, b) for n, b in self.observation_layout().values()])
-        self._bound_list = self.bounds.tolist()
         self.sim: Simulation | None = None
         self._close: weakref.finalize | None = None
         self.persistent = False
@@ -360,24 +360,19 @@ class Task:
         last command over the limit), speed through the water (m/s), and for paths the
         cross-track error over the lookahead, in one vector. Each is clipped to its bound
         (observation_layout) and non-finite values (a diverged state) read 0."""
-        return np.array(self.observation_values())
+        out = np.empty(len(self.bounds))
+        observation_row(*self.observation_inputs(), self.bounds, out)
+        return out
 
-    def observation_values(self) -> list[float]:
-        """observation_vector's values as a list (a vector env stacks many in one array)."""
-        e = wrap_pi(self.desired_rad - self.measured_heading_rad)
-        s = self.sample
-        # Python floats: min, max and np.array on numpy scalars cost several times more
-        values = [
-            math.sin(e), math.cos(e), float(self.measured_rate_rad_s),
-            s.rudder_rad / self.limit_rad, self.last_action, float(s.nu_r[0]),
-        ]  # fmt: skip
-        if self.guidance is not None:
-            values.append(self.guidance.cross_track_m / self.guidance.lookahead_m)
-        # scalar clipping: numpy's nan_to_num and clip cost more than the rest of a step here
-        return [
-            min(max(v, -b), b) if math.isfinite(v) else 0.0
-            for v, b in zip(values, self._bound_list, strict=True)
-        ]
+    def observation_inputs(self) -> tuple[float, ...]:
+        """What the observation is made of (kernels.observation_row's first eight arguments;
+        a vector env makes all its vehicles' observations in one call from these)."""
+        s, g = self.sample, self.guidance
+        cross, lookahead = (0.0, 1.0) if g is None else (g.cross_track_m, g.lookahead_m)
+        return (wrap_pi(self.desired_rad - self.measured_heading_rad),
+                float(self.measured_rate_rad_s),
+                s.rudder_rad, self.limit_rad, self.last_action, float(s.nu_r[0]), cross,
+                lookahead)  # fmt: skip
 
     def observation(self) -> dict[str, np.ndarray]:
         """observation_vector's parts by name (observation_layout)."""

@@ -20,7 +20,13 @@ from gymnasium.vector.utils import batch_space
 
 from auvsim.envs.batch import BatchStepper, require_served
 from auvsim.envs.gym_env import ACTION_SPACE, flat_space
-from auvsim.envs.kernels import DATA, READ_SIZE, VehicleTable, control_periods
+from auvsim.envs.kernels import (
+    DATA,
+    READ_SIZE,
+    VehicleTable,
+    control_periods,
+    observation_rows,
+)
 from auvsim.envs.task import NOMINAL, Randomisation, RewardWeights, Task
 from auvsim.experiments.scenarios import Scenario
 from auvsim.sim.simulation import Simulation
@@ -161,7 +167,10 @@ class AuvVectorEnv(gymnasium.vector.VectorEnv):
         return self._stepper
 
     def _observations(self) -> np.ndarray:
-        return np.array([t.observation_values() for t in self.tasks])
+        out = np.empty((self.num_envs, len(self.tasks[0].bounds)))
+        inputs = np.array([t.observation_inputs() for t in self.tasks], dtype=float)
+        observation_rows(inputs, self.tasks[0].bounds, out)
+        return out
 
     def _infos(self) -> dict[str, Any]:
         # one row a vehicle, in INFO_KEYS' order (time, then Task.measurement's), one array
