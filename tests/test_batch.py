@@ -99,8 +99,8 @@ def test_the_batch_kernel_is_the_simulators_own_period_to_the_bit():
                     assert np.array_equal(getattr(b.data, name), getattr(sim.data, name)), name
                 assert b.data.time == sim.data.time
                 assert np.array_equal(states[i], s.state)
-                assert samples[i].tolist() == [s.roll_rad, s.pitch_rad, s.heading_rad,
-                                               s.rudder_rad, s.stern_plane_rad, 1.0]
+                read = [s.roll_rad, s.pitch_rad, s.heading_rad, s.rudder_rad, s.stern_plane_rad]
+                assert samples[i].tolist() == [*read, 1.0]
                 holds = twin._holds
                 assert table.integrators[i].tolist() == [holds.speed_int, holds.depth_int]
                 assert table.finish(i, batch[i], states, samples) == twin.end_step()

@@ -15,7 +15,7 @@ from gymnasium.utils.env_checker import check_env
 import auvsim.envs  # noqa: F401 (registers the environments)
 from auvsim.envs.dm import AuvDmEnv
 from auvsim.envs.gym_env import AuvEnv, HeadingEnv, PathFollowingEnv
-from auvsim.envs.kernels import observation_row, observation_rows
+from auvsim.envs.observation import observation_row, observation_rows
 from auvsim.envs.policies import ControllerPolicy, evaluate
 from auvsim.envs.task import DOMAIN, NOMINAL, Randomisation, Task
 from auvsim.errors import InputError
@@ -216,7 +216,7 @@ def test_envs_leave_no_python_callback_installed_and_release_their_layers():
 
 
 def test_the_compiled_observation_is_the_python_formula_to_the_bit():
-    """kernels.observation_row (what every env's observation now is) against the Python it
+    """observation.observation_row (what every env's observation now is) against the Python it
     replaced, on random and edge values (the heading error wrapped, as the task gives it, from
     small and huge angles; values at and beyond the bounds, signed zeros, NaN and infinities):
     the same bits."""

@@ -10,21 +10,17 @@ the next sample (state_kernel.read_sample, as Simulation.sample reads it in stil
 part is the kernel the single env calls, so the same bits. What needs Python stays outside:
 the desired heading (a reference profile or LOS guidance), the heading noise's generator, the
 reward, and the read of a vehicle in moving water (the water's velocity at the vehicle is a
-Python WaterField look-up).
+Python WaterField look-up). The observation is compiled too, for one vehicle or all at once
+(auvsim.envs.observation).
 """
-
-import math
-from typing import TYPE_CHECKING
 
 import numba
 import numpy as np
 
 from auvsim.envs.batch import NoLayerError, float_array_at
+from auvsim.envs.task import Task
 from auvsim.sim.state_kernel import hold_step, py_clip, read_sample
 from auvsim.sim.stepping import advance_compiled, bind_mj_step
-
-if TYPE_CHECKING:  # task.py imports observation_row from here
-    from auvsim.envs.task import Task
 
 # addresses[i]: vehicle i's MjModel, MjData and that MjData's qpos, qvel and ctrl arrays
 MODEL, DATA, QPOS, QVEL, CTRL = range(5)
@@ -73,28 +69,6 @@ def control_periods(order, lo, hi, addresses, sizes, columns, joints, steps, hol
             out[5] = 1.0 if healthy else 0.0
 
 
-@numba.njit(cache=True, fastmath=False, error_model="numpy")
-def observation_row(e, rate, rudder, limit, last, speed, cross, lookahead, bounds,
-                    out):  # pragma: no cover (compiled)  # fmt: skip
-    """Task.observation_vector into out (len(bounds) entries: 6, 7 with the cross-track part):
-    sin and cos of the heading error e (wrapped; numba has no math.fmod for frames.wrap_pi),
-    the yaw rate, the rudder over its limit, the last action, the speed through the water and
-    cross / lookahead, each clipped to its bound as Python's min(max(v, -b), b) (py_clip), 0
-    where not finite."""
-    values = (math.sin(e), math.cos(e), rate, rudder / limit, last, speed, cross / lookahead)
-    for k in range(out.shape[0]):
-        v = values[k]
-        out[k] = py_clip(v, -bounds[k], bounds[k]) if math.isfinite(v) else 0.0
-
-
-@numba.njit(cache=True, fastmath=False)
-def observation_rows(inputs, bounds, out):  # pragma: no cover (compiled)
-    """observation_row for every row: inputs[i] = its first eight arguments, out[i] its out."""
-    for i in range(out.shape[0]):
-        r = inputs[i]
-        observation_row(r[0], r[1], r[2], r[3], r[4], r[5], r[6], r[7], bounds, out[i])
-
-
 class VehicleTable:
     """control_periods' inputs for a vector env's n vehicles: what is fixed for an episode
     (addresses, servo rates, hold constants, rudder limit, hull, whether the water is still)
@@ -116,7 +90,7 @@ class VehicleTable:
         self.commands = np.zeros(n)
         self._structure: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
 
-    def load(self, i: int, task: "Task") -> None:
+    def load(self, i: int, task: Task) -> None:
         """Row i from task's new episode (its Simulation is new each episode)."""
         sim = task.sim
         m, d = sim.model, sim.data
@@ -144,7 +118,7 @@ class VehicleTable:
         # moving water: the sample needs the water's velocity there (Python), read after
         self.read[i] = sim.water_spec.is_still
 
-    def prepare(self, i: int, task: "Task", action: float) -> None:
+    def prepare(self, i: int, task: Task, action: float) -> None:
         """Vehicle i's period inputs: its action taken (Task.take_action) and its holds'
         state."""
         self.commands[i] = task.take_action(action)
@@ -160,7 +134,7 @@ class VehicleTable:
                 self.integrators, self.hold_inputs, self.commands, self.limits, self.hulls,
                 self.read, substeps, states, samples)  # fmt: skip
 
-    def finish(self, i: int, task: "Task", states: np.ndarray,
+    def finish(self, i: int, task: Task, states: np.ndarray,
                samples: np.ndarray) -> tuple[float, bool, bool]:  # fmt: skip
         """After vehicle i's period ran: its holds' integrators back to its task, then the
         task's end_step on the sample read (or read now, in moving water)."""

@@ -14,7 +14,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from auvsim.envs.kernels import observation_row
+from auvsim.envs.observation import observation_row
 from auvsim.errors import InputError, SimulationDiverged, require_range
 from auvsim.experiments.robustness import PlantError
 from auvsim.experiments.runner import desired_heading, heading_sensor, scenario_simulation
@@ -365,7 +365,7 @@ class Task:
         return out
 
     def observation_inputs(self) -> tuple[float, ...]:
-        """What the observation is made of (kernels.observation_row's first eight arguments;
+        """What the observation is made of (observation.observation_row's first eight arguments;
         a vector env makes all its vehicles' observations in one call from these)."""
         s, g = self.sample, self.guidance
         cross, lookahead = (0.0, 1.0) if g is None else (g.cross_track_m, g.lookahead_m)

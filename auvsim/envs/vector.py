@@ -20,13 +20,8 @@ from gymnasium.vector.utils import batch_space
 
 from auvsim.envs.batch import BatchStepper, require_served
 from auvsim.envs.gym_env import ACTION_SPACE, flat_space
-from auvsim.envs.kernels import (
-    DATA,
-    READ_SIZE,
-    VehicleTable,
-    control_periods,
-    observation_rows,
-)
+from auvsim.envs.kernels import DATA, READ_SIZE, VehicleTable, control_periods
+from auvsim.envs.observation import observation_rows
 from auvsim.envs.task import NOMINAL, Randomisation, RewardWeights, Task
 from auvsim.experiments.scenarios import Scenario
 from auvsim.sim.simulation import Simulation
