@@ -1,12 +1,13 @@
-"""N vehicles as one Gymnasium VectorEnv, their physics stepped together in compiled code.
+"""N vehicles as one Gymnasium VectorEnv, their control periods run together in compiled code.
 
 Each sub-environment is a Task (its own MjModel, MjData, plant, water and seeds), so env i of
 a vector seeded s runs exactly the episodes of AuvEnv reset with seed s + i (Gymnasium's
-convention). Per control period the sensors, the speed and depth holds and the servo schedule
-run per vehicle in Python (the simulator's own code); the physics of every vehicle whose layer
-the compiled callback can serve (still water or a steady current, no wave callback) runs in
-one BatchStepper call on `nthread` threads; the others step one by one afterwards, on this
-thread, through their Python callback. Autoreset: Gymnasium's NEXT_STEP mode.
+convention). Per control period, every vehicle whose layer the compiled callback can serve
+(any water but a Gauss-Markov current, no Python disturbance) runs its speed and depth holds,
+servos, physics and next read in one compiled call a chunk of vehicles (auvsim.envs.kernels)
+on `nthread` threads; what needs Python (the desired heading, the heading noise, the reward
+and observation) follows per vehicle on this thread. The others step one by one afterwards,
+on this thread, through their Python callback. Autoreset: Gymnasium's NEXT_STEP mode.
 """
 
 from typing import Any
@@ -17,15 +18,18 @@ from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode
 from gymnasium.vector.utils import batch_space
 
-from auvsim.envs.batch import BatchStepper
+from auvsim.envs.batch import BatchStepper, require_served
 from auvsim.envs.gym_env import ACTION_SPACE, flat_space
+from auvsim.envs.kernels import DATA, READ_SIZE, VehicleTable, control_periods
+from auvsim.envs.observation import observation_rows
 from auvsim.envs.task import NOMINAL, Randomisation, RewardWeights, Task
 from auvsim.experiments.scenarios import Scenario
 from auvsim.sim.simulation import Simulation
+from auvsim.sim.state_kernel import STATE_SIZE
 from auvsim.vehicles.vehicle import Vehicle
 
-# one chunk a thread: each chunk costs the pool threads the GIL twice (start, finish), and
-# measured at N = 64, one a thread ran about 1.3x faster than four
+# one chunk a thread: each chunk costs the pool threads the GIL twice (start, finish); measured
+# at N = 64 with the compiled period, two or four a thread were no faster (2026-12-15)
 PIPELINE_CHUNKS_PER_THREAD = 1
 INFO_KEYS = ("time_s", "desired_heading_rad", "heading_rad", "yaw_rate_rad_s", "rudder_rad")
 
@@ -61,6 +65,7 @@ class AuvVectorEnv(gymnasium.vector.VectorEnv):
         self._rngs: list[np.random.Generator | None] = [None] * num_envs
         self._autoreset = np.zeros(num_envs, dtype=bool)
         self._stepper: BatchStepper | None = None
+        self._table = VehicleTable(num_envs)
         self._nthread = nthread
 
     # -- Gymnasium's API ---------------------------------------------------------------------
@@ -89,35 +94,13 @@ class AuvVectorEnv(gymnasium.vector.VectorEnv):
         stepping = ~self._autoreset
         for i in np.flatnonzero(self._autoreset):
             self._reset_one(i, None)
-        # a pipeline: each chunk's physics runs on a pool thread while this thread prepares
-        # the next chunk, then reads the finished ones (the holds, sensors and rewards are
-        # Python; overlapping them with the compiled physics keeps both cores busy)
+        # the batch: each chunk of vehicles one compiled call (holds, servos, physics, the
+        # next read: auvsim.envs.kernels) on a pool thread, while this thread prepares the
+        # next chunk, then finishes the done ones (desired heading, noise, reward: Python)
         native = np.array([t.persistent for t in self.tasks])
-        indices = np.flatnonzero(stepping & native)
-        if len(indices) == 1:  # nothing to overlap: the calling thread, no hand-over
-            i = indices[0]
-            schedule = self.tasks[i].schedule(*self.tasks[i].begin_step(actions[i]))
-            sim = self.tasks[i].sim
-            self._batch_stepper(sim).run([sim.model], [sim.data], schedule[None])
-            rewards[i], terminated[i], truncated[i] = self.tasks[i].end_step()
-            indices = indices[:0]
-        chunk = max(1, -(-len(indices) // (PIPELINE_CHUNKS_PER_THREAD * max(self._nthread, 1))))
-        running = []
-        for start in range(0, len(indices), chunk):
-            part = indices[start : start + chunk]
-            schedules = [
-                self.tasks[i].schedule(*self.tasks[i].begin_step(actions[i])) for i in part
-            ]
-            sims = [self.tasks[i].sim for i in part]
-            stepper = self._batch_stepper(sims[0])
-            future = stepper.submit(
-                [s.model for s in sims], [s.data for s in sims], np.array(schedules)
-            )
-            running.append((part, future))
-        for part, future in running:
-            future.result()
-            for i in part:
-                rewards[i], terminated[i], truncated[i] = self.tasks[i].end_step()
+        order = np.flatnonzero(stepping & native)
+        if len(order):
+            self._step_batch(order, actions, rewards, terminated, truncated)
         # after the batch: while one of these is installed, MuJoCo's callback is Python's
         for i in np.flatnonzero(stepping & ~native):
             task = self.tasks[i]
@@ -136,7 +119,41 @@ class AuvVectorEnv(gymnasium.vector.VectorEnv):
     def _reset_one(self, i: int, seed: int | None) -> None:
         if seed is not None or self._rngs[i] is None:
             self._rngs[i], _ = seeding.np_random(seed)
-        self.tasks[i].reset(self._rngs[i])
+        task = self.tasks[i]
+        task.reset(self._rngs[i])
+        if task.persistent:  # batched: its episode's constants in the kernel's table
+            self._table.load(i, task)
+
+    def _step_batch(self, order: np.ndarray, actions: np.ndarray, rewards: np.ndarray,
+                    terminated: np.ndarray, truncated: np.ndarray) -> None:  # fmt: skip
+        """One control period of vehicles `order` (their layers compiled) in the kernel."""
+        table, tasks = self._table, self.tasks
+        require_served(table.addresses[order, DATA])
+        states = np.empty((self.num_envs, STATE_SIZE))
+        samples = np.empty((self.num_envs, READ_SIZE))
+        # every action checked before any physics runs (the task's error names the bad one)
+        for i in order[~np.isfinite(actions[order] * table.limits[order])]:
+            tasks[i].take_action(actions[i])
+        stepper = self._batch_stepper(tasks[order[0]].sim)
+        substeps = tasks[order[0]].substeps
+        chunk = -(-len(order) // (PIPELINE_CHUNKS_PER_THREAD * max(self._nthread, 1)))
+        running = []
+        for lo in range(0, len(order), chunk):
+            hi = min(lo + chunk, len(order))
+            for i in order[lo:hi]:
+                table.prepare(i, tasks[i], actions[i])
+            arguments = table.arguments(order, lo, hi, substeps, states, samples)
+            if len(order) == 1:  # nothing to overlap: the calling thread, no hand-over
+                control_periods(*arguments)
+                running.append((lo, hi, None))
+            else:
+                running.append((lo, hi, stepper.submit_kernel(control_periods, arguments)))
+        for lo, hi, future in running:
+            if future is not None:
+                future.result()
+            for i in order[lo:hi]:
+                rewards[i], terminated[i], truncated[i] = table.finish(i, tasks[i], states,
+                                                                       samples)  # fmt: skip
 
     def _batch_stepper(self, sim: Simulation) -> BatchStepper:
         if self._stepper is None:
@@ -145,12 +162,18 @@ class AuvVectorEnv(gymnasium.vector.VectorEnv):
         return self._stepper
 
     def _observations(self) -> np.ndarray:
-        return np.stack([t.observation_vector() for t in self.tasks])
+        out = np.empty((self.num_envs, len(self.tasks[0].bounds)))
+        inputs = np.array([t.observation_inputs() for t in self.tasks], dtype=float)
+        observation_rows(inputs, self.tasks[0].bounds, out)
+        return out
 
     def _infos(self) -> dict[str, Any]:
-        rows = [{"time_s": t.sample.time_s, **t.measurement()} for t in self.tasks]
+        # one row a vehicle, in INFO_KEYS' order (time, then Task.measurement's), one array
+        columns = np.array(
+            [(t.sample.time_s, *t.measurement().values()) for t in self.tasks], dtype=float
+        ).T
         infos: dict[str, Any] = {}
-        for key in INFO_KEYS:
-            infos[key] = np.array([r[key] for r in rows], dtype=float)
+        for key, column in zip(INFO_KEYS, columns, strict=True):
+            infos[key] = np.ascontiguousarray(column)
             infos[f"_{key}"] = np.ones(self.num_envs, dtype=bool)
         return infos
