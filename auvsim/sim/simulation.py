@@ -38,7 +38,30 @@ from auvsim.sim.state_kernel import (
     lowest_hull_depth,
     read_sample,
 )
-from auvsim.sim.stepping import advance_compiled, bind_mj_step, control_sample, servo_schedule
+from auvsim.sim.stepping import (
+    CURRENT_DIR,
+    CURRENT_SPEED,
+    FLOAT_HOLD,
+    FLOAT_HULL,
+    FLOAT_PERIOD,
+    FLOAT_STEPS,
+    FLOAT_STILL,
+    HELD_PITCH,
+    HELD_Q,
+    HELD_U,
+    HELD_Z,
+    RECORD_ONLY,
+    RUDDER,
+    RUN_FLOATS_SIZE,
+    STEP,
+    STEP_AND_READ,
+    STERN,
+    advance_compiled,
+    bind_mj_step,
+    control_sample,
+    run_table,
+    servo_schedule,
+)
 from auvsim.sim.trajectory import Recorder, Trajectory, water_columns
 from auvsim.vehicles.vehicle import Vehicle
 
@@ -296,24 +319,27 @@ class Simulation:
         # bound once: attribute look-ups cost a few us a sample
         read, check, hold, advance, store = (self._read, self.check, self.hold, self.advance,
                                              record.store)  # fmt: skip
-        ctrl, layer, table = self._ctrl, self.layer, record.table
-        qpos, qvel, rudder_q, stern_q = self._qpos, self._qvel, self._rudder_q, self._stern_q
-        model, data, columns, steps = (self._model_address, self._data_address,
-                                       self._servo_columns, self._servo_steps)  # fmt: skip
-        hull, make_sample, wrench = self._hull, self._sample, layer.wrench
+        ctrl, layer, make_sample = self._ctrl, self.layer, self._sample
+        fused_sample = control_sample
         # the compiled call reads the next sample, unless it needs the water at the next
         # position (Python) or progress may change the state before the read
         read_next = not self._moving_water and progress is None
-        hold_params, fused_sample = self._hold_params(holds), control_sample
         with layer:
             self.reset(heading_rad, speed, depth_m)
             # the holds, the record's row, the physics and the next read in one compiled call a
             # sample (the same kernels as the Python path, so the same bits)
             fused = self._steps_compiled()
+            if fused:
+                floats, run = self._fused_run(holds, record.table, substeps,
+                                              stern_fn is not None, hold_input is not None)
+                mode = STEP_AND_READ if read_next else STEP
             s, healthy = read()
             for k in range(n):
                 if not healthy:
                     check(s)  # raises, saying why
+                if fused and not (read_next and k):  # a sample read in Python: what it records
+                    floats[RUDDER], floats[STERN] = s.rudder_rad, s.stern_plane_rad
+                    floats[CURRENT_SPEED], floats[CURRENT_DIR] = water_columns(s.water_ned)
                 asked = rudder_fn(s)
                 # type() first: an isinstance against the numbers ABC costs a few us a sample
                 real = type(asked) is float or isinstance(asked, numbers.Real)
@@ -332,21 +358,14 @@ class Simulation:
                 extras = extra_signals() if extra_signals is not None else None
                 last = k == n - 1
                 if fused:
-                    state, pitch_sp = s.state, holds.pitch_rad
-                    current_speed, current_dir = water_columns(s.water_ned)
-                    out = np.empty(STATE_SIZE)
-                    (holds.speed_int, holds.depth_int, record.last_heading_deg, roll, pitch,
-                     heading, rudder, stern, healthy) = fused_sample(
-                        model, data, qpos, qvel, ctrl, columns, steps, thrust_index,
-                        hold_params, holds.speed_int, holds.depth_int, pitch_sp is not None,
-                        0.0 if pitch_sp is None else pitch_sp, float(hs.nu_r[0]),
-                        float(hs.position_ned_m[2]), hs.pitch_rad, float(hs.nu[4]),
-                        stern_open is not None, 0.0 if stern_open is None else stern_open,
-                        command, substeps, table, k, k * h, state,
-                        0.0 if k == 0 else record.last_heading_deg, k == 0, s.rudder_rad,
-                        asked, s.stern_plane_rad, current_speed, current_dir, wrench,
-                        not last, read_next and not last, _STILL, _STILL, rudder_q, stern_q,
-                        hull, out,
+                    if hold_input is not None:
+                        floats[HELD_U], floats[HELD_Z] = hs.nu_r[0], hs.position_ned_m[2]
+                        floats[HELD_PITCH], floats[HELD_Q] = hs.pitch_rad, hs.nu[4]
+                    pitch_sp, out = holds.pitch_rad, np.empty(STATE_SIZE)
+                    roll, pitch, heading, rudder, stern, healthy = fused_sample(
+                        run, s.state, out, k, command, asked,
+                        math.nan if pitch_sp is None else pitch_sp,
+                        0.0 if stern_open is None else stern_open, RECORD_ONLY if last else mode,
                     )  # fmt: skip
                     if extras:
                         record.store_extras(k, extras)
@@ -402,6 +421,21 @@ class Simulation:
             gains.depth_kp_rad_per_m, gains.depth_ki_rad_per_ms, gains.pitch_kp,
             gains.pitch_kd_s, self._stern_limit, self._max_thrust,
         ], dtype=float)  # fmt: skip
+
+    def _fused_run(self, holds: "Holds", table: np.ndarray, substeps: int, stern_given: bool,
+                   held_given: bool) -> tuple[np.ndarray, np.ndarray]:
+        """A run's float and integer fields for the fused call (stepping.run_table): the
+        record's table and this simulation's arrays stay alive and in place for the run."""
+        floats = np.zeros(RUN_FLOATS_SIZE)
+        floats[FLOAT_HOLD:FLOAT_STEPS] = self._hold_params(holds)
+        floats[FLOAT_STEPS:FLOAT_HULL] = self._servo_steps
+        floats[FLOAT_HULL:FLOAT_STILL] = self._hull
+        floats[FLOAT_PERIOD] = holds.control_period_s
+        run = run_table(self._model_address, self._data_address, self._qpos, self._qvel,
+                        self._ctrl, table, self.layer.wrench, floats,
+                        (self._thrust, *self._servo_columns), (self._rudder_q, self._stern_q),
+                        substeps, stern_given, held_given)  # fmt: skip
+        return floats, run
 
     def servo_schedule(self, command: float, stern_cmd: float, substeps: int) -> np.ndarray:
         """The rudder and stern-plane servo set points (rad) for each physics step of one

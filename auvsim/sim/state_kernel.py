@@ -163,9 +163,10 @@ def fill_row(
 
 # The speed and depth holds' constants (auvsim.sim.simulation.Holds and Autopilots), packed in
 # this order for hold_step; HOLD_THRUST is NaN for the speed hold, else the constant thrust (N).
+HOLD_SIZE = 14
 (HOLD_PERIOD, HOLD_SPEED, HOLD_DEPTH, HOLD_THRUST, HOLD_FF, HOLD_SPEED_KP, HOLD_SPEED_KI,
  HOLD_MAX_PITCH, HOLD_DEPTH_KP, HOLD_DEPTH_KI, HOLD_PITCH_KP, HOLD_PITCH_KD, HOLD_STERN_LIMIT,
- HOLD_MAX_THRUST) = range(14)  # fmt: skip
+ HOLD_MAX_THRUST) = range(HOLD_SIZE)  # fmt: skip
 
 
 @numba.njit(cache=True, fastmath=False)

@@ -11,6 +11,7 @@ period and the next sample's read in one call a sample. (Call it only once `bind
 said True: compiled before the symbol is bound, its mj_step would jump nowhere.)
 """
 
+import math
 import threading
 
 import llvmlite.binding
@@ -22,7 +23,9 @@ from numba.core import cgutils
 from numba.extending import intrinsic
 
 from auvsim.physics import native_callback
-from auvsim.sim.state_kernel import fill_row, hold_step, read_sample
+from auvsim.physics.layer_kernel import _float_array_at
+from auvsim.sim.state_kernel import HOLD_SIZE, fill_row, hold_step, read_sample
+from auvsim.sim.trajectory import BASE_COLUMNS
 
 STEP_SYMBOL = "mj_step"
 _bound: list[bool] = []
@@ -86,35 +89,102 @@ def advance_compiled(model, data, ctrl, columns, command, stern_cmd, steps, subs
         mj_step_at(model, data)
 
 
+# The fused call's run table (`run_table`), made once a run: numba's dispatch type-checks and
+# unboxes every argument of every call (an array about 0.4 us, a bool 0.25 us), so the 41
+# arguments control_sample took before cost about 6 us a sample, more than its work; now the
+# arrays a run keeps are reached through their addresses here (as the passive callback reaches
+# the layer's, auvsim.physics.native_callback), and a sample's call takes ten arguments.
+# Integer fields (int64): the MjModel's and MjData's addresses, qpos, qvel, ctrl, the record's
+# table, the layer's wrench and the float fields, each an address and a size, then the thrust,
+# rudder and stern-plane actuators, the hinges' qpos indices, the physics steps a control
+# period, whether the stern planes are commanded (open loop) and whether the holds read the
+# float fields' HELD_* (another sample than the state: hold_input) instead of the state.
+(RUN_MODEL, RUN_DATA, RUN_QPOS, RUN_NQ, RUN_QVEL, RUN_NV, RUN_CTRL, RUN_NU, RUN_TABLE, RUN_ROWS,
+ RUN_WRENCH, RUN_FLOATS, RUN_NFLOATS, RUN_THRUST, RUN_RUDDER, RUN_STERN, RUN_RUDDER_Q,
+ RUN_STERN_Q, RUN_SUBSTEPS, RUN_STERN_GIVEN, RUN_HELD_GIVEN) = range(21)  # fmt: skip
+RUN_INTS = 21
+# Float fields: the holds' constants (state_kernel.HOLD_*), the servos' largest steps, the hull
+# (read_sample's), still water's velocity and rotation (zeros), the control period; then what
+# the calls carry from one sample to the next: the holds' integrators, the record's last
+# unwrapped heading (deg), and what the next call records or holds from a sample read in
+# Python (the holds' inputs, the hinge angles, the current's record columns).
+FLOAT_HOLD, FLOAT_STEPS, FLOAT_HULL, FLOAT_STILL = 0, HOLD_SIZE, HOLD_SIZE + 2, HOLD_SIZE + 6
+(FLOAT_PERIOD, SPEED_INT, DEPTH_INT, LAST_HEADING, HELD_U, HELD_Z, HELD_PITCH, HELD_Q, RUDDER,
+ STERN, CURRENT_SPEED, CURRENT_DIR) = range(HOLD_SIZE + 9, HOLD_SIZE + 21)  # fmt: skip
+RUN_FLOATS_SIZE = HOLD_SIZE + 21
+# what a sample's call does after the holds and the record's row (control_sample's `mode`)
+RECORD_ONLY, STEP, STEP_AND_READ = 0, 1, 2
+
+
+def run_table(model: int, data: int, qpos: np.ndarray, qvel: np.ndarray, ctrl: np.ndarray,
+              table: np.ndarray, wrench: np.ndarray, floats: np.ndarray, actuators: tuple,
+              hinges: tuple, substeps: int, stern_given: bool,
+              held_given: bool) -> np.ndarray:  # fmt: skip
+    """The fused call's integer fields (RUN_*) for one run; the caller keeps every array alive
+    (and in place) while the table is used: it holds their addresses. actuators: (thrust,
+    rudder, stern plane) ctrl columns; hinges: (rudder, stern plane) qpos indices."""
+    ints = np.zeros(RUN_INTS, dtype=np.int64)
+    ints[RUN_MODEL], ints[RUN_DATA] = model, data
+    for field, array, shape in (
+        (RUN_QPOS, qpos, qpos.shape), (RUN_QVEL, qvel, qvel.shape), (RUN_CTRL, ctrl, ctrl.shape),
+        (RUN_TABLE, table, (len(table), len(BASE_COLUMNS))), (RUN_WRENCH, wrench, (6,)),
+        (RUN_FLOATS, floats, (RUN_FLOATS_SIZE,)),
+    ):  # fmt: skip
+        if array.dtype != np.float64 or array.shape != shape or not array.flags.c_contiguous:
+            raise ValueError(f"run_table: expected a contiguous float64 array of {shape}")
+        ints[field] = array.ctypes.data
+        if field != RUN_WRENCH:
+            ints[field + 1] = len(array)
+    ints[RUN_THRUST], ints[RUN_RUDDER], ints[RUN_STERN] = actuators
+    ints[RUN_RUDDER_Q], ints[RUN_STERN_Q] = hinges
+    ints[RUN_SUBSTEPS], ints[RUN_STERN_GIVEN], ints[RUN_HELD_GIVEN] = (
+        substeps, stern_given, held_given)
+    return ints
+
+
 @numba.njit(cache=True, fastmath=False)
-def control_sample(model, data, qpos, qvel, ctrl, columns, steps, thrust_column, hold, speed_int,
-                   depth_int, pitch_given, pitch_sp, u_rel, z, pitch, q, stern_given, stern_value,
-                   command, substeps, table, k, t_s, state, last_unwrapped, first, rudder_rad,
-                   asked, stern_rad, current_speed, current_dir, wrench, step, read_next, water,
-                   rotation, rudder_q, stern_q, hull, out):
+def control_sample(run, state, out, k, command, asked, pitch_sp, stern_value, mode):
     """The rest of one control sample after the rudder source, in one call (Simulation.run's
-    loop with the compiled callback; each part is the kernel the Python path calls): the
-    speed and depth holds (hold_step on u_rel, z, pitch, q; the thrust set, the stern planes
-    commanded unless stern_given), row k of the record (fill_row), then, if step, one control
-    period of physics (advance_compiled) and, if read_next, the next sample into out
-    (read_sample). Returns the holds' integrators, the unwrapped heading, and the next
-    sample's roll, pitch, heading, hinge angles and health (zeros and True if not read)."""
-    thrust, stern_cmd, speed_int, depth_int = hold_step(
-        hold, speed_int, depth_int, pitch_given, pitch_sp, u_rel, z, pitch, q)
-    ctrl[thrust_column] = thrust
-    if stern_given:
+    loop with the compiled callback; each part is the kernel the Python path calls), on a run's
+    table `run` (RUN_*; its floats FLOAT_* and the rest): the speed and depth holds (hold_step
+    on the state's surge speed through the water, depth, pitch and pitch rate, or on HELD_*;
+    pitch_sp the pitch set point, NaN for the depth loop's; the thrust set, the stern planes
+    commanded stern_value if the run says so), row k of the record (fill_row: the state, the
+    rudder asked, the hinge angles RUDDER and STERN of the sample, the current's columns),
+    then, unless mode is RECORD_ONLY, one control period of physics toward the rudder command
+    (advance_compiled) and, if mode is STEP_AND_READ, the next sample into out (read_sample,
+    still water), whose roll, pitch, heading, hinge angles and health it returns (zeros and
+    True if not read)."""
+    f = numba.carray(_float_array_at(run[RUN_FLOATS]), run[RUN_NFLOATS])
+    if run[RUN_HELD_GIVEN]:
+        u_rel, z, pitch, q = f[HELD_U], f[HELD_Z], f[HELD_PITCH], f[HELD_Q]
+    else:  # the sample's own (Sample.nu_r[0], position_ned_m[2], pitch_rad, nu[4])
+        u_rel, z, pitch, q = state[12], state[2], state[4], state[10]
+    pitch_given = not math.isnan(pitch_sp)
+    thrust, stern_cmd, f[SPEED_INT], f[DEPTH_INT] = hold_step(
+        f[FLOAT_HOLD:FLOAT_STEPS], f[SPEED_INT], f[DEPTH_INT], pitch_given,
+        pitch_sp if pitch_given else 0.0, u_rel, z, pitch, q)  # fmt: skip
+    ctrl = numba.carray(_float_array_at(run[RUN_CTRL]), run[RUN_NU])
+    ctrl[run[RUN_THRUST]] = thrust
+    if run[RUN_STERN_GIVEN]:
         stern_cmd = stern_value
-    unwrapped = fill_row(table, k, t_s, state, last_unwrapped, first, rudder_rad, asked,
-                         stern_rad, thrust, current_speed, current_dir, wrench)
-    if step:
-        advance_compiled(model, data, ctrl, columns, command, stern_cmd, steps, substeps)
-    if read_next:
-        roll, pitch, heading, rudder, stern, healthy = read_sample(
-            qpos, qvel, water, rotation, rudder_q, stern_q, hull, out)
-    else:
-        roll = pitch = heading = rudder = stern = 0.0
-        healthy = True
-    return speed_int, depth_int, unwrapped, roll, pitch, heading, rudder, stern, healthy
+    table = numba.carray(_float_array_at(run[RUN_TABLE]), (run[RUN_ROWS], len(BASE_COLUMNS)))
+    wrench = numba.carray(_float_array_at(run[RUN_WRENCH]), 6)
+    f[LAST_HEADING] = fill_row(table, k, k * f[FLOAT_PERIOD], state, f[LAST_HEADING], k == 0,
+                               f[RUDDER], asked, f[STERN], thrust, f[CURRENT_SPEED],
+                               f[CURRENT_DIR], wrench)  # fmt: skip
+    if mode != RECORD_ONLY:
+        advance_compiled(run[RUN_MODEL], run[RUN_DATA], ctrl, run[RUN_RUDDER:RUN_STERN + 1],
+                         command, stern_cmd, f[FLOAT_STEPS:FLOAT_HULL], run[RUN_SUBSTEPS])
+    if mode == STEP_AND_READ:
+        qpos = numba.carray(_float_array_at(run[RUN_QPOS]), run[RUN_NQ])
+        qvel = numba.carray(_float_array_at(run[RUN_QVEL]), run[RUN_NV])
+        still = f[FLOAT_STILL:FLOAT_PERIOD]
+        roll, pitch, heading, f[RUDDER], f[STERN], healthy = read_sample(
+            qpos, qvel, still, still, run[RUN_RUDDER_Q], run[RUN_STERN_Q],
+            f[FLOAT_HULL:FLOAT_STILL], out)  # fmt: skip
+        return roll, pitch, heading, f[RUDDER], f[STERN], healthy
+    return 0.0, 0.0, 0.0, 0.0, 0.0, True
 
 
 def servo_schedule(ctrl_rudder: float, ctrl_stern: float, command: float, stern_cmd: float,
