@@ -110,3 +110,26 @@ def test_open_loop_stern_planes_constant_thrust_and_a_pitch_command_fuse_the_sam
     monkeypatch.setattr(Simulation, "_steps_compiled", lambda self: False)
     for a, b in zip(fused, runs(), strict=True):
         assert_same_columns(a, b)
+
+
+def test_the_run_table_refuses_an_array_it_cannot_address(sailfish):
+    # the compiled call reads the arrays through their addresses: a wrong shape, dtype or a
+    # strided view would be read as something else, so the table is refused
+    from auvsim.sim.stepping import RUN_DATA, RUN_FLOATS_SIZE, run_table
+    from auvsim.sim.trajectory import BASE_COLUMNS
+
+    sim = Simulation(sailfish)
+    good = np.zeros((4, len(BASE_COLUMNS)))
+    floats = np.zeros(RUN_FLOATS_SIZE)
+
+    def table(rows, wrench=sim.layer.wrench, f=floats):
+        return run_table(sim._model_address, sim._data_address, sim._qpos, sim._qvel,
+                         sim._ctrl, rows, wrench, f, (0, 1, 2), (7, 8), 10, False, False)
+
+    assert table(good)[RUN_DATA] == sim._data_address
+    bad = [np.zeros((4, 5)), good.astype(np.float32), np.zeros((4, 2 * len(BASE_COLUMNS)))[:, ::2]]
+    for rows in bad:
+        with pytest.raises(ValueError, match="contiguous float64"):
+            table(rows)
+    with pytest.raises(ValueError, match="contiguous float64"):
+        table(good, f=np.zeros(RUN_FLOATS_SIZE - 1))
