@@ -82,6 +82,7 @@ MIN_DEPTH_M, MAX_DEPTH_M = 1.0, 11_000.0
 # Physics steps from 0.1 ms (finer buys nothing at these speeds and sizes) to 0.1 s.
 MIN_DT_S, MAX_DT_S = 1e-4, 0.1
 _STILL = np.zeros(3)  # the water's velocity where there is no current
+_new_tuple = tuple.__new__
 _NATIVE: list = []  # the compiled passive callback once looked up (None: not available)
 
 
@@ -252,8 +253,9 @@ class Simulation:
     def _sample(self, state: np.ndarray, roll: float, pitch: float, heading: float,
                 rudder: float, stern: float, water: np.ndarray | None) -> Sample:
         """The Sample now of a packed state read_sample filled and what it returned."""
-        return Sample(self.data.time, state[POSITION], roll, pitch, heading, state[NU],
-                      state[NU_R], rudder, stern, state, water)  # fmt: skip
+        # tuple.__new__ itself: the named tuple's own __new__ is a Python call more a sample
+        return _new_tuple(Sample, (self.data.time, state[POSITION], roll, pitch, heading,
+                                   state[NU], state[NU_R], rudder, stern, state, water))
 
     # -- running -----------------------------------------------------------------------------
     def run(
