@@ -23,11 +23,10 @@ import mujoco
 import mujoco.rollout
 import numba
 import numpy as np
-from numba import types
-from numba.extending import intrinsic
 
 from auvsim.errors import AuvsimError
 from auvsim.physics import native_callback
+from auvsim.physics.layer_kernel import float_array_at
 from auvsim.sim.stepping import bind_mj_step, mj_step_at
 
 
@@ -73,16 +72,6 @@ def rollout(
     """mujoco.rollout.rollout (one MjData a thread) after `require_layers(data)`."""
     require_layers(data)
     return mujoco.rollout.rollout(model, list(data), initial_state, control, **kwargs)
-
-
-@intrinsic
-def float_array_at(typingctx, address):
-    """A float64 pointer at an address (int64), for numba.carray in compiled code."""
-
-    def codegen(context, builder, signature, args):
-        return builder.inttoptr(args[0], context.get_value_type(types.CPointer(types.float64)))
-
-    return types.CPointer(types.float64)(types.int64), codegen
 
 
 @numba.njit(nogil=True, cache=True)

@@ -17,8 +17,9 @@ Python WaterField look-up). The observation is compiled too, for one vehicle or 
 import numba
 import numpy as np
 
-from auvsim.envs.batch import NoLayerError, float_array_at
+from auvsim.envs.batch import NoLayerError
 from auvsim.envs.task import Task
+from auvsim.physics.layer_kernel import float_array_at
 from auvsim.sim.state_kernel import hold_step, py_clip, read_sample
 from auvsim.sim.stepping import advance_compiled, bind_mj_step
 

@@ -1054,7 +1054,10 @@ def apply_layer(
 
 # --- the compiled passive callback ---------------------------------------------------------
 @intrinsic
-def _float_array_at(typingctx, address):
+def float_array_at(typingctx, address):
+    """A float64 pointer at an address (int64), for numba.carray in compiled code (the
+    callback's, the run's and the vector env's kernels read MuJoCo's arrays this way)."""
+
     def codegen(context, builder, signature, args):
         return builder.inttoptr(args[0], context.get_value_type(types.CPointer(types.float64)))
 
@@ -1127,35 +1130,35 @@ def build_passive():
                 continue
             n, ns = t[NTERMS], t[NSTATIONS]
             apply_layer(
-                numba.carray(_float_array_at(key + t[TIME_OFFSET]), 1)[0],  # mjData.time
-                numba.carray(_float_array_at(t[XMAT]), 9),
-                numba.carray(_float_array_at(t[QVEL]), t[NV]),
-                numba.carray(_float_array_at(t[QPOS]), t[NQ]),
+                numba.carray(float_array_at(key + t[TIME_OFFSET]), 1)[0],  # mjData.time
+                numba.carray(float_array_at(t[XMAT]), 9),
+                numba.carray(float_array_at(t[QVEL]), t[NV]),
+                numba.carray(float_array_at(t[QPOS]), t[NQ]),
                 t[RUDDER_QPOS],
                 t[STERN_QPOS],
-                numba.carray(_float_array_at(t[MASS_MATRIX]), t[NM]),
+                numba.carray(float_array_at(t[MASS_MATRIX]), t[NM]),
                 numba.carray(_int_array_at(t[M_INDEX]), (6, 6)),
-                numba.carray(_float_array_at(t[QFRC]), t[NV]),
+                numba.carray(float_array_at(t[QFRC]), t[NV]),
                 numba.carray(_int_array_at(t[AXIS]), n),
                 numba.carray(_int_array_at(t[FACTORS]), (n, MAX_FACTORS)),
-                numba.carray(_float_array_at(t[VALUE]), n),
-                numba.carray(_float_array_at(t[BASIS]), t[NBASIS]),
-                numba.carray(_float_array_at(t[MA_MJ]), (6, 6)),
+                numba.carray(float_array_at(t[VALUE]), n),
+                numba.carray(float_array_at(t[BASIS]), t[NBASIS]),
+                numba.carray(float_array_at(t[MA_MJ]), (6, 6)),
                 numba.carray(_int_array_at(t[KINDS]), (t[NKINDS], 3)),
-                numba.carray(_float_array_at(t[PARAMS]), t[NPARAMS]),
+                numba.carray(float_array_at(t[PARAMS]), t[NPARAMS]),
                 numba.carray(_int_array_at(t[PLAN]), PLAN_SIZE),
-                numba.carray(_float_array_at(t[STATIONS]), (ns, 3)),
-                numba.carray(_float_array_at(t[VC]), 3),
-                numba.carray(_float_array_at(t[AC]), 3),
-                numba.carray(_float_array_at(t[SCALARS]), SCALARS_SIZE),
-                numba.carray(_float_array_at(t[EXTRA]), 6),
-                numba.carray(_float_array_at(t[NU_R]), 6),
-                numba.carray(_float_array_at(t[WRENCH]), 6),
-                numba.carray(_float_array_at(t[SCRATCH]), SCRATCH_SIZE),
-                numba.carray(_float_array_at(t[STRIP]), (ns, 3)),
-                numba.carray(_float_array_at(t[YAW]), (t[NYAW], 3)),
-                numba.carray(_float_array_at(t[WAVE_WORK]), (WAVE_WORK_ROWS, t[NWAVE])),
-                numba.carray(_float_array_at(t[KIND_CACHE_]), (t[NKINDS], KIND_CACHE)),
+                numba.carray(float_array_at(t[STATIONS]), (ns, 3)),
+                numba.carray(float_array_at(t[VC]), 3),
+                numba.carray(float_array_at(t[AC]), 3),
+                numba.carray(float_array_at(t[SCALARS]), SCALARS_SIZE),
+                numba.carray(float_array_at(t[EXTRA]), 6),
+                numba.carray(float_array_at(t[NU_R]), 6),
+                numba.carray(float_array_at(t[WRENCH]), 6),
+                numba.carray(float_array_at(t[SCRATCH]), SCRATCH_SIZE),
+                numba.carray(float_array_at(t[STRIP]), (ns, 3)),
+                numba.carray(float_array_at(t[YAW]), (t[NYAW], 3)),
+                numba.carray(float_array_at(t[WAVE_WORK]), (WAVE_WORK_ROWS, t[NWAVE])),
+                numba.carray(float_array_at(t[KIND_CACHE_]), (t[NKINDS], KIND_CACHE)),
             )
             _mj_factor_m(m, d)
             return

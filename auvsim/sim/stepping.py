@@ -23,7 +23,7 @@ from numba.core import cgutils
 from numba.extending import intrinsic
 
 from auvsim.physics import native_callback
-from auvsim.physics.layer_kernel import _float_array_at
+from auvsim.physics.layer_kernel import float_array_at
 from auvsim.sim.state_kernel import HOLD_SIZE, fill_row, hold_step, read_sample
 from auvsim.sim.trajectory import BASE_COLUMNS
 
@@ -155,7 +155,7 @@ def control_sample(run, state, out, k, command, asked, pitch_sp, stern_value, mo
     (advance_compiled) and, if mode is STEP_AND_READ, the next sample into out (read_sample,
     still water), whose roll, pitch, heading, hinge angles and health it returns (zeros and
     True if not read)."""
-    f = numba.carray(_float_array_at(run[RUN_FLOATS]), run[RUN_NFLOATS])
+    f = numba.carray(float_array_at(run[RUN_FLOATS]), run[RUN_NFLOATS])
     if run[RUN_HELD_GIVEN]:
         u_rel, z, pitch, q = f[HELD_U], f[HELD_Z], f[HELD_PITCH], f[HELD_Q]
     else:  # the sample's own (Sample.nu_r[0], position_ned_m[2], pitch_rad, nu[4])
@@ -164,12 +164,12 @@ def control_sample(run, state, out, k, command, asked, pitch_sp, stern_value, mo
     thrust, stern_cmd, f[SPEED_INT], f[DEPTH_INT] = hold_step(
         f[FLOAT_HOLD:FLOAT_STEPS], f[SPEED_INT], f[DEPTH_INT], pitch_given,
         pitch_sp if pitch_given else 0.0, u_rel, z, pitch, q)  # fmt: skip
-    ctrl = numba.carray(_float_array_at(run[RUN_CTRL]), run[RUN_NU])
+    ctrl = numba.carray(float_array_at(run[RUN_CTRL]), run[RUN_NU])
     ctrl[run[RUN_THRUST]] = thrust
     if run[RUN_STERN_GIVEN]:
         stern_cmd = stern_value
-    table = numba.carray(_float_array_at(run[RUN_TABLE]), (run[RUN_ROWS], len(BASE_COLUMNS)))
-    wrench = numba.carray(_float_array_at(run[RUN_WRENCH]), 6)
+    table = numba.carray(float_array_at(run[RUN_TABLE]), (run[RUN_ROWS], len(BASE_COLUMNS)))
+    wrench = numba.carray(float_array_at(run[RUN_WRENCH]), 6)
     f[LAST_HEADING] = fill_row(table, k, k * f[FLOAT_PERIOD], state, f[LAST_HEADING], k == 0,
                                f[RUDDER], asked, f[STERN], thrust, f[CURRENT_SPEED],
                                f[CURRENT_DIR], wrench)  # fmt: skip
@@ -177,8 +177,8 @@ def control_sample(run, state, out, k, command, asked, pitch_sp, stern_value, mo
         advance_compiled(run[RUN_MODEL], run[RUN_DATA], ctrl, run[RUN_RUDDER:RUN_STERN + 1],
                          command, stern_cmd, f[FLOAT_STEPS:FLOAT_HULL], run[RUN_SUBSTEPS])
     if mode == STEP_AND_READ:
-        qpos = numba.carray(_float_array_at(run[RUN_QPOS]), run[RUN_NQ])
-        qvel = numba.carray(_float_array_at(run[RUN_QVEL]), run[RUN_NV])
+        qpos = numba.carray(float_array_at(run[RUN_QPOS]), run[RUN_NQ])
+        qvel = numba.carray(float_array_at(run[RUN_QVEL]), run[RUN_NV])
         still = f[FLOAT_STILL:FLOAT_PERIOD]
         roll, pitch, heading, f[RUDDER], f[STERN], healthy = read_sample(
             qpos, qvel, still, still, run[RUN_RUDDER_Q], run[RUN_STERN_Q],
