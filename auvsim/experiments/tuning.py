@@ -15,7 +15,11 @@ Procedure (docs/experiments.md):
   tracking part from one period of the `tracking` scenario's sine: heading RMSE (deg) +
   1.0 * rudder travel per second + 10 * the share of the run at the rudder limit (the step
   cannot see a rudder that chatters on a slowly moving reference: the reverted session-4
-  retune did);
+  retune did); the lake profile weighs its step's rudder travel 0.05 per deg/s (its step has
+  waves and heading noise: the travel is the noise the loop passes to the rudder) and adds
+  its clean step (the step without waves and noise): 2 * the rudder std over its last
+  quarter (deg) + 10 * its second half's share at the rudder limit (a cycle the noisy step
+  hides pays here);
 - search space: each controller's own tuning ranges (controllers.tuning_ranges), except b0:
   the vehicle's own rudder gain g = |K1/B2| of its linear yaw model at the scenario's speed,
   from g / B0_FACTOR to g * B0_FACTOR; log-scaled where a range spans a decade or more and
@@ -73,6 +77,13 @@ TRACKING_SCENARIOS = {"simulation": "tracking"}
 TRACKING_PERIODS = 1
 TRACKING_RMSE_WEIGHT = 1.0  # per deg
 TRACKING_RUDDER_WEIGHT_PER_DEG_S = 1.0  # per deg/s
+# The lake profile's cost (docs/experiments.md gives why and how the weights were chosen): its
+# step runs in waves with heading noise, so the step's rudder travel is mostly noise passed to
+# the rudder and weighs more; and the same step without waves and noise (the clean step) pays
+# for a cycle the noise hides, by its rudder spread over the last quarter and time at the limit.
+STEP_RUDDER_WEIGHTS_PER_DEG_S = {"lake": 0.05}  # others: RUDDER_WEIGHT_PER_DEG_S
+CLEAN_STEP_PROFILES = ("lake",)
+CLEAN_STD_WEIGHT = 2.0  # per deg of rudder std over the clean step's last quarter
 
 
 PROFILE_SCENARIOS = {"simulation": "tuning", "lake": "tuning_lake"}
@@ -181,8 +192,11 @@ def rudder_travel_per_s(result: RunResult) -> float:
     return float(np.sum(np.abs(np.diff(rudder)))) / (t[-1] - t[0])
 
 
-def step_cost_parts(result: RunResult, vehicle: Vehicle) -> dict[str, float]:
-    """The step run's weighted parts of J (each already multiplied by its weight)."""
+def step_cost_parts(
+    result: RunResult, vehicle: Vehicle, rudder_weight: float = RUDDER_WEIGHT_PER_DEG_S
+) -> dict[str, float]:
+    """The step run's weighted parts of J (each already multiplied by its weight; the rudder
+    travel's weight is the profile's, per deg/s)."""
     traj = result.trajectory
     t = traj["t_s"]
     error = np.abs(unwrapped_desired_deg(traj) - traj["heading_unwrapped_deg"])
@@ -190,7 +204,7 @@ def step_cost_parts(result: RunResult, vehicle: Vehicle) -> dict[str, float]:
     return {
         "itae": float(np.trapezoid(t * error, t)) / duration**2,
         "overshoot": float(result.metrics["overshoot_deg"]),
-        "rudder_travel": RUDDER_WEIGHT_PER_DEG_S * rudder_travel_per_s(result),
+        "rudder_travel": rudder_weight * rudder_travel_per_s(result),
         "at_limit": LIMIT_WEIGHT * second_half_at_limit(result, vehicle),
     }
 
@@ -221,6 +235,16 @@ def tracking_scenario(profile: str) -> Scenario | None:
     return replace(base, duration_s=duration, analysis=analysis)
 
 
+def profile_terms(profile: str, scenario: Scenario) -> dict:
+    """The profile's cost beyond its step (keyword arguments of tuning_cost): the simulation
+    profile's tracking run, the lake profile's clean step and step rudder weight."""
+    return {
+        "tracking": tracking_scenario(profile),
+        "clean": clean_scenario(scenario) if profile in CLEAN_STEP_PROFILES else None,
+        "rudder_weight": STEP_RUDDER_WEIGHTS_PER_DEG_S.get(profile, RUDDER_WEIGHT_PER_DEG_S),
+    }
+
+
 def tuning_cost_parts(
     scenario: Scenario,
     vehicle: Vehicle,
@@ -228,19 +252,25 @@ def tuning_cost_parts(
     params: dict[str, float],
     plant: LinearPlant | None = None,
     tracking: Scenario | None = None,
+    clean: Scenario | None = None,
+    rudder_weight: float = RUDDER_WEIGHT_PER_DEG_S,
 ) -> dict[str, float]:
     """J's weighted parts of one parameter set (J is their sum); with a plant, screened first
     (radius >= 1: not simulated, one part `unstable`); with a tracking scenario, its parts too;
-    a failed or non-finite run has the one part `failed`."""
+    with a clean step scenario, its parts too; `rudder_weight`: the step's rudder travel
+    weight; a failed or non-finite run has the one part `failed`."""
     try:
         if plant is not None:
             radius = spectral_radius(plant, vehicle, scenario, name, params)
             if not radius < 1.0:
                 return {"unstable": UNSTABLE_COST + min(radius, 1e3)}
-        parts = step_cost_parts(run_scenario(scenario, name, vehicle, params), vehicle)
+        step = run_scenario(scenario, name, vehicle, params)
+        parts = step_cost_parts(step, vehicle, rudder_weight)
         if tracking is not None:
             result = run_scenario(tracking, name, vehicle, params)
             parts.update(tracking_cost_parts(result, vehicle))
+        if clean is not None:
+            parts.update(clean_cost_parts(run_scenario(clean, name, vehicle, params), vehicle))
     except (AuvsimError, ValueError, FloatingPointError):
         return {"failed": FAILED_COST}
     if not all(math.isfinite(v) for v in parts.values()):
@@ -255,24 +285,46 @@ def tuning_cost(
     params: dict[str, float],
     plant: LinearPlant | None = None,
     tracking: Scenario | None = None,
+    clean: Scenario | None = None,
+    rudder_weight: float = RUDDER_WEIGHT_PER_DEG_S,
 ) -> float:
     """J of one parameter set: the sum of its parts (tuning_cost_parts)."""
-    return float(sum(tuning_cost_parts(scenario, vehicle, name, params, plant, tracking).values()))
+    parts = tuning_cost_parts(scenario, vehicle, name, params, plant, tracking, clean,
+                              rudder_weight)  # fmt: skip
+    return float(sum(parts.values()))
 
 
-def clean_step_check(
-    scenario: Scenario, vehicle: Vehicle, name: str, params: dict[str, float]
-) -> dict[str, float]:
-    """The tuning scenario without waves and heading noise: a cycle shows as time at the
-    rudder limit in the second half and as rudder spread over the last quarter."""
-    clean = replace(scenario, waves=None, heading_noise_deg=0.0)
-    result = run_scenario(clean, name, vehicle, params)
+def clean_scenario(scenario: Scenario) -> Scenario:
+    """The tuning scenario without waves and heading noise (its clean step)."""
+    return replace(scenario, waves=None, heading_noise_deg=0.0)
+
+
+def settling(result: RunResult, vehicle: Vehicle) -> dict[str, float]:
+    """How a step run ends: a cycle shows as time at the rudder limit in the second half and
+    as rudder spread over the last quarter."""
     t, rudder = result.trajectory["t_s"], result.trajectory["rudder_deg"]
     last = t >= t[0] + 0.75 * (t[-1] - t[0])
     return {
         "at_limit_second_half": second_half_at_limit(result, vehicle),
         "rudder_std_last_quarter_deg": float(np.std(rudder[last])),
     }
+
+
+def clean_cost_parts(result: RunResult, vehicle: Vehicle) -> dict[str, float]:
+    """The clean step's weighted parts of J: its rudder spread over the last quarter and its
+    second half's share at the rudder limit (a settled step holds its rudder still)."""
+    measures = settling(result, vehicle)
+    return {
+        "clean_rudder_std": CLEAN_STD_WEIGHT * measures["rudder_std_last_quarter_deg"],
+        "clean_at_limit": LIMIT_WEIGHT * measures["at_limit_second_half"],
+    }
+
+
+def clean_step_check(
+    scenario: Scenario, vehicle: Vehicle, name: str, params: dict[str, float]
+) -> dict[str, float]:
+    """The tuned set's clean step, unweighted (settling)."""
+    return settling(run_scenario(clean_scenario(scenario), name, vehicle, params), vehicle)
 
 
 # a settled clean step holds its rudder still (the shipped sets: 1e-5 to 3e-4 deg of spread)
@@ -313,9 +365,10 @@ def tune_controller(
     vehicle = load_vehicle(setup.vehicle)
     scenario = load_scenario(setup.scenario_name)
     plant = screen_plant(vehicle, scenario)
-    # the profile's own tuning scenario gets the profile's tracking part; a scenario named on
-    # the command line is tuned on its own step cost
-    tracking = tracking_scenario(setup.profile) if setup.scenario is None else None
+    # the profile's own tuning scenario gets the profile's parts; a scenario named on the
+    # command line is tuned on its own step cost
+    terms = profile_terms(setup.profile, scenario) if setup.scenario is None else {}
+    tracking = terms.get("tracking")
     ranges = dict(controllers.tuning_ranges(name))
     if "b0" in ranges:
         ranges["b0"] = b0_range(vehicle, scenario)
@@ -331,7 +384,7 @@ def tune_controller(
     def cost(x: np.ndarray) -> float:
         x = np.clip(x, 0.0, 1.0)
         params = {**fixed, **space.params(x)}
-        value = tuning_cost(scenario, vehicle, name, params, plant, tracking)
+        value = tuning_cost(scenario, vehicle, name, params, plant, **terms)
         history.append(value)
         if not UNSTABLE_COST <= value < FAILED_COST:
             simulated.append(value)
