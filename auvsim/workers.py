@@ -62,6 +62,17 @@ WAKE_S = 0.05  # how often it looks for finished tasks
 NO_WORKER_ENV = "AUVSIM_NO_WORKER_TIMEOUT_S"
 NO_WORKER_TIMEOUT_S = 60.0  # a cluster without a worker this long is an error
 LONG_FACTOR = 5.0  # a task running this many times the median finished one is named
+# The embedded cluster's housekeeping, less often than Dask's defaults (made for a long-lived
+# cluster watched on its dashboard): its scheduler and the workers' nannies run on this
+# command's own event loop, so each periodic callback there is serial CPU the batch waits for
+# (an idle 2-worker cluster: about 5 % of a core with the defaults, under 1 % with these;
+# docs/experiments.md). None changes what runs or a result; a remote cluster keeps its own.
+QUIET_CLUSTER = {
+    "distributed.admin.tick.interval": "1s",  # the event loop's blocking check (20 ms)
+    "distributed.admin.system-monitor.interval": "5s",  # psutil CPU, memory, IO (500 ms)
+    "distributed.worker.memory.monitor-interval": "1s",  # the memory limit's check (100 ms)
+    "distributed.worker.profile.enabled": False,  # the dashboard's profiler (10 ms samples)
+}
 
 
 class BatchError(AuvsimError):
@@ -141,15 +152,19 @@ def client(workers: int | None = None, scheduler: str | None = None) -> Iterator
         with c:
             yield c
         return
-    cluster = LocalCluster(
-        n_workers=workers or default_workers(),
-        threads_per_worker=1,
-        processes=True,
-        host="127.0.0.1",  # the embedded cluster listens on loopback only
-        # on loopback too, any free port: a fixed one may be another cluster's
-        dashboard_address="127.0.0.1:0",
-        silence_logs=logging.ERROR,
-    )
+    import dask
+
+    # read when the scheduler and the nannies are made; the nannies hand it to their workers
+    with dask.config.set(QUIET_CLUSTER):
+        cluster = LocalCluster(
+            n_workers=workers or default_workers(),
+            threads_per_worker=1,
+            processes=True,
+            host="127.0.0.1",  # the embedded cluster listens on loopback only
+            # on loopback too, any free port: a fixed one may be another cluster's
+            dashboard_address="127.0.0.1:0",
+            silence_logs=logging.ERROR,
+        )
     with cluster, Client(cluster) as c:
         c.run(_start_worker, os.getpid())
         yield c

@@ -11,7 +11,6 @@ from pathlib import Path
 import numpy as np
 
 from auvsim import __version__
-from auvsim.experiments import plots
 from auvsim.experiments.autopilot import rudder_sign
 from auvsim.experiments.paper_plan import BEYOND_SCENARIOS, CONTROLLERS
 from auvsim.experiments.paper_report import predicted_los_offset_m
@@ -58,6 +57,10 @@ def figure_groups(results: list[RunResult]) -> list[tuple[str, dict[str, RunResu
 def draw_group(group: str, runs: dict[str, Trajectory], parameters: dict[str, dict],
                vehicle_name: str, figures: Path) -> None:  # fmt: skip
     """One figure group's PNGs into `figures` (runs and parameters by figure_groups' label)."""
+    # imported here, on the worker that draws: the command itself then never imports
+    # matplotlib (most of a second of its serial start-up)
+    from auvsim.experiments import plots
+
     if group in HEADING:
         stem, title, zoom = HEADING[group]
         tracking = group.startswith("tracking") or group == "path_tracking"

@@ -33,6 +33,15 @@ PHYSICAL_VARIANTS = {
 PHYSICAL_SCENARIOS = tuple(v for variants in PHYSICAL_VARIANTS.values() for v in variants)
 
 CONTROLLERS = ("pid", "mfac", "adrc", "adrc-mfac", "fuzzy-adrc-mfac")
+# their names in tables and legends (here, not in plots: the report is written where
+# matplotlib is not imported)
+LABELS = {
+    "pid": "PID",
+    "mfac": "MFAC",
+    "adrc": "ADRC",
+    "adrc-mfac": "ADRC+MFAC",
+    "fuzzy-adrc-mfac": "Fuzzy+ADRC+MFAC",
+}
 
 QUICK_MAX_DURATION_S = 60.0
 

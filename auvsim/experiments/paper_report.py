@@ -10,11 +10,12 @@ from pathlib import Path
 import numpy as np
 
 import controllers
-from auvsim.experiments import plots, robustness
+from auvsim.experiments import robustness
 from auvsim.experiments.guidance import los_steady_offset_m
 from auvsim.experiments.paper_plan import (
     BEYOND_SCENARIOS,
     CONTROLLERS,
+    LABELS,
     PHYSICAL_VARIANTS,
     QUICK_MAX_DURATION_S,
 )
@@ -211,7 +212,7 @@ def tuning_section(meta: dict) -> str:
     lines += ["| method | " + " | ".join(profiles) + " |", "|---" * (1 + len(profiles)) + "|"]
     for c in CONTROLLERS:
         cells = [_fmt(meta[p]["cost"].get(c, float("nan"))) for p in profiles]
-        lines.append(f"| {plots.LABELS[c]} | " + " | ".join(cells) + " |")
+        lines.append(f"| {LABELS[c]} | " + " | ".join(cells) + " |")
     checked = [p for p in profiles if "radius" in meta[p]]
     for p in checked:
         m = meta[p]
@@ -232,7 +233,7 @@ def tuning_section(meta: dict) -> str:
                 _fmt(m.get(key, {}).get(c, float("nan")))
                 for key in ("clean_step_at_limit", "clean_step_rudder_std_deg")
             ]
-            lines.append(f"| {plots.LABELS[c]} | " + " | ".join(cells) + " |")
+            lines.append(f"| {LABELS[c]} | " + " | ".join(cells) + " |")
     lines += [
         "",
         "Fuzzy+ADRC+MFAC is tuned over its five fuzzy parameters on top of ADRC+MFAC's tuned "

@@ -12,6 +12,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from auvsim.experiments.metrics import path_errors, waypoint_arrivals
+from auvsim.experiments.paper_plan import LABELS
 from auvsim.experiments.runner import unwrapped_desired_deg
 from auvsim.outputs import publish
 from auvsim.sim.trajectory import Trajectory
@@ -23,13 +24,6 @@ COLORS = {
     "adrc": "tab:gray",
     "adrc-mfac": "tab:green",
     "fuzzy-adrc-mfac": "tab:pink",
-}
-LABELS = {
-    "pid": "PID",
-    "mfac": "MFAC",
-    "adrc": "ADRC",
-    "adrc-mfac": "ADRC+MFAC",
-    "fuzzy-adrc-mfac": "Fuzzy+ADRC+MFAC",
 }
 # Line styles (and a marker) as well as colours, so the curves stay apart in grey print and
 # where they overlap.

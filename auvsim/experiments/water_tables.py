@@ -25,7 +25,6 @@ from auvsim.physics.currents import SEED_RANGE, SPEED_RANGE_MPS
 from auvsim.physics.water import kinds as wk
 from auvsim.physics.water import waves as ww
 from auvsim.physics.water.field import WaterSpec
-from auvsim.physics.water.gridded import load_grid
 
 _SPEED = {"unit": "m/s", "low": SPEED_RANGE_MPS[0], "high": SPEED_RANGE_MPS[1]}
 _POSITION = {"unit": "m", "low": wk.POSITION_RANGE_M[0], "high": wk.POSITION_RANGE_M[1]}
@@ -311,6 +310,9 @@ def _grid(source: str, data: dict, folder: Path, common: wk.Tide | None) -> wk.G
     if not path.is_file():
         raise InputError(f"{source}: water.grid.path: no NetCDF file {path} (a relative path is "
                          f"taken from the folder of {source})")  # fmt: skip
+    # imported here: xarray (most of a second) only where a scenario has a grid
+    from auvsim.physics.water.gridded import load_grid
+
     try:
         return load_grid(path, v["origin_lat_deg"], v["origin_lon_deg"], v["tide"])
     except (OSError, ValueError) as exc:  # not NetCDF, or not readable as one
