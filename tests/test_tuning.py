@@ -347,7 +347,7 @@ def test_the_tracking_part_runs_one_period_of_the_tracking_scenarios_sine():
     assert short.reference == full.reference
     assert short.duration_s == pytest.approx(tuning.TRACKING_PERIODS * full.reference.period_s)
     assert short.analysis.window_s == pytest.approx((0.0, short.duration_s))
-    assert tuning.tracking_scenario("lake") is None  # the lake profile's cost is unchanged
+    assert tuning.tracking_scenario("lake") is None  # the lake profile has no tracking part
 
 
 # the reverted session-4 retune of the Sailfish simulation profile (git history, commit
@@ -394,6 +394,84 @@ def test_the_tracking_part_ranks_the_reverted_chattering_set_below_its_base():
     assert sum(fuzzy[k] for k in step_keys) < sum(base[k] for k in step_keys)
     assert sum(fuzzy.values()) > sum(base.values())
     assert fuzzy["tracking_rudder_travel"] > 3 * base["tracking_rudder_travel"]
+
+
+def test_clean_step_cost_parts_against_hand_computed_values():
+    """0..40 s every 0.25 s (161 samples); last quarter t >= 30 s (41 samples): the rudder is a
+    sine of 2 deg amplitude there, period 2.5 s (10 samples), so 30..39.75 s holds 4 whole
+    periods (mean 0, mean square 2^2 / 2) and t = 40 s adds a zero: std^2 = 40 * 2 / 41.
+    Second half t >= 20 s (81 samples): at the 30 deg limit (margin 0.5) for 20 <= t < 25 s
+    (20 samples)."""
+    from auvsim.experiments import tuning
+    from auvsim.vehicles.vehicle import load_vehicle
+
+    t = np.arange(0.0, 40.0 + 1e-9, 0.25)
+    rudder = np.where((t >= 20.0) & (t < 25.0), 29.7, 0.0)
+    rudder = np.where(t >= 30.0, 2.0 * np.sin(2 * np.pi * (t - 30.0) / 2.5), rudder)
+    run = _synthetic(t, [30.0] * len(t), [30.0] * len(t), rudder)
+    parts = tuning.clean_cost_parts(run, load_vehicle("sailfish"))
+    assert parts == pytest.approx({
+        "clean_rudder_std": tuning.CLEAN_STD_WEIGHT * math.sqrt(40 * 2.0 / 41),
+        "clean_at_limit": tuning.LIMIT_WEIGHT * 20 / 81,
+    })  # fmt: skip
+
+
+def test_the_lake_profile_adds_its_clean_step_and_weighs_its_steps_rudder_travel():
+    from auvsim.experiments import tuning
+    from auvsim.experiments.scenarios import load_scenario
+
+    lake, step = tuning.profile_terms("lake", load_scenario("tuning_lake")), load_scenario("tuning")
+    assert lake["tracking"] is None and lake["rudder_weight"] == 0.05
+    assert lake["clean"].waves is None and lake["clean"].heading_noise_deg == 0.0
+    assert lake["clean"].reference == load_scenario("tuning_lake").reference
+    simulation = tuning.profile_terms("simulation", step)
+    assert simulation["clean"] is None and simulation["tracking"] is not None
+    assert simulation["rudder_weight"] == tuning.RUDDER_WEIGHT_PER_DEG_S
+
+
+# The Sailfish lake MFAC sets before and after the lake cost gained its clean step (issue #14,
+# 2026-12-15): the earlier one rings on the clean step (rudder std 1.30 deg over its last
+# quarter, decaying by about 3.5x per 30 s), the retuned one 0.47 deg (about 4.5x per 30 s).
+RINGING_LAKE_MFAC = {
+    "eta": 0.9919556749702026,
+    "lambda_": 0.044234643869361816,
+    "lead_s": 8.236808136200828,
+    "mu": 0.10898768311907954,
+    "phi1": 0.28127866740442753,
+    "rate_damping_s": 4.937980830527032,
+    "rho": 0.136036630386704,
+}
+RETUNED_LAKE_MFAC = {
+    "eta": 0.11843974738648981,
+    "lambda_": 0.20786751033777745,
+    "lead_s": 9.991735669482791,
+    "mu": 0.8305616820377875,
+    "phi1": 0.3938723296161652,
+    "rate_damping_s": 4.999338913546865,
+    "rho": 0.20501519271169888,
+}
+
+
+def test_the_lake_cost_ranks_the_ringing_mfac_set_below_the_retuned_one():
+    """The earlier lake cost (step only, rudder weight 0.01) preferred the set that rings on
+    the clean step, which is how the earlier lake tuning picked it; with the clean step's part
+    it costs more, through its rudder spread there."""
+    from auvsim.experiments import tuning
+    from auvsim.experiments.scenarios import load_scenario
+    from auvsim.vehicles.vehicle import load_vehicle
+
+    vehicle, scenario = load_vehicle("sailfish"), load_scenario("tuning_lake")
+    terms = tuning.profile_terms("lake", scenario)
+    ringing, retuned = (
+        tuning.tuning_cost_parts(scenario, vehicle, "mfac", p, **terms)
+        for p in (RINGING_LAKE_MFAC, RETUNED_LAKE_MFAC)
+    )
+    assert tuning.tuning_cost(scenario, vehicle, "mfac", RINGING_LAKE_MFAC) < tuning.tuning_cost(
+        scenario, vehicle, "mfac", RETUNED_LAKE_MFAC
+    )
+    assert sum(ringing.values()) > sum(retuned.values())
+    assert ringing["clean_rudder_std"] > 2 * retuned["clean_rudder_std"]
+    assert ringing["clean_rudder_std"] > tuning.CLEAN_STD_WEIGHT * tuning.CYCLING_RUDDER_STD_DEG
 
 
 def test_a_set_that_does_not_settle_is_warned_about():
