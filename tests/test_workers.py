@@ -21,6 +21,7 @@ from auvsim.experiments.montecarlo import Case, run_case, run_cases
 from auvsim.outputs import keep_for_resume, previous_staging, result_set
 from auvsim.workers import (
     DONE_SUFFIX,
+    QUIET_CLUSTER,
     BatchError,
     Task,
     run_batch,
@@ -572,3 +573,41 @@ def test_a_changing_detail_prints_no_more_often_than_the_line_rate():
         now[0] = float(second)
         bar.set_detail(f"still running: x ({second} s)")
     assert len(stream.getvalue().splitlines()) == 13  # at 10, 20, ..., 130 s
+
+
+def _housekeeping() -> dict:
+    import dask
+
+    return {k: dask.config.get(k) for k in QUIET_CLUSTER}
+
+
+def _scheduler_tick_s(dask_scheduler) -> float:
+    return dask_scheduler._tick_interval
+
+
+def test_the_embedded_cluster_runs_its_housekeeping_at_the_quieter_rates():
+    """Its scheduler and nannies live on the command's own event loop, so Dask's default
+    rates were serial CPU (issue #14): the scheduler is made with them, and the nannies hand
+    them to their workers (which are other processes, with their own configuration)."""
+    import dask
+
+    from auvsim.workers import client
+
+    assert dask.config.get("distributed.admin.tick.interval") != QUIET_CLUSTER[
+        "distributed.admin.tick.interval"
+    ]  # the defaults differ, so what follows can tell them apart
+    with client(1) as c:
+        assert c.run_on_scheduler(_scheduler_tick_s) == 1.0
+        (on_worker,) = c.run(_housekeeping).values()
+    assert on_worker == QUIET_CLUSTER
+    assert _housekeeping() != QUIET_CLUSTER  # set for the cluster's making, not left behind
+
+
+def test_the_paper_command_does_not_import_matplotlib_or_xarray():
+    """The figures are drawn on the workers and no shipped scenario reads a NetCDF grid, so
+    the command's serial start-up need not import either (about a second of CPU)."""
+    code = ("import sys, auvsim.cli, auvsim.experiments.paper; "
+            "print(sorted({'matplotlib', 'xarray'} & set(sys.modules)))")  # fmt: skip
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True).stdout  # fmt: skip
+    assert out.strip() == "[]"

@@ -16,8 +16,6 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
-from scipy import stats
-from scipy.stats import qmc
 
 from auvsim import __version__, jsonio
 from auvsim.experiments import plant_box, robustness
@@ -80,6 +78,9 @@ def seeded(s: Scenario, k: int) -> Scenario:
 
 def latin_plants(m: int, seed: int = PLANT_SEED) -> list[robustness.PlantError]:
     """M plants, a Latin hypercube over the box of coefficient factors."""
+    from scipy.stats import qmc  # here and below: scipy.stats is about a second of import,
+    # which the workers (runs only) need not pay
+
     unit = qmc.LatinHypercube(d=len(PLANT_BOX), seed=seed).random(m)
     lows, highs = zip(*PLANT_BOX, strict=True)
     return [robustness.PlantError(*map(float, row)) for row in qmc.scale(unit, lows, highs)]
@@ -88,6 +89,8 @@ def latin_plants(m: int, seed: int = PLANT_SEED) -> list[robustness.PlantError]:
 def mean_interval(values: np.ndarray, confidence: float = CONFIDENCE) -> tuple[float, float, float]:
     """The mean and its bootstrap interval (BCa, scipy.stats.bootstrap). A sample with no
     spread (one value, or a scenario without random parts) has the point as interval."""
+    from scipy import stats
+
     v = np.asarray(values, dtype=float)
     mean = float(np.mean(v))
     if len(v) < 2 or np.ptp(v) == 0.0 or not np.all(np.isfinite(v)):
@@ -110,6 +113,8 @@ def lower_p_value(a: np.ndarray, b: np.ndarray) -> float:
     """One-sided p-value of the Wilcoxon signed-rank test that `a` is lower than `b`, paired
     sample by sample; 1.0 when every pair is equal (nothing says a is lower), 0.0 for a single
     pair with a lower (one deterministic run: the ordering is exact)."""
+    from scipy import stats
+
     d = np.asarray(a, float) - np.asarray(b, float)
     if np.all(d == 0.0):
         return 1.0

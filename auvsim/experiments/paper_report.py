@@ -213,6 +213,13 @@ def tuning_section(meta: dict) -> str:
     for c in CONTROLLERS:
         cells = [_fmt(meta[p]["cost"].get(c, float("nan"))) for p in profiles]
         lines.append(f"| {LABELS[c]} | " + " | ".join(cells) + " |")
+    lines += [
+        "",
+        "J differs by profile (docs/experiments.md, Fair tuning), so compare within a column: "
+        "`simulation` adds to its step a run of the tracking sine; `lake` weighs its noisy "
+        "step's rudder travel more and adds the same step without waves and noise (its rudder "
+        "spread and time at the limit).",
+    ]
     checked = [p for p in profiles if "radius" in meta[p]]
     for p in checked:
         m = meta[p]
