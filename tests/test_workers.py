@@ -602,6 +602,7 @@ def test_a_task_refused_on_its_input_is_reported_once_without_a_worker_traceback
     assert "InputError: speed_mps must be in (0, 20]" in str(caught.value), caught.value
     assert "Compute Failed" not in capfd.readouterr().err
 
+
 def _housekeeping() -> dict:
     import dask
 
