@@ -570,6 +570,9 @@ def cmd_plot(a: argparse.Namespace) -> int:
                 f"{run} holds no .npz run; {below[0].parent} holds {len(below)} (e.g. "
                 f"{below[0]}): name one of them"
             )
+        if not found:
+            raise InputError(f"{run} holds no .npz run: name a run's .npz (`auvsim run` and "
+                             "`simulate` write one; a `compare` result keeps none)")  # fmt: skip
         if len(found) != 1:
             raise InputError(f"{run} holds {len(found)} .npz runs; name one of them")
         run = found[0]

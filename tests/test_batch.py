@@ -209,5 +209,11 @@ def test_a_bad_action_in_a_batch_is_refused_before_any_physics_runs():
     times = [t.sim.data.time for t in vector.tasks]
     with pytest.raises(InputError, match=r"rudder action at t = 0\.00 s is nan"):
         vector.step(np.array([[0.1], [0.2], [np.nan]]))
+    # a wrong shape names the one expected (a (3, 2) was read as its first column before)
+    for bad in (np.zeros((3, 2)), np.zeros((2, 1)), np.zeros(4), [["a"], ["b"], ["c"]]):
+        with pytest.raises(InputError, match=r"actions must be an array of shape \(3, 1\)"):
+            vector.step(bad)
     assert [t.sim.data.time for t in vector.tasks] == times
+    vector.step(np.zeros(3))  # (N,) is taken as (N, 1)
+    assert all(t.sim.data.time > t0 for t, t0 in zip(vector.tasks, times, strict=True))
     vector.close()

@@ -294,3 +294,21 @@ def test_box_figures_skip_a_metric_no_controller_spreads_on(tmp_path):
     }  # fmt: skip
     box_figures(tmp_path / "figures", by_key, ["pid", "mfac"])
     assert sorted(p.name for p in (tmp_path / "figures").iterdir()) == ["s__rmse_deg.png"]
+
+
+def test_compare_refuses_a_scenario_whose_start_is_below_the_bottom_before_any_run(
+    tmp_path, capsys
+):
+    from auvsim.cli import main
+
+    lake = (Path(__file__).parents[1] / "auvsim/data/scenarios/lake_15.toml").read_text()
+    bad = tmp_path / "deep.toml"
+    bad.write_text(lake.replace('name = "lake_15"', 'name = "deep"\ndepth_m = 35.0')
+                   + '\n[[water.depth_profile]]\nkind = "power_law"\nsurface_speed_mps = 0.2\n'
+                   "direction_deg = 0.0\nwater_depth_m = 30.0\n")  # fmt: skip
+    out = tmp_path / "cmp"
+    rc = main(["compare", "lake_15", str(bad), "--seeds", "2", "--controllers", "pid",
+               "--workers", "1", "--out", str(out)])  # fmt: skip
+    err = capsys.readouterr().err
+    assert rc == 2 and f"{bad}: depth_m 35 m puts the hull" in err and "runs failed" not in err, err
+    assert not out.exists()

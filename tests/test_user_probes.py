@@ -259,6 +259,8 @@ def test_plot_on_a_folder_whose_runs_are_one_level_down_names_them(tmp_path, cap
     assert run(["simulate", *SHORT, "--out", str(out)], capsys)[0] == 0
     err = refused(["plot", str(tmp_path / "paper")], capsys, "holds no .npz run")
     assert f"{out} holds 1" in err and str(next(out.glob("*.npz"))) in err
+    (tmp_path / "empty").mkdir()
+    refused(["plot", str(tmp_path / "empty")], capsys, "holds no .npz run: name a run's .npz")
 
 
 def test_to_pandas_has_the_columns_and_the_metadata(sailfish):

@@ -141,7 +141,7 @@ def test_too_long_a_period_is_refused_with_the_field_and_its_range():
     limit = ww.max_update_period(rows)
     assert 0.01 < limit < 0.2
     ww.IrregularSea(0.9, 3.0, update_period_s=limit)
-    with pytest.raises(InputError, match=r"sea update_period_s.*at most"):
+    with pytest.raises(InputError, match=r"sea update_period_s.*the limit is this sea.s"):
         ww.IrregularSea(0.9, 3.0, update_period_s=1.01 * limit)
     with pytest.raises(InputError, match="regular wave update_period_s"):
         ww.RegularWave(1.0, 3.0, update_period_s=-0.01)
@@ -160,3 +160,22 @@ def test_the_toml_key_reaches_the_sea_and_the_layer(tmp_path):
         read_water("test.toml", table, tmp_path)
     # the default: exact at every evaluation
     assert WaterField(WaterSpec((ww.IrregularSea(0.9, 3.0),))).wave_update == (0.0, 0.0)
+
+
+def test_a_period_is_refused_for_a_hull_faster_than_its_bound_assumes():
+    from dataclasses import replace
+
+    from auvsim.experiments.runner import check_start
+    from auvsim.experiments.scenarios import load_scenario
+    from auvsim.vehicles.vehicle import load_vehicle
+
+    s = load_scenario("lake_40_sea")
+    parts = tuple(replace(p, update_period_s=0.05) if isinstance(p, ww.IrregularSea) else p
+                  for p in s.water.parts)  # fmt: skip
+    assert parts != s.water.parts
+    coarse, plant = replace(s, water=WaterSpec(parts)), load_vehicle("sailfish")
+    check_start(coarse, plant)  # 0.5 m/s
+    check_start(replace(coarse, speed_mps=ww.ENCOUNTER_SPEED_M_S), plant)
+    with pytest.raises(InputError, match=r"speed_mps 4 m/s with a sea's update_period_s > 0"):
+        check_start(replace(coarse, speed_mps=4.0), plant)
+    check_start(replace(s, speed_mps=4.0), plant)  # the exact sea: any speed

@@ -23,6 +23,7 @@ from auvsim.envs.gym_env import ACTION_SPACE, flat_space
 from auvsim.envs.kernels import DATA, READ_SIZE, VehicleTable, control_periods
 from auvsim.envs.observation import observation_rows
 from auvsim.envs.task import NOMINAL, Randomisation, RewardWeights, Task
+from auvsim.errors import InputError
 from auvsim.experiments.scenarios import Scenario
 from auvsim.sim.simulation import Simulation
 from auvsim.sim.state_kernel import STATE_SIZE
@@ -84,10 +85,24 @@ class AuvVectorEnv(gymnasium.vector.VectorEnv):
         self._autoreset[:] = False
         return self._observations(), self._infos()
 
+    def _rudder_actions(self, actions: np.ndarray) -> np.ndarray:
+        """The (N,) rudder actions of (N, 1) or (N,) numbers; any other shape is refused (a
+        reshape took the first column of (N, k) and gave numpy's message for the rest)."""
+        n = self.num_envs
+        try:
+            a = np.asarray(actions, dtype=float)
+        except (TypeError, ValueError):
+            a = None
+        if a is None or a.shape not in ((n, 1), (n,)):
+            shape = "not numbers" if a is None else a.shape
+            raise InputError(f"actions must be an array of shape ({n}, 1): one normalised "
+                             f"rudder command in [-1, 1] per vehicle, got {shape}")  # fmt: skip
+        return a.reshape(n)
+
     def step(
         self, actions: np.ndarray
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
-        actions = np.asarray(actions, dtype=float).reshape(self.num_envs, -1)[:, 0]
+        actions = self._rudder_actions(actions)
         rewards = np.zeros(self.num_envs)
         terminated = np.zeros(self.num_envs, dtype=bool)
         truncated = np.zeros(self.num_envs, dtype=bool)

@@ -18,9 +18,10 @@ from pathlib import Path
 import numpy as np
 
 from auvsim import __version__, jsonio
+from auvsim.errors import InputError
 from auvsim.experiments import plant_box, robustness
 from auvsim.experiments.paper_plan import quick_version
-from auvsim.experiments.runner import RunResult, run_scenario
+from auvsim.experiments.runner import RunResult, check_start, run_scenario
 from auvsim.experiments.scenarios import Scenario, load_scenario
 from auvsim.experiments.tuned import tuned_parameters
 from auvsim.outputs import atomic_write, keep_for_resume, previous_staging, result_set
@@ -208,8 +209,13 @@ def cases(
     for name in scenarios:
         scenario = scenario_of(name)
         n = seeds if random_parts(scenario) else 1
+        plant = load_vehicle(vehicle or scenario.vehicle or DEFAULT_VEHICLE)
+        try:  # refused before any run, as `auvsim run` refuses it
+            check_start(scenario, plant)
+        except InputError as exc:
+            raise InputError(f"{name}: {exc}") from None
         # by folder, so that workers started elsewhere find a vehicle given by a relative path
-        v = vehicle or str(load_vehicle(scenario.vehicle or DEFAULT_VEHICLE).folder)
+        v = vehicle or str(plant.folder)
         out += [
             Case(name, c, v, k, p, quick)
             for p in chosen

@@ -23,7 +23,8 @@ from auvsim.experiments.scenarios import Scenario
 from auvsim.experiments.tuned import tuned_parameters
 from auvsim.navigation.dead_reckoning import drift_metrics
 from auvsim.navigation.suite import Navigation
-from auvsim.physics.water.field import WaterSpec, check_hull_above
+from auvsim.physics.water.field import WaterSpec, bottoms, check_hull_above
+from auvsim.physics.water.waves import ENCOUNTER_SPEED_M_S
 from auvsim.sim.sample import Sample
 from auvsim.sim.simulation import MIN_DEPTH_M, Simulation
 from auvsim.sim.trajectory import Trajectory
@@ -197,16 +198,31 @@ def scenario_simulation(scenario: Scenario, plant: Vehicle) -> Simulation:
     if not scenario.water.is_still:
         water = WaterSpec.of(scenario.current) + scenario.water
     seabed = scenario.sensors.seabed_depth_m if scenario.sensors is not None else None
-    sim = Simulation(plant, water, dt_s=scenario.dt_s, disturbance=disturbance,
-                     seabed_depth_m=seabed)  # fmt: skip
+    check_start(scenario, plant)
+    return Simulation(plant, water, dt_s=scenario.dt_s, disturbance=disturbance,
+                      seabed_depth_m=seabed)  # fmt: skip
+
+
+def check_start(scenario: Scenario, plant: Vehicle) -> None:
+    """Refuse what the run would refuse at its start, without building it (a batch asks
+    before it sends any run out): a start depth, or a 3-D path's deepest waypoint, that puts
+    the hull at or below the water's bottom. A path below the bottom cannot be flown: said
+    before the run, not when the hull reaches the bottom minutes in (an attacker's find)."""
+    speed = scenario.speed_mps or plant.spec.nominal_speed_mps
+    for part in scenario.water.parts:  # the coarser sea's bound assumes a slower hull
+        if getattr(part, "update_period_s", 0.0) > 0.0 and speed > ENCOUNTER_SPEED_M_S:
+            raise InputError(
+                f"speed_mps {speed:g} m/s with a sea's update_period_s > 0: its error bound "
+                f"holds up to {ENCOUNTER_SPEED_M_S:g} m/s; set update_period_s = 0 (exact)"
+            )
+    seabed = scenario.sensors.seabed_depth_m if scenario.sensors is not None else None
+    found = bottoms(WaterSpec.of(scenario.current) + scenario.water, seabed)
+    check_hull_above(scenario.depth_m, plant.hull_radius_m, found, MIN_DEPTH_M)
     g = scenario.guidance
     if g is not None and g.waypoints_ned_m is not None:
-        # a 3-D path below the water's bottom cannot be flown: say so before the run, not
-        # when the hull reaches the bottom minutes in (an attacker's find)
         deepest = max(w[2] for w in g.waypoints_ned_m)
-        check_hull_above(deepest, plant.hull_radius_m, sim.seabeds, MIN_DEPTH_M,
+        check_hull_above(deepest, plant.hull_radius_m, found, MIN_DEPTH_M,
                          "the deepest waypoint's depth")  # fmt: skip
-    return sim
 
 
 def desired_heading(

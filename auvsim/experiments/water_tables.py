@@ -196,7 +196,9 @@ _UPDATE_PERIOD = sc.Number(
     key="update_period_s", doc="evaluate the waves on the hull exactly every this long along "
     "the hull's predicted path and interpolate between (docs/physics.md, \"The sea on a "
     "coarser time grid\"); refused beyond the sea's own limit, where the interpolation error "
-    f"bound reaches {ww.UPDATE_ERROR_LIMIT:g}", default=0.0, default_text="0: every "
+    f"bound reaches {ww.UPDATE_ERROR_LIMIT:g} of its highest significant component's "
+    f"amplitude, and with a speed_mps above {ww.ENCOUNTER_SPEED_M_S:g} m/s (the bound's "
+    "assumption)", default=0.0, default_text="0: every "
     "evaluation", unit="s", low=0.0, high=ww.UPDATE_PERIOD_MAX_S,
 )  # fmt: skip
 SEA = sc.Variants(

@@ -21,7 +21,7 @@ from auvsim.physics.frames import (
     mujoco_quat_from_euler,
 )
 from auvsim.physics.plugin import HydrodynamicLayer
-from auvsim.physics.water.field import WaterField, WaterSpec, check_hull_above
+from auvsim.physics.water.field import WaterField, WaterSpec, bottoms, check_hull_above
 from auvsim.sim.depth_pitch import DepthPitchDesign, DepthPitchGains, scheduled_gains
 from auvsim.sim.sample import Sample
 from auvsim.sim.state_kernel import (
@@ -180,11 +180,7 @@ class Simulation:
         # the water ends at its shallowest stated depth (a profile's or a finite wave's): the
         # hull must stay above it (refused at the start, a stop during a run)
         self._hull_radius_m = vehicle.hull_radius_m
-        self._seabeds = self.water_spec.seabeds()
-        if seabed_depth_m is not None:
-            self._seabeds.append(("sensors seabed_depth_m",
-                                  require_range("seabed_depth_m", seabed_depth_m, 0.0, None,
-                                                low_open=True, unit="m")))  # fmt: skip
+        self._seabeds = bottoms(self.water_spec, seabed_depth_m)
         bottom = min([d for _, d in self._seabeds], default=math.inf)
         # [bottom, nose x, tail x, radius]: read_sample stops a run whose hull reaches it
         self._hull = np.array([bottom, *vehicle.hull_envelope_m])

@@ -14,7 +14,7 @@ from dataclasses import dataclass, fields, is_dataclass
 
 import numpy as np
 
-from auvsim.errors import InputError
+from auvsim.errors import InputError, require_range
 from auvsim.physics import layer_kernel as lk
 from auvsim.physics.currents import CurrentField, CurrentSpec
 from auvsim.physics.water import kinds as wk
@@ -69,6 +69,16 @@ class WaterSpec:
                  ww.IrregularSea: "sea water_depth_m"}  # fmt: skip
         return [(names[type(p)], float(p.water_depth_m)) for p in self.parts
                 if type(p) in names and math.isfinite(p.water_depth_m)]  # fmt: skip
+
+
+def bottoms(water: WaterSpec, seabed_depth_m: float | None = None) -> list[tuple[str, float]]:
+    """(field, depth m) of every bottom the hull must stay above: the water's own (its
+    seabeds) and a stated seabed (the DVL's), which must be a positive depth."""
+    found = water.seabeds()
+    if seabed_depth_m is not None:
+        found.append(("sensors seabed_depth_m", require_range(
+            "seabed_depth_m", seabed_depth_m, 0.0, None, low_open=True, unit="m")))  # fmt: skip
+    return found
 
 
 def check_hull_above(

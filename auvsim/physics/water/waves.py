@@ -107,9 +107,9 @@ def _update_period(name: str, value: float, rows: np.ndarray) -> None:
     if value > 0.0:
         limit = max_update_period(rows)
         require_range(name, value, 0.0, limit, unit=(
-            f"s (0: every evaluation; at most {limit:.4g} s for this sea, where the "
-            f"interpolation error bound is {UPDATE_ERROR_LIMIT:g} at its highest significant "
-            f"frequency encountered at {ENCOUNTER_SPEED_M_S:g} m/s)"))  # fmt: skip
+            f"s (0: every evaluation; the limit is this sea's, where the interpolation "
+            f"error bound reaches {UPDATE_ERROR_LIMIT:g} of the amplitude of its highest "
+            f"significant component, met at {ENCOUNTER_SPEED_M_S:g} m/s)"))  # fmt: skip
 
 
 def _depth(name: str, value: float) -> float:
