@@ -561,6 +561,7 @@ def cmd_list(a: argparse.Namespace) -> int:
 def cmd_plot(a: argparse.Namespace) -> int:
     from auvsim.experiments.plots import PLOT_FORMATS, RUN_FIGURE_COLUMNS, run_figure
     from auvsim.sim.trajectory import load_npz
+    from auvsim.video.command import summary_beside
 
     run = a.run
     if run.is_dir():
@@ -583,10 +584,11 @@ def cmd_plot(a: argparse.Namespace) -> int:
         raise InputError(f"--out must end in one of {', '.join(PLOT_FORMATS)}, got {out}")
     check_new_file(out, a.force)
     trajectory = load_npz(run, RUN_FIGURE_COLUMNS)
+    path = summary_beside(run).get("desired_path_m")  # a path run's, drawn on its track
     out.parent.mkdir(parents=True, exist_ok=True)
     with single_writer(out):
         check_new_file(out, a.force)
-        run_figure(trajectory, out, run.stem)
+        run_figure(trajectory, out, run.stem, path)
     add_to_result(out)
     print(f"wrote {out}")
     return 0

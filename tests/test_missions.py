@@ -229,6 +229,23 @@ def test_auvsim_run_writes_the_mission_metrics_and_its_3d_figure(tmp_path, capsy
     assert main(["render", str(out / "short_dive__pid.npz"), "--out", str(video)]) == 0
     assert drawn["desired_path"] == summary["desired_path_m"]
     assert drawn["vehicle"] == summary["vehicle"]
+    # and `auvsim plot` draws it on the track; a path edited into nonsense is refused by name
+    import matplotlib.pyplot as plt
+
+    closed = []
+    monkeypatch.setattr(plt, "close", closed.append)  # keeps the figure to look into
+    figure = tmp_path / "dive.png"
+    assert main(["plot", str(out / "short_dive__pid.npz"), "--out", str(figure)]) == 0
+    lines = [ln for ax in closed[0].axes for ln in ax.get_lines()]
+    path_line = next(ln for ln in lines if ln.get_label() == "desired path")
+    assert list(path_line.get_xdata()) == [0.0, 0.0]  # east
+    assert list(path_line.get_ydata()) == [0.0, 30.0]  # north
+    monkeypatch.undo()
+    json_file = out / "short_dive__pid.json"
+    json_file.write_text(json.dumps({**summary, "desired_path_m": [[0.0, "x"]]}))
+    capsys.readouterr()
+    assert main(["plot", str(out / "short_dive__pid.npz"), "--out", str(tmp_path / "b.png")]) == 2
+    assert "desired_path must be (north, east)" in capsys.readouterr().err
 
 
 def test_the_learning_task_refuses_a_3d_path_instead_of_holding_a_constant_depth():

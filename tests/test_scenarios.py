@@ -203,7 +203,8 @@ def watery() -> list[dict]:
     coded["water"] = {"sea": {"kind": "irregular", "sea_state": 3, "components": 10}}
     regular = full()
     regular["water"] = {"sea": {"kind": "regular", "height_m": 1.0, "period_s": 6.0,
-                                "direction_deg": 90.0, "phase_deg": 5.0, "water_depth_m": 30.0}}
+                                "direction_deg": 90.0, "phase_deg": 5.0, "water_depth_m": 30.0,
+                                "update_period_s": 0.1}}
     return [every, coded, regular]
 
 

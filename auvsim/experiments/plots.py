@@ -16,6 +16,7 @@ from auvsim.experiments.paper_plan import LABELS
 from auvsim.experiments.runner import unwrapped_desired_deg
 from auvsim.outputs import publish
 from auvsim.sim.trajectory import Trajectory
+from auvsim.video.job import desired_path_points
 
 # The paper's colours: blue PID, red MFAC, green ADRC+MFAC, pink fuzzy (and grey for ADRC).
 COLORS = {
@@ -250,10 +251,13 @@ RUN_FIGURE_COLUMNS = (
 )  # fmt: skip
 
 
-def run_figure(traj: Trajectory, path: Path, title: str = "") -> Path:
+def run_figure(
+    traj: Trajectory, path: Path, title: str = "", desired_path: Sequence | None = None
+) -> Path:
     """One run at a glance: heading (and the desired heading if recorded), rudder, the track
-    north-up, depth and pitch. The format follows the file's suffix (PNG, SVG or PDF); the file
-    appears whole or not at all."""
+    north-up (and a path run's desired path, (north, east[, depth]) points), depth and pitch.
+    The format follows the file's suffix (PNG, SVG or PDF); the file appears whole or not at
+    all."""
     # The track has a column of its own beside the three time series, and keeps its equal
     # scale by widening its limits, not by shrinking its box: in a quarter of the figure a
     # long straight run was drawn in a sliver a few pixels wide.
@@ -273,7 +277,10 @@ def run_figure(traj: Trajectory, path: Path, title: str = "") -> Path:
     ar.plot(t, traj["rudder_cmd_deg"], lw=1.1, ls="--", color=COMMAND_COLOR, zorder=3,
             label="commanded")  # fmt: skip
     ar.set(ylabel="rudder (deg; + turns to port)", xlabel="time (s)")
-    at.plot(traj["y_m"], traj["x_m"], lw=1.2)
+    at.plot(traj["y_m"], traj["x_m"], lw=1.2, label="track")
+    if desired_path is not None:  # a path run's waypoints (north, east[, depth]) from its JSON
+        north_east, _ = desired_path_points(desired_path)
+        at.plot(north_east[:, 1], north_east[:, 0], "k--o", lw=1.0, ms=4, label="desired path")
     at.plot(traj["y_m"][:1], traj["x_m"][:1], "go", label="start")
     at.plot(traj["y_m"][-1:], traj["x_m"][-1:], "rs", label="end")
     at.set(xlabel="east (m)", ylabel="north (m)")

@@ -55,7 +55,7 @@ def cmd_render(a: argparse.Namespace) -> int:
     out = a.out if a.out is not None else a.trajectory.with_suffix(".mp4")
     check_new_file(out, a.force)
     trajectory = load_npz(a.trajectory)
-    summary = _summary_beside(a.trajectory)
+    summary = summary_beside(a.trajectory)
     vehicle = load_vehicle(a.vehicle or str(summary.get("vehicle", DEFAULT_VEHICLE)))
     with single_writer(out):
         check_new_file(out, a.force)
@@ -67,7 +67,7 @@ def cmd_render(a: argparse.Namespace) -> int:
     return 0
 
 
-def _summary_beside(npz: Path) -> dict:
+def summary_beside(npz: Path) -> dict:
     """The JSON summary that a run writes beside its NPZ (its vehicle, a mission's desired
     path), or {} where there is none."""
     try:

@@ -86,7 +86,7 @@ def prepare_job(
     out = Path(path)
     if out.suffix.lower() != ".mp4":
         raise InputError(f"video path must end in .mp4, got {str(out)!r}")
-    desired, desired_depth = _desired_path(desired_path)
+    desired, desired_depth = desired_path_points(desired_path)
     if not trajectories:
         raise InputError("trajectories: give at least one trajectory")
     columns = {label: checked_columns(label, t) for label, t in trajectories.items()}
@@ -126,7 +126,7 @@ def _size(name: str, value: int) -> int:
     return int(value)
 
 
-def _desired_path(
+def desired_path_points(
     points: np.ndarray | Sequence[Sequence[float]] | None,
 ) -> tuple[np.ndarray | None, np.ndarray | None]:
     """The (north, east) points and, for a 3-D path, their depths."""
