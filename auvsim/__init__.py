@@ -1,5 +1,6 @@
 """auvsim: a MuJoCo simulator of torpedo AUVs and their heading control."""
 
+import hashlib
 import os
 import tempfile
 from pathlib import Path
@@ -11,13 +12,33 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 __version__ = "0.1.0"
 
 
+# The folders whose modules hold compiled kernels that call each other's (numba inlines them)
+KERNEL_PACKAGES = ("physics", "sim", "envs")
+
+
+def _kernel_sources_digest(root: Path | None = None) -> str:
+    """A digest of the kernels' sources. Numba checks a cached function against its own
+    file's time stamp only: a kernel whose callee in another file changed (hold_step in
+    state_kernel.py, called from stepping.py) would load stale, so the cache is kept per
+    digest. About 5 ms at start-up."""
+    root = root or Path(__file__).parent
+    digest = hashlib.sha256()
+    for package in KERNEL_PACKAGES:
+        for path in sorted((root / package).rglob("*.py")):
+            digest.update(path.relative_to(root).as_posix().encode())
+            digest.update(path.read_bytes())
+    return digest.hexdigest()[:16]
+
+
 def _numba_cache_dir() -> str:
     """Where numba keeps the compiled physics kernels: the user's cache folder, else a
-    temporary one. Numba's own default (beside the installed sources, then the home folder)
-    fails outright on a read-only install with no writable home."""
+    temporary one, one folder per version of the kernels' sources. Numba's own default
+    (beside the installed sources, then the home folder) fails outright on a read-only
+    install with no writable home."""
     home_cache = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
+    kernels = _kernel_sources_digest()
     for base in (home_cache, tempfile.gettempdir()):
-        folder = Path(base) / f"auvsim-{__version__}" / "numba"
+        folder = Path(base) / f"auvsim-{__version__}" / f"numba-{kernels}"
         try:
             folder.mkdir(parents=True, exist_ok=True)
         except OSError:

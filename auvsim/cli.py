@@ -561,14 +561,14 @@ def cmd_list(a: argparse.Namespace) -> int:
 def cmd_plot(a: argparse.Namespace) -> int:
     from auvsim.experiments.plots import PLOT_FORMATS, RUN_FIGURE_COLUMNS, run_figure
     from auvsim.sim.trajectory import load_npz
-    from auvsim.video.command import summary_beside
+    from auvsim.video.command import recorded_path
 
     run = a.run
     if run.is_dir():
         found = sorted(run.glob("*.npz"))
         if not found and (below := sorted(run.glob("*/*.npz"))):  # e.g. a paper's runs/
             raise InputError(
-                f"{run} holds no .npz run; {below[0].parent} holds {len(below)} (e.g. "
+                f"{run} holds no .npz run; its subfolders hold {len(below)} (e.g. "
                 f"{below[0]}): name one of them"
             )
         if not found:
@@ -584,7 +584,7 @@ def cmd_plot(a: argparse.Namespace) -> int:
         raise InputError(f"--out must end in one of {', '.join(PLOT_FORMATS)}, got {out}")
     check_new_file(out, a.force)
     trajectory = load_npz(run, RUN_FIGURE_COLUMNS)
-    path = summary_beside(run).get("desired_path_m")  # a path run's, drawn on its track
+    path = recorded_path(run)  # a path run's, drawn on its track
     out.parent.mkdir(parents=True, exist_ok=True)
     with single_writer(out):
         check_new_file(out, a.force)

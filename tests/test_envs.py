@@ -254,3 +254,15 @@ def test_the_compiled_observation_is_the_python_formula_to_the_bit():
     observation_rows(inputs, bounds[:6], batch)
     expected = np.array([python(*r)[:6] for r in inputs.tolist()])
     assert batch.tobytes() == expected.tobytes()
+
+
+@pytest.mark.parametrize("make", [lambda: AuvEnv("tracking", duration_s=2.0),
+                                  lambda: AuvDmEnv("tracking", duration_s=2.0)])  # fmt: skip
+def test_an_action_of_another_shape_than_one_rudder_command_is_refused(make):
+    env = make()
+    env.reset(seed=0) if isinstance(env, AuvEnv) else env.reset()
+    for bad in (np.array([0.3, 0.9]), np.zeros((2, 1)), np.zeros((1, 1)), "x", []):
+        with pytest.raises(InputError, match=r"action must be an array of shape \(1,\)"):
+            env.step(bad)
+    env.step(np.array([0.3]))
+    env.step(0.3)  # a plain number is one command

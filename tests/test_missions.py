@@ -245,7 +245,7 @@ def test_auvsim_run_writes_the_mission_metrics_and_its_3d_figure(tmp_path, capsy
     json_file.write_text(json.dumps({**summary, "desired_path_m": [[0.0, "x"]]}))
     capsys.readouterr()
     assert main(["plot", str(out / "short_dive__pid.npz"), "--out", str(tmp_path / "b.png")]) == 2
-    assert "desired_path must be (north, east)" in capsys.readouterr().err
+    assert "desired_path_m in " in capsys.readouterr().err
 
 
 def test_the_learning_task_refuses_a_3d_path_instead_of_holding_a_constant_depth():

@@ -258,7 +258,7 @@ def test_plot_on_a_folder_whose_runs_are_one_level_down_names_them(tmp_path, cap
     out = tmp_path / "paper" / "runs"
     assert run(["simulate", *SHORT, "--out", str(out)], capsys)[0] == 0
     err = refused(["plot", str(tmp_path / "paper")], capsys, "holds no .npz run")
-    assert f"{out} holds 1" in err and str(next(out.glob("*.npz"))) in err
+    assert "its subfolders hold 1 (e.g. " in err and str(next(out.glob("*.npz"))) in err
     (tmp_path / "empty").mkdir()
     refused(["plot", str(tmp_path / "empty")], capsys, "holds no .npz run: name a run's .npz")
 

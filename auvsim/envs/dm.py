@@ -7,7 +7,7 @@ import dm_env
 import numpy as np
 from dm_env import specs
 
-from auvsim.envs.task import NOMINAL, Randomisation, RewardWeights, Task
+from auvsim.envs.task import NOMINAL, Randomisation, RewardWeights, Task, rudder_action
 from auvsim.experiments.scenarios import Scenario
 from auvsim.vehicles.vehicle import Vehicle
 
@@ -37,7 +37,7 @@ class AuvDmEnv(dm_env.Environment):
     def step(self, action: np.ndarray) -> dm_env.TimeStep:
         if self._reset_next:
             return self.reset()
-        command, stern_cmd = self.task.begin_step(np.asarray(action, dtype=float).reshape(-1)[0])
+        command, stern_cmd = self.task.begin_step(rudder_action(action))
         self.task.advance(command, stern_cmd)
         reward, terminated, truncated = self.task.end_step()
         observation = self._observation()

@@ -5,7 +5,7 @@ from typing import Any
 import gymnasium
 import numpy as np
 
-from auvsim.envs.task import NOMINAL, Randomisation, RewardWeights, Task
+from auvsim.envs.task import NOMINAL, Randomisation, RewardWeights, Task, rudder_action
 from auvsim.errors import InputError
 from auvsim.experiments.scenarios import Scenario
 from auvsim.vehicles.vehicle import Vehicle
@@ -56,7 +56,7 @@ class AuvEnv(gymnasium.Env):
         return self._observation(), self._info()
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
-        command, stern_cmd = self.task.begin_step(np.asarray(action, dtype=float).reshape(-1)[0])
+        command, stern_cmd = self.task.begin_step(rudder_action(action))
         self.task.advance(command, stern_cmd)
         reward, terminated, truncated = self.task.end_step()
         return self._observation(), reward, terminated, truncated, self._info()

@@ -37,6 +37,20 @@ LOST_PATH_LOOKAHEADS = 10.0
 WAVE_PEAK_PERIOD_S = 5.0  # the lake scenarios' sea, for waves added by randomisation
 
 
+def rudder_action(action: np.ndarray | float) -> float:
+    """The one normalised rudder command of an action of shape (1,) (or a plain number);
+    any other shape is refused (reshape(-1)[0] took the first of (2,) silently)."""
+    try:
+        a = np.asarray(action, dtype=float)
+    except (TypeError, ValueError):
+        a = None
+    if a is None or a.size != 1 or a.ndim > 1:
+        shape = "not a number" if a is None else a.shape
+        raise InputError(f"action must be an array of shape (1,): the normalised rudder "
+                         f"command in [-1, 1], got {shape}")  # fmt: skip
+    return float(a.reshape(1)[0])
+
+
 @dataclass(frozen=True)
 class RewardWeights:
     """reward = -(e^2 + effort u^2 + rate du^2 + cross_track c^2), e the heading error over

@@ -121,6 +121,18 @@ class Holds:
     pitch_rad: float | None = None  # a pitch set point given in place of the depth loop's
 
 
+def _held(hs: Sample, time_s: float) -> Sample:
+    """What a hold_input gave, refused where the holds would read a non-finite value (they
+    would drive the planes or the thrust to a limit and the run would go on)."""
+    values = (hs.nu_r[0], hs.position_ned_m[2], hs.pitch_rad, hs.nu[4])
+    if not all(math.isfinite(v) for v in values):
+        raise InputError(
+            f"hold_input at t = {time_s:.2f} s gave a non-finite speed, depth, pitch or pitch "
+            f"rate (the holds' inputs): {', '.join(f'{float(v):g}' for v in values)}"
+        )
+    return hs
+
+
 def control_substeps(control_period_s: float, dt_s: float) -> int:
     """Physics steps per control sample: the control period must be a whole multiple (1, 2,
     3, ...) of the physics step, since the run holds each command for whole steps."""
@@ -350,9 +362,13 @@ class Simulation:
                 command = min(max(asked, -limit), limit)
                 if pitch_command is not None:
                     holds.pitch_rad = require_finite("pitch command (rad)", pitch_command(s))
-                hs = s if hold_input is None else hold_input(s)
+                hs = s if hold_input is None else _held(hold_input(s), s.time_s)
                 # open loop instead of the depth hold
-                stern_open = stern_fn(s) if stern_fn is not None else None
+                stern_open = None
+                if stern_fn is not None:
+                    stern_open = require_finite(
+                        f"stern-plane command at t = {s.time_s:.2f} s (rad)", stern_fn(s)
+                    )
                 extras = extra_signals() if extra_signals is not None else None
                 last = k == n - 1
                 if fused:

@@ -145,7 +145,9 @@ def fill_row(
     row[0] = t_s
     row[1], row[2], row[3] = state[0], state[1], state[2]
     row[4], row[5] = state[3] / rad, state[4] / rad
-    row[6] = (state[5] / rad) % 360.0
+    heading_deg = (state[5] / rad) % 360.0
+    # a heading a hair below 0 (-1e-16 rad) wraps to 360.0 in floating point: it is 0
+    row[6] = 0.0 if heading_deg == 360.0 else heading_deg
     row[7] = unwrapped
     row[8], row[9], row[10] = state[6], state[7], state[8]
     row[11], row[12], row[13] = state[9] / rad, state[10] / rad, state[11] / rad

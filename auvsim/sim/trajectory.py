@@ -138,6 +138,7 @@ class Recorder:
         columns = {name: self.table[:, i] for i, name in enumerate(BASE_COLUMNS)}
         self.trajectory = Trajectory(columns, meta)
         self.last_heading_deg: float | None = None  # the last row's unwrapped heading
+        self._extras: dict[str, np.ndarray] = {}  # the extra columns, by name
 
     def store(
         self,
@@ -160,13 +161,23 @@ class Recorder:
             self.store_extras(k, extras)
 
     def store_extras(self, k: int, extras: dict[str, float]) -> None:
-        """Row k of the extra columns (made, NaN-filled, at a signal's first value)."""
-        c = self.trajectory.columns
+        """Row k of the extra columns (made, NaN-filled, at a signal's first value; a name
+        that is empty or a recorded column's is refused, not written over it)."""
         for name, value in extras.items():
-            column = c.get(name)
+            column = self._extras.get(name)
             if column is None:
-                column = c[name] = np.full(len(self.table), np.nan)
+                column = self._new_extra(name)
             column[k] = value
+
+    def _new_extra(self, name: str) -> np.ndarray:
+        c = self.trajectory.columns
+        if not isinstance(name, str) or not name:
+            raise InputError(f"an extra signal's name must be a non-empty string, got {name!r}")
+        if name in c:
+            raise InputError(f"extra signal {name!r} is a column the run records itself: name "
+                             "it otherwise")  # fmt: skip
+        column = c[name] = self._extras[name] = np.full(len(self.table), np.nan)
+        return column
 
 
 def water_columns(water_ned: "np.ndarray | None") -> tuple[float, float]:

@@ -57,11 +57,12 @@ def cmd_render(a: argparse.Namespace) -> int:
     trajectory = load_npz(a.trajectory)
     summary = summary_beside(a.trajectory)
     vehicle = load_vehicle(a.vehicle or str(summary.get("vehicle", DEFAULT_VEHICLE)))
+    desired_path = recorded_path(a.trajectory)
     with single_writer(out):
         check_new_file(out, a.force)
         render_trajectory_video(vehicle, trajectory, out, camera=a.camera, width=a.width,
                                 height=a.height, fps=a.fps, speed=a.speed,
-                                desired_path=summary.get("desired_path_m"))  # fmt: skip
+                                desired_path=desired_path)  # fmt: skip
     add_to_result(out)
     print(f"wrote {out}")
     return 0
@@ -75,3 +76,13 @@ def summary_beside(npz: Path) -> dict:
     except (OSError, ValueError):
         return {}
     return summary if isinstance(summary, dict) else {}
+
+
+def recorded_path(npz: Path) -> list | None:
+    """A path run's desired path from the JSON summary beside its NPZ (None if it has none),
+    refused by name where the file's `desired_path_m` is not a path (an edited file)."""
+    from auvsim.video.job import desired_path_points
+
+    path = summary_beside(npz).get("desired_path_m")
+    desired_path_points(path, f"desired_path_m in {npz.with_suffix('.json')}")
+    return path

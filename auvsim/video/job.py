@@ -29,6 +29,9 @@ MAX_FRAMES = 1_000_000  # 9 hours at 30 fps
 SPACING_LENGTHS = 1.5
 
 
+MAX_PATH_POINTS = 10_000  # a desired path drawn in a video or figure
+MAX_PATH_EXTENT_M = 1e6
+
 @dataclass(frozen=True)
 class RenderJob:
     """Everything a video needs, checked: the tracks sampled at the frame times and options."""
@@ -127,17 +130,23 @@ def _size(name: str, value: int) -> int:
 
 
 def desired_path_points(
-    points: np.ndarray | Sequence[Sequence[float]] | None,
+    points: np.ndarray | Sequence[Sequence[float]] | None, name: str = "desired_path"
 ) -> tuple[np.ndarray | None, np.ndarray | None]:
-    """The (north, east) points and, for a 3-D path, their depths."""
+    """The (north, east) points and, for a 3-D path, their depths; `name` is what an error
+    calls them. At most MAX_PATH_POINTS points within MAX_PATH_EXTENT_M of the origin (a path
+    read from an edited file could be anything: 1e308 overflowed the views, 300 000 points
+    took 9 s a frame)."""
     if points is None:
         return None, None
     try:
         p = np.asarray(points, dtype=float)
     except (TypeError, ValueError):
         p = np.zeros((0,))
-    if p.ndim != 2 or p.shape[0] < 2 or p.shape[1] not in (2, 3) or not np.all(np.isfinite(p)):
-        raise InputError("desired_path must be (north, east) or (north, east, depth) points in "
-                         "metres: an array of shape (n, 2) or (n, 3) with n >= 2, all "
-                         "finite")  # fmt: skip
+    if (p.ndim != 2 or not 2 <= p.shape[0] <= MAX_PATH_POINTS or p.shape[1] not in (2, 3)
+            or not np.all(np.abs(p) <= MAX_PATH_EXTENT_M)):  # fmt: skip
+        raise InputError(
+            f"{name} must be (north, east) or (north, east, depth) points in metres: an array "
+            f"of shape (n, 2) or (n, 3) with 2 <= n <= {MAX_PATH_POINTS}, all finite and within "
+            f"{MAX_PATH_EXTENT_M:g} m"
+        )
     return p[:, :2], (p[:, 2] if p.shape[1] == 3 else None)
