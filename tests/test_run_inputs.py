@@ -48,3 +48,24 @@ def test_the_recorded_heading_lies_in_0_to_360_even_a_hair_below_north(sailfish)
     heading = Simulation(sailfish).run(2.0, 0.0)["heading_deg"]
     assert ((heading >= 0.0) & (heading < 360.0)).all(), heading
     assert (heading < 1e-9).all()
+
+
+def test_a_scenario_away_from_its_profiles_tuning_conditions_gets_a_note(sailfish):
+    from dataclasses import replace
+
+    from auvsim.experiments.catalog import shipped_scenarios
+    from auvsim.experiments.runner import tuning_mismatch
+    from auvsim.experiments.scenarios import load_scenario
+
+    # every shipped scenario runs at its profile's tuning speed and control period
+    assert [n for n in shipped_scenarios()
+            if tuning_mismatch(load_scenario(n), sailfish) is not None] == []  # fmt: skip
+    path = load_scenario("path_tracking")
+    note = tuning_mismatch(replace(path, speed_mps=1.0), sailfish)
+    assert note == (
+        "note: path_tracking runs at 1 m/s, control period 0.25 s, with the 'lake' profile's "
+        "tuned parameters, tuned at 0.5 m/s, 0.25 s: they may not suit it (`auvsim tune "
+        "--scenario` tunes on it)"
+    )
+    assert "control period 0.1 s" in tuning_mismatch(replace(path, control_period_s=0.1),
+                                                      sailfish)  # fmt: skip

@@ -12,6 +12,7 @@ meets the same seeds and plants, so its samples pair with every other's (Wilcoxo
 import csv
 import functools
 import math
+import sys
 from dataclasses import dataclass, replace
 from pathlib import Path
 
@@ -21,7 +22,7 @@ from auvsim import __version__, jsonio
 from auvsim.errors import InputError
 from auvsim.experiments import plant_box, robustness
 from auvsim.experiments.paper_plan import quick_version
-from auvsim.experiments.runner import RunResult, check_start, run_scenario
+from auvsim.experiments.runner import RunResult, check_start, run_scenario, tuning_mismatch
 from auvsim.experiments.scenarios import Scenario, load_scenario
 from auvsim.experiments.tuned import tuned_parameters
 from auvsim.outputs import atomic_write, keep_for_resume, previous_staging, result_set
@@ -214,6 +215,8 @@ def cases(
             check_start(scenario, plant)
         except InputError as exc:
             raise InputError(f"{name}: {exc}") from None
+        if (note := tuning_mismatch(scenario, plant)) is not None:
+            print(note, file=sys.stderr)
         # by folder, so that workers started elsewhere find a vehicle given by a relative path
         v = vehicle or str(plant.folder)
         out += [

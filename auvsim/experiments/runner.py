@@ -19,8 +19,8 @@ from auvsim.experiments.metrics import (
     step_metrics,
     waypoint_arrivals,
 )
-from auvsim.experiments.scenarios import Scenario
-from auvsim.experiments.tuned import tuned_parameters
+from auvsim.experiments.scenarios import Scenario, load_scenario
+from auvsim.experiments.tuned import PROFILE_SCENARIOS, tuned_parameters
 from auvsim.navigation.dead_reckoning import drift_metrics
 from auvsim.navigation.suite import Navigation
 from auvsim.physics.water.field import WaterSpec, bottoms, check_hull_above
@@ -201,6 +201,21 @@ def scenario_simulation(scenario: Scenario, plant: Vehicle) -> Simulation:
     check_start(scenario, plant)
     return Simulation(plant, water, dt_s=scenario.dt_s, disturbance=disturbance,
                       seabed_depth_m=seabed)  # fmt: skip
+
+
+def tuning_mismatch(scenario: Scenario, vehicle: Vehicle) -> str | None:
+    """A note where a scenario runs its profile's tuned parameters at another speed or control
+    period than they were tuned at (they may not suit it: a newcomer's 1 m/s path with the
+    0.5 m/s lake sets limit-cycled), else None."""
+    tuned = load_scenario(PROFILE_SCENARIOS[scenario.tuning_profile])
+    nominal = vehicle.spec.nominal_speed_mps
+    speed, tuned_speed = scenario.speed_mps or nominal, tuned.speed_mps or nominal
+    h, tuned_h = scenario.control_period_s, tuned.control_period_s
+    if math.isclose(speed, tuned_speed) and math.isclose(h, tuned_h):
+        return None
+    return (f"note: {scenario.name} runs at {speed:g} m/s, control period {h:g} s, with the "
+            f"'{scenario.tuning_profile}' profile's tuned parameters, tuned at {tuned_speed:g} "
+            f"m/s, {tuned_h:g} s: they may not suit it (`auvsim tune --scenario` tunes on it)")
 
 
 def check_start(scenario: Scenario, plant: Vehicle) -> None:

@@ -10,6 +10,8 @@ from auvsim.errors import InputError
 
 TUNED_FILE = "tuned_parameters.toml"
 TUNED_FILE_VARIABLE = "AUVSIM_TUNED_FILE"
+# the scenario each tuning profile is tuned on (auvsim.experiments.tuning)
+PROFILE_SCENARIOS = {"simulation": "tuning", "lake": "tuning_lake"}
 # the shipped file's last parse, keyed on its path and stat: every run_scenario asks for its
 # parameters, and parsing the TOML each time cost 5-15 ms a run (a few % of a 400 s run)
 _last_parse: dict[tuple, dict] = {}

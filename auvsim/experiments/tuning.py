@@ -56,6 +56,7 @@ from auvsim.experiments.guidance import SineProfile
 from auvsim.experiments.runner import RunResult, run_scenario, unwrapped_desired_deg
 from auvsim.experiments.scenarios import Scenario, load_scenario
 from auvsim.experiments.stability import LinearPlant, closed_loop_radius, rudder_gain, yaw_plant
+from auvsim.experiments.tuned import PROFILE_SCENARIOS
 from auvsim.outputs import atomic_write
 from auvsim.vehicles.vehicle import Vehicle, load_vehicle
 from auvsim.workers import Task, run_batch
@@ -86,7 +87,6 @@ CLEAN_STEP_PROFILES = ("lake",)
 CLEAN_STD_WEIGHT = 2.0  # per deg of rudder std over the clean step's last quarter
 
 
-PROFILE_SCENARIOS = {"simulation": "tuning", "lake": "tuning_lake"}
 # A controller that extends another is tuned over what it adds, on top of its base's tuned
 # parameters: the fuzzy tuner adds five parameters to MFAC-ADRC (and k_a -> 0 gives MFAC-ADRC
 # back), so this measures what the fuzzy layer brings; the same optimiser, cost and budget.
