@@ -220,9 +220,10 @@ def tuning_mismatch(scenario: Scenario, vehicle: Vehicle) -> str | None:
 
 def check_start(scenario: Scenario, plant: Vehicle) -> None:
     """Refuse what the run would refuse at its start, without building it (a batch asks
-    before it sends any run out): a start depth, or a 3-D path's deepest waypoint, that puts
-    the hull at or below the water's bottom. A path below the bottom cannot be flown: said
-    before the run, not when the hull reaches the bottom minutes in (an attacker's find)."""
+    before it sends any run out): a sea on a coarser time grid (update_period_s) at a speed
+    beyond its error bound's; a start depth, or a 3-D path's deepest waypoint, that puts the
+    hull at or below the water's bottom. A path below the bottom cannot be flown: said before
+    the run, not when the hull reaches the bottom minutes in (an attacker's find)."""
     speed = scenario.speed_mps or plant.spec.nominal_speed_mps
     for part in scenario.water.parts:  # the coarser sea's bound assumes a slower hull
         if getattr(part, "update_period_s", 0.0) > 0.0 and speed > ENCOUNTER_SPEED_M_S:
