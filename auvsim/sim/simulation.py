@@ -366,9 +366,12 @@ class Simulation:
                 # open loop instead of the depth hold
                 stern_open = None
                 if stern_fn is not None:
-                    stern_open = require_finite(
-                        f"stern-plane command at t = {s.time_s:.2f} s (rad)", stern_fn(s)
-                    )
+                    stern_open = stern_fn(s)
+                    # the message is made only for a bad value: not a string format a sample
+                    if not (type(stern_open) is float and math.isfinite(stern_open)):
+                        stern_open = require_finite(
+                            f"stern-plane command at t = {s.time_s:.2f} s (rad)", stern_open
+                        )
                 extras = extra_signals() if extra_signals is not None else None
                 last = k == n - 1
                 if fused:
