@@ -33,7 +33,7 @@ READ_SIZE = 6
 U_REL, DEPTH, PITCH, PITCH_RATE = range(4)
 
 
-@numba.njit(nogil=True, cache=True, fastmath=False)
+@numba.njit(nogil=True, cache=True, fastmath=False)  # carray: reference counted
 def control_periods(order, lo, hi, addresses, sizes, columns, joints, steps, holds,
                     integrators, hold_inputs, commands, limits, hulls, read, substeps, states,
                     samples):  # pragma: no cover (compiled)  # fmt: skip

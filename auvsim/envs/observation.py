@@ -7,10 +7,11 @@ import math
 
 import numba
 
+from auvsim.physics.layer_kernel import KERNEL_OPTIONS
 from auvsim.sim.state_kernel import py_clip
 
 
-@numba.njit(cache=True, fastmath=False, error_model="numpy")
+@numba.njit(**KERNEL_OPTIONS, error_model="numpy")
 def observation_row(e, rate, rudder, limit, last, speed, cross, lookahead, bounds,
                     out):  # pragma: no cover (compiled)  # fmt: skip
     """Task.observation_vector into out (len(bounds) entries: 6, 7 with the cross-track part):
@@ -24,7 +25,7 @@ def observation_row(e, rate, rudder, limit, last, speed, cross, lookahead, bound
         out[k] = py_clip(v, -bounds[k], bounds[k]) if math.isfinite(v) else 0.0
 
 
-@numba.njit(cache=True, fastmath=False)
+@numba.njit(**KERNEL_OPTIONS)
 def observation_rows(inputs, bounds, out):  # pragma: no cover (compiled)
     """observation_row for every row: inputs[i] = its first eight arguments, out[i] its out."""
     for i in range(out.shape[0]):

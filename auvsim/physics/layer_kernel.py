@@ -20,6 +20,14 @@ from numba import types
 from numba.core import cgutils
 from numba.extending import intrinsic
 
+# The kernels here (but `water_sample`, the Python side's) allocate nothing and see only
+# arrays their caller owns, so numba's reference counting (NRT) is off for them
+# (`_nrt=False`, numba's `nrt` compiler flag; the lock file pins numba), and for the other
+# kernels that allocate nothing and make no numba.carray (sim.state_kernel, sim.stepping,
+# envs.observation). With it, each array argument and slice costs an NRT_incref/decref call
+# on entry and exit, about 280 calls a layer evaluation, a quarter of the still-water
+# layer's time (docs/physics.md, "Reference counting"). It changes no arithmetic.
+KERNEL_OPTIONS = {"cache": True, "fastmath": False, "_nrt": False}
 MAX_FACTORS = 4
 # apply_layer's work space: 6 floats, the wrench f (6), the 6x6 block (36), a water sample
 # (18), a kind's sample (15), the strip wrench (6), the waves' station sums (12), the time and
@@ -178,7 +186,7 @@ def water_plan(kinds: np.ndarray, params: np.ndarray) -> np.ndarray:
     return plan
 
 
-@numba.njit(cache=True, fastmath=False)
+@numba.njit(**KERNEL_OPTIONS)
 def _uniform(p, o, t, k):
     """A CurrentSpec's schedule (currents.CurrentField.schedule, same arithmetic): params
     ramp, n, (U, alpha, w_up), then n rows (start, before (3), after (3))."""
@@ -208,14 +216,14 @@ def _uniform(p, o, t, k):
     k[14] = -dw
 
 
-@numba.njit(cache=True, fastmath=False)
+@numba.njit(**KERNEL_OPTIONS)
 def _along(k, speed, dspeed_dz, ca, sa):
     """A horizontal current speed * (cos a, sin a, 0) that varies with depth only."""
     k[0], k[1] = speed * ca, speed * sa
     k[3 + 2], k[3 + 5] = dspeed_dz * ca, dspeed_dz * sa
 
 
-@numba.njit(cache=True, fastmath=False)
+@numba.njit(**KERNEL_OPTIONS)
 def _power_law(p, o, z, k):
     """params U_surface, cos a, sin a, water depth d, exponent: U ((d - z)/d)^n."""
     d, n = p[o + 3], p[o + 4]
@@ -228,7 +236,7 @@ def _power_law(p, o, z, k):
     _along(k, speed, slope, p[o + 1], p[o + 2])
 
 
-@numba.njit(cache=True, fastmath=False)
+@numba.njit(**KERNEL_OPTIONS)
 def _log_profile(p, o, z, k):
     """params U_ref, cos a, sin a, d, z0, ln(h_ref/z0): U_ref ln(h/z0) / ln(h_ref/z0)."""
     d, z0, norm = p[o + 3], p[o + 4], p[o + 5]
@@ -241,7 +249,7 @@ def _log_profile(p, o, z, k):
     _along(k, speed, slope, p[o + 1], p[o + 2])
 
 
-@numba.njit(cache=True, fastmath=False)
+@numba.njit(**KERNEL_OPTIONS)
 def _table(p, o, z, k):
     """params n, depths (n), north (n), east (n): linear between rows, held beyond."""
     n = int(p[o])
@@ -262,7 +270,7 @@ def _table(p, o, z, k):
     k[3 + 2], k[3 + 5] = dn / h, de / h
 
 
-@numba.njit(cache=True, fastmath=False)
+@numba.njit(**KERNEL_OPTIONS)
 def _shear(p, o, x, y, k):
     """params U, cos a, sin a, north0, east0, rate: U + rate n, n to starboard of the flow."""
     ca, sa, rate = p[o + 1], p[o + 2], p[o + 5]
@@ -273,7 +281,7 @@ def _shear(p, o, x, y, k):
     k[3 + 3], k[3 + 4] = -rate * sa * sa, rate * sa * ca
 
 
-@numba.njit(cache=True, fastmath=False)
+@numba.njit(**KERNEL_OPTIONS)
 def _eddy(p, o, t, x, y, k):
     """params Gamma, r_c, north0, east0, drift north, drift east (Lamb-Oseen):
     v = f(r^2) (-dy, dx), f = Gamma/(2 pi r_c^2) g(x), g(x) = (1 - exp(-x))/x, x = r^2/r_c^2."""
@@ -298,7 +306,7 @@ def _eddy(p, o, t, x, y, k):
     k[13] = -(k[6] * dn + k[7] * de)
 
 
-@numba.njit(cache=True, fastmath=False)
+@numba.njit(**KERNEL_OPTIONS)
 def _cell(p, start, n, value):
     """Index i and fraction s of value in the increasing axis p[start:start+n], and 1/h for
     the derivative (0 outside the axis or for a single point: held constant)."""
@@ -317,7 +325,7 @@ def _cell(p, start, n, value):
     return lo, (value - p[start + lo]) / h, 1.0 / h
 
 
-@numba.njit(cache=True, fastmath=False)
+@numba.njit(**KERNEL_OPTIONS)
 def _one_cell(p, start, n, a, b):
     """Whether a and b lie in one closed cell of the increasing axis p[start:start+n], or
     both beyond the same end (where the grid is held)."""
@@ -328,7 +336,7 @@ def _one_cell(p, start, n, a, b):
     return p[start + i] <= lo and hi <= p[start + i + 1]
 
 
-@numba.njit(cache=True, fastmath=False)
+@numba.njit(**KERNEL_OPTIONS)
 def _rule_applies(kinds, p, scratch, x0, y0, z0, ex, ey, ez):
     """Whether the reduced strip rule (`smooth_rule`, kept in scratch) holds for the hull's
     span at the CB (x0, y0, z0) along the axis e: its depth window, and one cell per axis of
@@ -350,7 +358,7 @@ def _rule_applies(kinds, p, scratch, x0, y0, z0, ex, ey, ez):
     return True
 
 
-@numba.njit(cache=True, fastmath=False)
+@numba.njit(**KERNEL_OPTIONS)
 def _grid(p, o, it, st, ht, x, y, z, k):
     """params nt, nz, nn, ne, the axes (time, depth, north, east), then u_north and u_east
     (nt, nz, nn, ne), C order: quadrilinear interpolation, held beyond the grid; (it, st, ht)
@@ -392,7 +400,7 @@ def _grid(p, o, it, st, ht, x, y, z, k):
         k[13] += dwt * ve
 
 
-@numba.njit(cache=True, fastmath=False)
+@numba.njit(**KERNEL_OPTIONS)
 def _wave_factors(kz, kd):
     """cosh(k(d - z))/sinh(kd) and sinh(k(d - z))/sinh(kd) in a form that neither overflows
     nor needs a deep-water branch (kd = inf gives exp(-kz) for both)."""
@@ -401,7 +409,7 @@ def _wave_factors(kz, kd):
     return (e1 + e2) / den, (e1 - e2) / den
 
 
-@numba.njit(cache=True, fastmath=False)
+@numba.njit(**KERNEL_OPTIONS)
 def _waves(p, o, t, x, y, z, out):
     """Airy components at one point: adds v to out[0:3] and dv/dt to out[12:15]."""
     n = int(p[o])
@@ -420,7 +428,7 @@ def _waves(p, o, t, x, y, z, out):
         out[14] += aww * g * c
 
 
-@numba.njit(cache=True, fastmath=False)
+@numba.njit(**KERNEL_OPTIONS)
 def water_point(kinds, p, t, x, y, z, with_waves, out, k, cache, reuse):
     """Fill out (WATER_SAMPLE) at NED point (x, y, z) and time t; k: KIND_SAMPLE floats of
     work space. Waves are skipped unless with_waves (the hull's stations take them along the
@@ -477,7 +485,7 @@ def water_point(kinds, p, t, x, y, z, with_waves, out, k, cache, reuse):
             out[15 + i] += f * k[i]
 
 
-@numba.njit(cache=True, fastmath=False)
+@numba.njit(**KERNEL_OPTIONS)
 def material_acceleration(sample, extra_v, i):
     """Component i of Dv/Dt = dv/dt + G v (G and v of everything but the waves, extra_v a
     uniform velocity added outside the packed field)."""
@@ -487,7 +495,7 @@ def material_acceleration(sample, extra_v, i):
     return acc
 
 
-@numba.njit(cache=True, fastmath=False)
+@numba.njit(**KERNEL_OPTIONS)
 def _body_difference(sample, extra_v, fa0, fa1, fa2, r):
     """The body FRD components of the material acceleration at a sample (NED) less the CB's
     (fa0, fa1, fa2); r the body-to-world rotation (MuJoCo NWU/FLU)."""
@@ -498,7 +506,7 @@ def _body_difference(sample, extra_v, fa0, fa1, fa2, r):
             -(r[2] * d0 + r[5] * d1 + r[8] * d2))  # fmt: skip
 
 
-@numba.njit(cache=True, fastmath=False)
+@numba.njit(**KERNEL_OPTIONS)
 def waves_on_hull(kinds, p, t, x0, y0, z0, ex, ey, ez, stations, finite_depth, out, sums, work):
     """The waves at the CB (x0, y0, z0) and along the hull: adds their v to out[0:3] and their
     dv/dt to out[12:15] (as water_point's `_waves`), puts that dv/dt in sums[9:12] too, and in
@@ -583,7 +591,7 @@ def waves_on_hull(kinds, p, t, x0, y0, z0, ex, ey, ez, stations, finite_depth, o
         out[12 + i] += sums[9 + i]
 
 
-@numba.njit(cache=True, fastmath=False)
+@numba.njit(**KERNEL_OPTIONS)
 def _rotated(ex, ey, ez, w0, w1, w2, tau):
     """The axis e turned by the angular velocity w (NED) for tau seconds (Rodrigues)."""
     rate = math.sqrt(w0 * w0 + w1 * w1 + w2 * w2)
@@ -597,7 +605,7 @@ def _rotated(ex, ey, ez, w0, w1, w2, tau):
             ez * c + (n0 * ey - n1 * ex) * s + n2 * d)  # fmt: skip
 
 
-@numba.njit(cache=True, fastmath=False)
+@numba.njit(**KERNEL_OPTIONS)
 def _wave_node(kinds, p, t, x0, y0, z0, ex, ey, ez, stations, finite_depth, sums, work, tmp,
                node):  # fmt: skip
     """waves_on_hull's values (v at the CB, then sums) into node (WAVE_VALUES)."""
@@ -610,7 +618,7 @@ def _wave_node(kinds, p, t, x0, y0, z0, ex, ey, ez, stations, finite_depth, sums
         node[3 + i] = sums[i]
 
 
-@numba.njit(cache=True, fastmath=False)
+@numba.njit(**KERNEL_OPTIONS)
 def waves_interpolated(kinds, p, t, period, tolerance, x0, y0, z0, ex, ey, ez, v_ned, w_ned,
                        stations, finite_depth, out, sums, work, state, tmp):  # fmt: skip
     """waves_on_hull on a coarser time grid (the opt-in `update_period_s`, docs/physics.md):
@@ -658,7 +666,7 @@ def waves_interpolated(kinds, p, t, period, tolerance, x0, y0, z0, ex, ey, ez, v
         out[12 + i] += sums[9 + i]
 
 
-@numba.njit(cache=True, fastmath=False)
+@numba.njit(**KERNEL_OPTIONS)
 def _station_sums(kinds, p, stations, finite_depth, nc, sums, work):
     """waves_on_hull's second and third passes (its nc components' rows filled)."""
     n = stations.shape[0]
@@ -724,7 +732,7 @@ def wave_components(kinds: np.ndarray, params: np.ndarray) -> int:
     return sum(int(params[offset]) for kind, offset, _ in kinds.tolist() if kind == WAVES)
 
 
-@numba.njit(cache=True, fastmath=False)
+@numba.njit(cache=True, fastmath=False)  # allocates its work space: reference counted
 def water_sample(kinds, p, t, position, extra_v, extra_a, out):
     """The water at one NED position, waves included (the Python side's evaluation):
     out[0:18] as water_point with the uniform extra added, out[18:21] Dv/Dt."""
@@ -738,7 +746,7 @@ def water_sample(kinds, p, t, position, extra_v, extra_a, out):
         out[12 + i] += extra_a[i]
 
 
-@numba.njit(cache=True, fastmath=False)
+@numba.njit(**KERNEL_OPTIONS)
 def fill_basis(nu_r: np.ndarray, delta_r: float, delta_s: float, basis: np.ndarray) -> None:
     """The quantities the factor tokens refer to, in `coefficients.BASIS` order."""
     u, v, w, p, q, r = nu_r[0], nu_r[1], nu_r[2], nu_r[3], nu_r[4], nu_r[5]
@@ -762,7 +770,7 @@ def fill_basis(nu_r: np.ndarray, delta_r: float, delta_s: float, basis: np.ndarr
     basis[17] = delta_s
 
 
-@numba.njit(cache=True, fastmath=False)
+@numba.njit(**KERNEL_OPTIONS)
 def wrench_kernel(
     nu_r: np.ndarray,
     delta_r: float,
@@ -778,13 +786,15 @@ def wrench_kernel(
     for k in range(6):
         out[k] = 0.0
     for i in range(axis.shape[0]):
-        term = value[i]
-        for j in range(factors.shape[1]):
-            term *= basis[factors[i, j]]
+        # the MAX_FACTORS (4) factors written out, multiplied in the same order (unused ones
+        # index basis[0] = 1): a loop over factors.shape[1], unknown when compiled, was not
+        # unrolled, and this product is most of the wrench's time
+        term = (value[i] * basis[factors[i, 0]] * basis[factors[i, 1]] * basis[factors[i, 2]]
+                * basis[factors[i, 3]])  # fmt: skip
         out[axis[i]] += term
 
 
-@numba.njit(cache=True, fastmath=False)
+@numba.njit(**KERNEL_OPTIONS)
 def apply_layer(
     t,
     xmat,

@@ -13,6 +13,8 @@ import math
 import numba
 import numpy as np
 
+from auvsim.physics.layer_kernel import KERNEL_OPTIONS
+
 # out[0:3] position NED (m); out[3:6] roll, pitch, heading (rad); out[6:12] nu over ground
 # (FRD, m/s and rad/s); out[12:18] nu relative to the water; out[18] |v| (m/s); out[19] |omega|
 # (rad/s); out[20] 1.0 if every qpos and qvel entry is finite, else 0.0.
@@ -25,7 +27,7 @@ MAX_RATE_RAD_S = 20.0
 RAD_TO_DEG = 180.0 / math.pi
 
 
-@numba.njit(cache=True, fastmath=False)
+@numba.njit(**KERNEL_OPTIONS)
 def sample_state(
     qpos: np.ndarray,
     qvel: np.ndarray,
@@ -78,7 +80,7 @@ def sample_state(
     out[20] = 1.0 if math.isfinite(total) else 0.0
 
 
-@numba.njit(cache=True, fastmath=False)
+@numba.njit(**KERNEL_OPTIONS)
 def lowest_hull_depth(
     cb_depth_m: float, pitch_rad: float, nose_x_m: float, tail_x_m: float, radius_m: float
 ) -> float:
@@ -90,7 +92,7 @@ def lowest_hull_depth(
     return cb_depth_m + max(-nose_x_m * s, -tail_x_m * s) + radius_m * abs(c)
 
 
-@numba.njit(cache=True, fastmath=False)
+@numba.njit(**KERNEL_OPTIONS)
 def read_sample(
     qpos: np.ndarray,
     qvel: np.ndarray,
@@ -113,7 +115,7 @@ def read_sample(
     return out[3], out[4], out[5], qpos[rudder_q], qpos[stern_q], healthy
 
 
-@numba.njit(cache=True, fastmath=False)
+@numba.njit(**KERNEL_OPTIONS)
 def fill_row(
     table: np.ndarray,
     k: int,
@@ -171,7 +173,7 @@ HOLD_SIZE = 14
  HOLD_MAX_THRUST) = range(HOLD_SIZE)  # fmt: skip
 
 
-@numba.njit(cache=True, fastmath=False)
+@numba.njit(**KERNEL_OPTIONS)
 def py_clip(value: float, low: float, high: float) -> float:
     """Python's min(max(value, low), high), ties and NaN included (max keeps its first argument
     unless the second is greater; min unless the second is smaller), so the bits match the
@@ -183,7 +185,7 @@ def py_clip(value: float, low: float, high: float) -> float:
     return value
 
 
-@numba.njit(cache=True, fastmath=False)
+@numba.njit(**KERNEL_OPTIONS)
 def hold_step(
     p: np.ndarray,
     speed_int: float,

@@ -23,7 +23,7 @@ from numba.core import cgutils
 from numba.extending import intrinsic
 
 from auvsim.physics import native_callback
-from auvsim.physics.layer_kernel import float_array_at
+from auvsim.physics.layer_kernel import KERNEL_OPTIONS, float_array_at
 from auvsim.sim.state_kernel import HOLD_SIZE, fill_row, hold_step, read_sample
 from auvsim.sim.trajectory import BASE_COLUMNS
 
@@ -59,7 +59,7 @@ def mj_step_at(typingctx, m, d):
     return types.void(types.int64, types.int64), codegen
 
 
-@numba.njit(cache=True, fastmath=False)
+@numba.njit(**KERNEL_OPTIONS)
 def toward(value: float, target: float, max_step: float) -> float:
     """One step of a rate limiter: target itself once within reach."""
     if abs(target - value) <= max_step:
@@ -67,7 +67,7 @@ def toward(value: float, target: float, max_step: float) -> float:
     return value + max_step if target > value else value - max_step
 
 
-@numba.njit(cache=True, fastmath=False)
+@numba.njit(**KERNEL_OPTIONS)
 def servo_rows(rudder, stern, command, stern_cmd, rudder_step, stern_step, out):
     """out[k] = (rudder, stern plane) set points of physics step k: each slews from its
     present set point toward its command by at most its step."""
@@ -77,7 +77,7 @@ def servo_rows(rudder, stern, command, stern_cmd, rudder_step, stern_step, out):
         out[k, 0], out[k, 1] = rudder, stern
 
 
-@numba.njit(cache=True, fastmath=False)
+@numba.njit(**KERNEL_OPTIONS)
 def advance_compiled(model, data, ctrl, columns, command, stern_cmd, steps, substeps):
     """substeps physics steps of MjModel/MjData addresses (model, data), the servo columns of
     ctrl slewing toward (command, stern_cmd) by at most steps = (rudder, stern) per step."""
@@ -142,7 +142,7 @@ def run_table(model: int, data: int, qpos: np.ndarray, qvel: np.ndarray, ctrl: n
     return ints
 
 
-@numba.njit(cache=True, fastmath=False)
+@numba.njit(cache=True, fastmath=False)  # numba.carray needs reference counting
 def control_sample(run, state, out, k, command, asked, pitch_sp, stern_value, mode):
     """The rest of one control sample after the rudder source, in one call (Simulation.run's
     loop with the compiled callback; each part is the kernel the Python path calls), on a run's
