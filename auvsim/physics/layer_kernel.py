@@ -25,8 +25,8 @@ from numba.extending import intrinsic
 # (`_nrt=False`, numba's `nrt` compiler flag; the lock file pins numba), and for the other
 # kernels that allocate nothing and make no numba.carray (sim.state_kernel, sim.stepping,
 # envs.observation). With it, each array argument and slice costs an NRT_incref/decref call
-# on entry and exit, about 280 calls a layer evaluation, a quarter of the still-water
-# layer's time (docs/physics.md, "Reference counting"). It changes no arithmetic.
+# on entry and exit (218 of the callback's 282 call sites), about a quarter of the
+# still-water layer's time (docs/physics.md, "Reference counting"). No arithmetic changes.
 KERNEL_OPTIONS = {"cache": True, "fastmath": False, "_nrt": False}
 MAX_FACTORS = 4
 # apply_layer's work space: 6 floats, the wrench f (6), the 6x6 block (36), a water sample
