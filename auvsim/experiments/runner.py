@@ -223,8 +223,10 @@ def check_start(scenario: Scenario, plant: Vehicle) -> None:
     before it sends any run out): a sea on a coarser time grid (update_period_s) at a speed
     beyond its error bound's; a start depth, or a 3-D path's deepest waypoint, that puts the
     hull at or below the water's bottom. A path below the bottom cannot be flown: said before
-    the run, not when the hull reaches the bottom minutes in (an attacker's find)."""
+    the run, not when the hull reaches the bottom minutes in (an attacker's find); a speed
+    the plant's full thrust cannot hold (an attacker's 12 m/s ran with the thrust saturated)."""
     speed = scenario.speed_mps or plant.spec.nominal_speed_mps
+    plant.check_speed(speed, f"scenario {scenario.name}: speed_mps")
     for part in scenario.water.parts:  # the coarser sea's bound assumes a slower hull
         if getattr(part, "update_period_s", 0.0) > 0.0 and speed > ENCOUNTER_SPEED_M_S:
             raise InputError(

@@ -22,6 +22,7 @@ from auvsim.physics.frames import (
 )
 from auvsim.physics.plugin import HydrodynamicLayer
 from auvsim.physics.water.field import WaterField, WaterSpec, bottoms, check_hull_above
+from auvsim.physics.water.waves import AMPLITUDE, K
 from auvsim.sim.depth_pitch import DepthPitchDesign, DepthPitchGains, scheduled_gains
 from auvsim.sim.sample import Sample
 from auvsim.sim.state_kernel import (
@@ -79,6 +80,13 @@ MAX_SAMPLES = 5_000_000
 # No free surface is modelled, so the hull must stay well below it (1 m is three Sailfish
 # diameters); the lower end is the deepest ocean.
 MIN_DEPTH_M, MAX_DEPTH_M = 1.0, 11_000.0
+# The surface stop (`Simulation.above_surface`): under waves the hull's highest point above
+# the free surface is found to 1 cm along its top line (31 points on the Sailfish in the lake
+# seas), from at most 200 points: the cost stays bounded in the steepest seas allowed, where
+# the bound is then looser (docs/physics.md). 5 coarse points decide first whether to look.
+SURFACE_TOLERANCE_M = 0.01
+MAX_TOP_LINE_POINTS = 200
+COARSE_POINTS = 5
 # Physics steps from 0.1 ms (finer buys nothing at these speeds and sizes) to 0.1 s.
 MIN_DT_S, MAX_DT_S = 1e-4, 0.1
 _STILL = np.zeros(3)  # the water's velocity where there is no current
@@ -196,6 +204,7 @@ class Simulation:
         bottom = min([d for _, d in self._seabeds], default=math.inf)
         # [bottom, nose x, tail x, radius]: read_sample stops a run whose hull reaches it
         self._hull = np.array([bottom, *vehicle.hull_envelope_m])
+        self._surface_plan(vehicle.hull_envelope_m)
         self.autopilots = autopilots or Autopilots()
         m = self.model
         # MjData's arrays, bound once: each attribute access builds a new numpy view
@@ -231,6 +240,63 @@ class Simulation:
         ground_ned = np.array([math.cos(heading_rad), math.sin(heading_rad), 0.0]) * speed + water
         d.qvel[0:3] = ground_ned * [1.0, -1.0, -1.0]
         mujoco.mj_forward(self.model, d)
+
+    def _surface_plan(self, envelope: tuple[float, float, float]) -> None:
+        """The surface stop's constants (`above_surface`). No point of the hull envelope
+        lies farther than its reach from the CB, nor a trough lower than the waves'
+        amplitudes summed, so a CB deeper than the guard needs no look. Along the envelope's
+        top line the height above the surface f(x) has |f''| <= sum a k^2 (the waves' along
+        any line; 0 in still water, where the line's ends suffice), so a highest sample of
+        points h apart is within h^2/8 sum a k^2 of the true highest point: the fine points
+        are spaced for SURFACE_TOLERANCE_M (at most MAX_TOP_LINE_POINTS), and COARSE_POINTS
+        with their own bound decide first, cheaply, whether the fine look is needed."""
+        nose, tail, radius = envelope
+        rows = self.water.wave_rows
+        self._surface_guard_m = math.hypot(max(abs(nose), abs(tail)), radius) + float(
+            np.sum(rows[:, AMPLITUDE]))
+        self._surface_curvature = float(np.sum(rows[:, AMPLITUDE] * rows[:, K] ** 2))
+        fine = 2
+        if self._surface_curvature > 0.0:
+            spacing = math.sqrt(8.0 * SURFACE_TOLERANCE_M / self._surface_curvature)
+            fine = min(math.ceil((nose - tail) / spacing) + 1, MAX_TOP_LINE_POINTS)
+        self._top_line_fine = np.linspace(tail, nose, max(fine, 2))
+        self._top_line_coarse = np.linspace(tail, nose, min(COARSE_POINTS, fine))
+        coarse_spacing = (nose - tail) / (len(self._top_line_coarse) - 1)
+        self._coarse_bound_m = coarse_spacing**2 / 8.0 * self._surface_curvature
+
+    def above_surface(self, s: Sample, points: np.ndarray | None = None) -> tuple[float, float,
+                                                                                  float]:
+        """(height m, body x m, elevation m) of the point of the hull envelope's top line
+        that stands highest above the local free surface at the sample's time, among the
+        top line's points at body x = points (by default spaced for SURFACE_TOLERANCE_M):
+        height > 0 is a hull out of the water (docs/physics.md "The surface stop"). The
+        envelope is the bottom stop's cylinder (nose x, tail x, radius about the CB); the
+        top of its section at body x lies x sin(pitch) + radius |cos(pitch)| above the CB and
+        x cos(pitch) - radius sin(pitch) sign(cos(pitch)) ahead of it along the heading (roll
+        does not move a body of revolution's envelope)."""
+        x = self._top_line_fine if points is None else points
+        radius = self._hull[3]
+        north, east, depth = s.position_ned_m
+        sp, cp = math.sin(s.pitch_rad), math.cos(s.pitch_rad)
+        top = x * sp + radius * abs(cp) - depth  # height above the mean level (m, up)
+        if len(self.water.wave_rows):
+            along = x * cp - math.copysign(radius * sp, cp)
+            eta = self.water.elevation(north + along * math.cos(s.heading_rad),
+                                       east + along * math.sin(s.heading_rad), s.time_s)
+        else:
+            eta = np.zeros_like(x)
+        i = int(np.argmax(top - eta))
+        return float(top[i] - eta[i]), float(x[i]), float(eta[i])
+
+    def _surface_reached(self, s: Sample) -> tuple[float, float, float] | None:
+        """above_surface where the hull may be out of the water (see _surface_plan), else
+        None: the guard depth, then the coarse points and their bound."""
+        if s.position_ned_m[2] >= self._surface_guard_m:
+            return None
+        if self.above_surface(s, self._top_line_coarse)[0] + self._coarse_bound_m <= 0.0:
+            return None
+        above = self.above_surface(s)
+        return above if above[0] > 0.0 else None
 
     @property
     def seabeds(self) -> list[tuple[str, float]]:
@@ -301,7 +367,10 @@ class Simulation:
         dt = self.model.opt.timestep
         substeps = control_substeps(h, dt)
         speed = self.vehicle.spec.nominal_speed_mps if speed_mps is None else speed_mps
-        require_range("speed_mps", speed, 0.0, 20.0, low_open=True, unit="m/s")
+        if thrust_n is None:  # held: no faster than the full thrust can hold
+            self.vehicle.check_speed(speed)
+        else:  # a start speed the given thrust may not hold (a coast-down, say)
+            require_range("speed_mps", speed, 0.0, 20.0, low_open=True, unit="m/s")
         rudder_spec, stern_spec = self.vehicle.spec.rudder, self.vehicle.spec.stern_plane
         rudder_fn = self._surface_source(rudder, rudder_spec.limit_rad, "rudder")
         stern_fn = (
@@ -344,8 +413,9 @@ class Simulation:
                                               stern_fn is not None, hold_input is not None)
                 mode = STEP_AND_READ if read_next else STEP
             s, healthy = read()
+            guard = self._surface_guard_m
             for k in range(n):
-                if not healthy:
+                if not healthy or s.state[2] < guard:  # the kernel's health, then the surface
                     check(s)  # raises, saying why
                 if fused and not (read_next and k):  # a sample read in Python: what it records
                     floats[RUDDER], floats[STERN] = s.rudder_rad, s.stern_plane_rad
@@ -531,7 +601,9 @@ class Simulation:
         depth = s.position_ned_m[2]
         bottom, nose, tail, radius = self._hull
         lowest = lowest_hull_depth(depth, s.pitch_rad, nose, tail, radius)
-        if finite and speed <= MAX_SPEED_MPS and rate <= MAX_RATE_RAD_S and lowest < bottom:
+        above = self._surface_reached(s)
+        if (finite and speed <= MAX_SPEED_MPS and rate <= MAX_RATE_RAD_S and lowest < bottom
+                and above is None):
             return
         if not finite:
             reason = "non-finite state"
@@ -539,11 +611,17 @@ class Simulation:
             reason = f"speed {speed:.3g} m/s > {MAX_SPEED_MPS}"
         elif rate > MAX_RATE_RAD_S:
             reason = f"angular rate {rate:.3g} rad/s > {MAX_RATE_RAD_S}"
-        else:
+        elif lowest >= bottom:
             field, seabed = min(self._seabeds, key=lambda fd: fd[1])
             reason = (f"the hull (its lowest point at {lowest:.4g} m: CB depth {depth:.4g} m, "
                       f"pitch {math.degrees(s.pitch_rad):.3g} deg) reached the bottom of the "
                       f"water, {field} = {seabed:g} m")  # fmt: skip
+        else:
+            height, x, eta = above
+            reason = (f"the hull left the water: its top at body x = {x:.3g} m stood "
+                      f"{height:.3g} m above the free surface (elevation {eta:.3g} m there; CB "
+                      f"depth {depth:.4g} m, pitch {math.degrees(s.pitch_rad):.3g} deg); the "
+                      "hydrodynamic model holds only for a hull under water")  # fmt: skip
         state = {
             "x_m": s.position_ned_m[0],
             "y_m": s.position_ned_m[1],

@@ -13,15 +13,20 @@ from pathlib import Path
 
 import mujoco
 import numpy as np
+from scipy.optimize import brentq
 
 from auvsim.errors import InputError, require_range
 from auvsim.physics.coefficients import CoefficientSet, load_coefficients
+from auvsim.physics.hydrodynamics import PackedTerms, hydrodynamic_wrench
 from auvsim.vehicles.catalog import DEFAULT_VEHICLE, available_vehicles, models_root
 from auvsim.vehicles.estimation import hull_stations
 from auvsim.vehicles.geometry import load_geometry
 from auvsim.vehicles.provenance import check_generated, mjcf_path
 
 HULL_BODY = "hull"
+# top_speed_mps's search: no vehicle of this simulator is faster (the speed hold's and the
+# scenarios' own bound is 20 m/s)
+TOP_SPEED_SEARCH_MPS = 1000.0
 DEFAULT_RGBA = (0.9, 0.7, 0.1, 1.0)  # hull colour in videos when vehicle.toml gives none
 
 
@@ -239,6 +244,38 @@ class Vehicle:
             inertia += m.body_mass[b] * (offset @ offset * np.eye(3) - np.outer(offset, offset))
         s = np.diag([1.0, -1.0, -1.0])  # MuJoCo body FLU -> FRD
         return mass, s @ com, s @ inertia @ s
+
+    def top_speed_mps(self) -> float:
+        """The surge speed through the water (m/s) at which the propeller's full thrust
+        (vehicle.toml max_thrust_N, the thrust actuator's ctrlrange) equals the hydrodynamic
+        axial force of straight and level flight with the fins at zero: every X term of the
+        coefficient set at nu_r = (u, 0, 0, 0, 0, 0), not X_u|u| alone, so a set with other
+        surge-only terms is right too (for X_u|u| alone it is sqrt(T / -X_u|u|)). Computed
+        from these coefficients each call: a plant with other coefficients has its own."""
+        packed, thrust = PackedTerms(self.coefficients), self.spec.max_thrust_n
+
+        def surplus(u: float) -> float:  # thrust minus drag (N)
+            return thrust + float(hydrodynamic_wrench(packed, np.array([u, 0, 0, 0, 0, 0.0]))[0])
+
+        high = self.spec.nominal_speed_mps
+        while surplus(high) > 0.0:
+            high *= 2.0
+            if high > TOP_SPEED_SEARCH_MPS:
+                raise InputError(
+                    f"vehicle {self.name}: its axial drag does not reach its max_thrust_N "
+                    f"{thrust:g} N below {TOP_SPEED_SEARCH_MPS:g} m/s (check X_u|u| in "
+                    f"{self.folder / 'hydrodynamics.toml'})"
+                )
+        return float(brentq(surplus, 0.0, high, xtol=1e-12, rtol=1e-12))
+
+    def check_speed(self, speed_mps: float, name: str = "speed_mps") -> float:
+        """speed_mps (through the water), refused unless the vehicle can hold it:
+        0 < speed <= top_speed_mps (no margin: at the top speed the hold has no thrust left
+        for a disturbance, docs/physics.md)."""
+        top = self.top_speed_mps()
+        return require_range(name, speed_mps, 0.0, top, low_open=True, unit=(
+            f"m/s: the {self.name}'s top speed, where its full thrust "
+            f"{self.spec.max_thrust_n:g} N equals its axial drag"))  # fmt: skip
 
     def yaw_model(self, speed_mps: float) -> YawModel:
         """Linear sway-yaw model (equations.md section 5, with Y_rdot and N_vdot kept)."""

@@ -184,6 +184,13 @@ class WaterField:
         self.extra_velocity = np.zeros(3)  # the Python-evaluated currents' sum, NED
         self.extra_acceleration = np.zeros(3)
         self._out = np.zeros(lk.WATER_SAMPLE + 3)
+        # every wave part's components (waves.py rows), for the free surface's elevation
+        waves = [p.components_array() for p in spec.parts if isinstance(p, ww.WAVE_KINDS)]
+        self.wave_rows = r = np.concatenate(waves) if waves else np.zeros((0, ww.WAVE_COLUMNS))
+        # elevation's operands, contiguous: the wavenumber vectors (north, east), w, eps, a
+        self._wave_k = np.stack([r[:, ww.K] * r[:, ww.COS_BETA], r[:, ww.K] * r[:, ww.SIN_BETA]])
+        self._wave_omega, self._wave_phase, self._wave_a = (
+            r[:, ww.OMEGA].copy(), r[:, ww.PHASE].copy(), r[:, ww.AMPLITUDE].copy())
         self.update(0.0)
 
     @property
@@ -230,6 +237,15 @@ class WaterField:
 
     def velocity(self, position_ned: np.ndarray, t: float) -> np.ndarray:
         return self.sample(position_ned, t).velocity
+
+    def elevation(self, north_m: np.ndarray, east_m: np.ndarray, t: float) -> np.ndarray:
+        """The free surface's elevation (m, up from the mean level) at horizontal points
+        (arrays of one shape) at time t: the waves' sum of a cos(theta) (waves.py); 0 where
+        there are none (no other part moves the surface). Linear theory's, as its kinematics."""
+        points = np.stack([np.asarray(north_m, float), np.asarray(east_m, float)], axis=-1)
+        theta = points @ self._wave_k
+        theta += self._wave_phase - self._wave_omega * t
+        return np.cos(theta, out=theta) @ self._wave_a
 
 
 @dataclass(frozen=True)
