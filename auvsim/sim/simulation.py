@@ -280,7 +280,7 @@ class Simulation:
         sp, cp = math.sin(s.pitch_rad), math.cos(s.pitch_rad)
         top = x * sp + radius * abs(cp) - depth  # height above the mean level (m, up)
         if len(self.water.wave_rows):
-            along = x * cp - math.copysign(radius * sp, cp)
+            along = x * cp - radius * sp * math.copysign(1.0, cp)
             eta = self.water.elevation(north + along * math.cos(s.heading_rad),
                                        east + along * math.sin(s.heading_rad), s.time_s)
         else:
