@@ -163,6 +163,7 @@ def test_the_toml_key_reaches_the_sea_and_the_layer(tmp_path):
 
 
 def test_a_period_is_refused_for_a_hull_faster_than_its_bound_assumes():
+    import copy
     from dataclasses import replace
 
     from auvsim.experiments.runner import check_start
@@ -173,7 +174,10 @@ def test_a_period_is_refused_for_a_hull_faster_than_its_bound_assumes():
     parts = tuple(replace(p, update_period_s=0.05) if isinstance(p, ww.IrregularSea) else p
                   for p in s.water.parts)  # fmt: skip
     assert parts != s.water.parts
-    coarse, plant = replace(s, water=WaterSpec(parts)), load_vehicle("sailfish")
+    coarse, plant = replace(s, water=WaterSpec(parts)), copy.copy(load_vehicle("sailfish"))
+    # four times the thrust (top speed 5.7 m/s): the Sailfish's own 2.85 m/s is refused
+    # before the sea's bound is looked at
+    plant.spec = replace(plant.spec, max_thrust_n=4 * plant.spec.max_thrust_n)
     check_start(coarse, plant)  # 0.5 m/s
     check_start(replace(coarse, speed_mps=ww.ENCOUNTER_SPEED_M_S), plant)
     with pytest.raises(InputError, match=r"speed_mps 4 m/s with a sea's update_period_s > 0"):

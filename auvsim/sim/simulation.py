@@ -12,6 +12,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
 import mujoco
+import numba
 import numpy as np
 
 from auvsim.errors import InputError, SimulationDiverged, require_finite, require_range
@@ -21,7 +22,13 @@ from auvsim.physics.frames import (
     mujoco_quat_from_euler,
 )
 from auvsim.physics.plugin import HydrodynamicLayer
-from auvsim.physics.water.field import WaterField, WaterSpec, bottoms, check_hull_above
+from auvsim.physics.water.field import (
+    WaterField,
+    WaterSpec,
+    bottoms,
+    check_hull_above,
+    elevation_at,
+)
 from auvsim.physics.water.waves import AMPLITUDE, K
 from auvsim.sim.depth_pitch import DepthPitchDesign, DepthPitchGains, scheduled_gains
 from auvsim.sim.sample import Sample
@@ -95,6 +102,27 @@ _NATIVE: list = []  # the compiled passive callback once looked up (None: not av
 
 
 RudderCommand = float | Callable[[Sample], float] | tuple[Sequence[float], Sequence[float]]
+
+
+@numba.njit(cache=True, fastmath=False)
+def highest_above_surface(x: np.ndarray, radius: float, north: float, east: float, depth: float,
+                          pitch: float, heading: float, t: float, wave_k: np.ndarray,
+                          omega: np.ndarray, phase: np.ndarray,
+                          amplitude: np.ndarray) -> tuple[float, float, float]:  # fmt: skip
+    """Simulation.above_surface's (height m, body x m, elevation m) for the top line's
+    points at body x of a CB at (north, east, depth) NED: compiled, since a sea's surface
+    stop looks at every sample (waves: field.elevation_at's arrays, empty in still water)."""
+    sp, cp = math.sin(pitch), math.cos(pitch)
+    ch, sh = math.cos(heading), math.sin(heading)
+    best, best_x, best_eta = -math.inf, 0.0, 0.0
+    for xi in x:
+        along = xi * cp - radius * sp * math.copysign(1.0, cp)
+        eta = elevation_at(wave_k, omega, phase, amplitude, north + along * ch,
+                           east + along * sh, t)  # fmt: skip
+        height = xi * sp + radius * abs(cp) - depth - eta  # above the surface (m, up)
+        if height > best:
+            best, best_x, best_eta = height, xi, eta
+    return best, best_x, best_eta
 
 
 @dataclass(frozen=True)
@@ -274,19 +302,12 @@ class Simulation:
         top of its section at body x lies x sin(pitch) + radius |cos(pitch)| above the CB and
         x cos(pitch) - radius sin(pitch) sign(cos(pitch)) ahead of it along the heading (roll
         does not move a body of revolution's envelope)."""
-        x = self._top_line_fine if points is None else points
-        radius = self._hull[3]
-        north, east, depth = s.position_ned_m
-        sp, cp = math.sin(s.pitch_rad), math.cos(s.pitch_rad)
-        top = x * sp + radius * abs(cp) - depth  # height above the mean level (m, up)
-        if len(self.water.wave_rows):
-            along = x * cp - radius * sp * math.copysign(1.0, cp)
-            eta = self.water.elevation(north + along * math.cos(s.heading_rad),
-                                       east + along * math.sin(s.heading_rad), s.time_s)
-        else:
-            eta = np.zeros_like(x)
-        i = int(np.argmax(top - eta))
-        return float(top[i] - eta[i]), float(x[i]), float(eta[i])
+        p = s.position_ned_m
+        return highest_above_surface(
+            self._top_line_fine if points is None else points, self._hull[3], float(p[0]),
+            float(p[1]), float(p[2]), s.pitch_rad, s.heading_rad, s.time_s,
+            *self.water.wave_arrays,
+        )  # fmt: skip
 
     def _surface_reached(self, s: Sample) -> tuple[float, float, float] | None:
         """above_surface where the hull may be out of the water (see _surface_plan), else

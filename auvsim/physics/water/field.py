@@ -12,6 +12,7 @@ uniform velocity and acceleration; every other kind is evaluated inside the kern
 import math
 from dataclasses import dataclass, fields, is_dataclass
 
+import numba
 import numpy as np
 
 from auvsim.errors import InputError, require_range
@@ -242,10 +243,28 @@ class WaterField:
         """The free surface's elevation (m, up from the mean level) at horizontal points
         (arrays of one shape) at time t: the waves' sum of a cos(theta) (waves.py); 0 where
         there are none (no other part moves the surface). Linear theory's, as its kinematics."""
-        points = np.stack([np.asarray(north_m, float), np.asarray(east_m, float)], axis=-1)
-        theta = points @ self._wave_k
-        theta += self._wave_phase - self._wave_omega * t
-        return np.cos(theta, out=theta) @ self._wave_a
+        north, east = np.broadcast_arrays(np.asarray(north_m, float), np.asarray(east_m, float))
+        points = zip(north.ravel().tolist(), east.ravel().tolist(), strict=True)
+        flat = [elevation_at(*self.wave_arrays, n, e, float(t)) for n, e in points]
+        return np.array(flat).reshape(north.shape)
+
+    @property
+    def wave_arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """elevation_at's first four arguments: the waves' wavenumber vectors (2, n; north,
+        east), w, eps and a (contiguous, for the compiled surface stop)."""
+        return self._wave_k, self._wave_omega, self._wave_phase, self._wave_a
+
+
+@numba.njit(cache=True, fastmath=False)
+def elevation_at(wave_k: np.ndarray, omega: np.ndarray, phase: np.ndarray,
+                 amplitude: np.ndarray, north: float, east: float, t: float) -> float:  # fmt: skip
+    """The waves' free-surface elevation (m, up) at one horizontal point: sum over the
+    components of a cos(k . x - w t + eps) (waves.py)."""
+    eta = 0.0
+    for i in range(amplitude.size):
+        eta += amplitude[i] * math.cos(wave_k[0, i] * north + wave_k[1, i] * east
+                                       - omega[i] * t + phase[i])  # fmt: skip
+    return eta
 
 
 @dataclass(frozen=True)
