@@ -17,7 +17,7 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from auvsim.errors import SimulationDiverged
+from auvsim.errors import InputError, SimulationDiverged
 from auvsim.experiments.runner import run_scenario
 from auvsim.experiments.scenarios import load_scenario
 from auvsim.physics.water import waves as ww
@@ -197,3 +197,18 @@ def test_a_shipped_sea_scenario_runs_under_the_surface():
     shallow = dataclasses.replace(scenario, depth_m=1.0)
     with pytest.raises(SimulationDiverged, match="the hull left the water"):
         run_scenario(shallow, "pid")
+
+
+def test_a_start_in_a_trough_is_refused(sailfish, hull):
+    """At 1 m (the shallowest start) under a 3 m wave whose trough is on the CB at t = 0
+    (phase 180 deg at the origin: eta = -1.5 m there), the start is refused naming depth_m:
+    the level hull's top over the CB stands 1.5 - 1 + r above the surface; under its crest
+    (phase 0) it starts. The stop finds the highest point to SURFACE_TOLERANCE_M."""
+    trough = ww.RegularWave(height_m=3.0, period_s=8.0, phase_deg=180.0)
+    with pytest.raises(InputError, match=r"depth_m 1 m puts the hull out of the water at the "
+                                         r"start: its top stands [\d.]+ m above") as e:  # fmt: skip
+        Simulation(sailfish, WaterSpec((trough,))).run(1.0, depth_m=1.0)
+    stood = float(str(e.value).split(" stands ")[1].split(" m above")[0])
+    assert stood == pytest.approx(1.5 - 1.0 + hull[2], abs=SURFACE_TOLERANCE_M)
+    crest = dataclasses.replace(trough, phase_deg=0.0)
+    Simulation(sailfish, WaterSpec((crest,))).run(0.1, depth_m=1.0)

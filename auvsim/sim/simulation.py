@@ -268,6 +268,12 @@ class Simulation:
         ground_ned = np.array([math.cos(heading_rad), math.sin(heading_rad), 0.0]) * speed + water
         d.qvel[0:3] = ground_ned * [1.0, -1.0, -1.0]
         mujoco.mj_forward(self.model, d)
+        if (above := self._surface_reached(self.sample())) is not None:  # a trough at t = 0
+            raise InputError(
+                f"depth_m {depth_m:g} m puts the hull out of the water at the start: its top "
+                f"stands {above[0]:.3g} m above the waves' elevation ({above[2]:.3g} m) at "
+                f"body x = {above[1]:.3g} m; start deeper"
+            )
 
     def _surface_plan(self, envelope: tuple[float, float, float]) -> None:
         """The surface stop's constants (`above_surface`). No point of the hull envelope
