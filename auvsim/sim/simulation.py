@@ -84,11 +84,12 @@ INTEGRATORS = {
 }
 # The record is preallocated: 5e6 samples of ~30 columns is 1.2 GB.
 MAX_SAMPLES = 5_000_000
-# No free surface is modelled, so the hull must stay well below it (1 m is three Sailfish
-# diameters); the lower end is the deepest ocean.
+# No free surface is modelled (a hull that leaves the water stops the run: the surface stop),
+# so a start must be well below it (1 m is three Sailfish diameters); the lower end is the
+# deepest ocean.
 MIN_DEPTH_M, MAX_DEPTH_M = 1.0, 11_000.0
 # The surface stop (`Simulation.above_surface`): under waves the hull's highest point above
-# the free surface is found to 1 cm along its top line (31 points on the Sailfish in the lake
+# the free surface is found to 1 cm along its top line (32 points on the Sailfish in the lake
 # seas), from at most 200 points: the cost stays bounded in the steepest seas allowed, where
 # the bound is then looser (docs/physics.md). 5 coarse points decide first whether to look.
 SURFACE_TOLERANCE_M = 0.01

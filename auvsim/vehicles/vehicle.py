@@ -17,7 +17,6 @@ from scipy.optimize import brentq
 
 from auvsim.errors import InputError, require_range
 from auvsim.physics.coefficients import CoefficientSet, load_coefficients
-from auvsim.physics.hydrodynamics import PackedTerms, hydrodynamic_wrench
 from auvsim.vehicles.catalog import DEFAULT_VEHICLE, available_vehicles, models_root
 from auvsim.vehicles.estimation import hull_stations
 from auvsim.vehicles.geometry import load_geometry
@@ -248,14 +247,17 @@ class Vehicle:
     def top_speed_mps(self) -> float:
         """The surge speed through the water (m/s) at which the propeller's full thrust
         (vehicle.toml max_thrust_N, the thrust actuator's ctrlrange) equals the hydrodynamic
-        axial force of straight and level flight with the fins at zero: every X term of the
-        coefficient set at nu_r = (u, 0, 0, 0, 0, 0), not X_u|u| alone, so a set with other
-        surge-only terms is right too (for X_u|u| alone it is sqrt(T / -X_u|u|)). Computed
-        from these coefficients each call: a plant with other coefficients has its own."""
-        packed, thrust = PackedTerms(self.coefficients), self.spec.max_thrust_n
+        axial force of straight and level flight with the fins at zero, nu_r = (u, 0, 0, 0,
+        0, 0): there every factor but u and |u| vanishes (sv and sw are 0 at 0), so the force
+        is the sum of the X terms in u alone (X_u|u| u^2 for the shipped sets, whose top
+        speed is then sqrt(T / -X_u|u|)), solved with brentq. Computed from these
+        coefficients each call: a plant with other coefficients has its own."""
+        thrust = self.spec.max_thrust_n
+        surge = [(len(t.factors), value) for t, value in self.coefficients.terms()
+                 if t.axis == 0 and set(t.factors) <= {"u", "|u|"}]  # fmt: skip
 
-        def surplus(u: float) -> float:  # thrust minus drag (N)
-            return thrust + float(hydrodynamic_wrench(packed, np.array([u, 0, 0, 0, 0, 0.0]))[0])
+        def surplus(u: float) -> float:  # thrust minus drag (N), u >= 0
+            return thrust + sum(value * u**n for n, value in surge)
 
         high = self.spec.nominal_speed_mps
         while surplus(high) > 0.0:
