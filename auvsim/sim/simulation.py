@@ -12,6 +12,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
 import mujoco
+import numba
 import numpy as np
 
 from auvsim.errors import InputError, SimulationDiverged, require_finite, require_range
@@ -21,7 +22,14 @@ from auvsim.physics.frames import (
     mujoco_quat_from_euler,
 )
 from auvsim.physics.plugin import HydrodynamicLayer
-from auvsim.physics.water.field import WaterField, WaterSpec, bottoms, check_hull_above
+from auvsim.physics.water.field import (
+    WaterField,
+    WaterSpec,
+    bottoms,
+    check_hull_above,
+    elevation_at,
+)
+from auvsim.physics.water.waves import AMPLITUDE, K
 from auvsim.sim.depth_pitch import DepthPitchDesign, DepthPitchGains, scheduled_gains
 from auvsim.sim.sample import Sample
 from auvsim.sim.state_kernel import (
@@ -76,9 +84,17 @@ INTEGRATORS = {
 }
 # The record is preallocated: 5e6 samples of ~30 columns is 1.2 GB.
 MAX_SAMPLES = 5_000_000
-# No free surface is modelled, so the hull must stay well below it (1 m is three Sailfish
-# diameters); the lower end is the deepest ocean.
+# No free surface is modelled (a hull that leaves the water stops the run: the surface stop),
+# so a start must be well below it (1 m is three Sailfish diameters); the lower end is the
+# deepest ocean.
 MIN_DEPTH_M, MAX_DEPTH_M = 1.0, 11_000.0
+# The surface stop (`Simulation.above_surface`): under waves the hull's highest point above
+# the free surface is found to 1 cm along its top line (32 points on the Sailfish in the lake
+# seas), from at most 200 points: the cost stays bounded in the steepest seas allowed, where
+# the bound is then looser (docs/physics.md). 5 coarse points decide first whether to look.
+SURFACE_TOLERANCE_M = 0.01
+MAX_TOP_LINE_POINTS = 200
+COARSE_POINTS = 5
 # Physics steps from 0.1 ms (finer buys nothing at these speeds and sizes) to 0.1 s.
 MIN_DT_S, MAX_DT_S = 1e-4, 0.1
 _STILL = np.zeros(3)  # the water's velocity where there is no current
@@ -87,6 +103,27 @@ _NATIVE: list = []  # the compiled passive callback once looked up (None: not av
 
 
 RudderCommand = float | Callable[[Sample], float] | tuple[Sequence[float], Sequence[float]]
+
+
+@numba.njit(cache=True, fastmath=False)
+def highest_above_surface(x: np.ndarray, radius: float, north: float, east: float, depth: float,
+                          pitch: float, heading: float, t: float, wave_k: np.ndarray,
+                          omega: np.ndarray, phase: np.ndarray,
+                          amplitude: np.ndarray) -> tuple[float, float, float]:  # fmt: skip
+    """Simulation.above_surface's (height m, body x m, elevation m) for the top line's
+    points at body x of a CB at (north, east, depth) NED: compiled, since a sea's surface
+    stop looks at every sample (waves: field.elevation_at's arrays, empty in still water)."""
+    sp, cp = math.sin(pitch), math.cos(pitch)
+    ch, sh = math.cos(heading), math.sin(heading)
+    best, best_x, best_eta = -math.inf, 0.0, 0.0
+    for xi in x:
+        along = xi * cp - radius * sp * math.copysign(1.0, cp)
+        eta = elevation_at(wave_k, omega, phase, amplitude, north + along * ch,
+                           east + along * sh, t)  # fmt: skip
+        height = xi * sp + radius * abs(cp) - depth - eta  # above the surface (m, up)
+        if height > best:
+            best, best_x, best_eta = height, xi, eta
+    return best, best_x, best_eta
 
 
 @dataclass(frozen=True)
@@ -196,6 +233,7 @@ class Simulation:
         bottom = min([d for _, d in self._seabeds], default=math.inf)
         # [bottom, nose x, tail x, radius]: read_sample stops a run whose hull reaches it
         self._hull = np.array([bottom, *vehicle.hull_envelope_m])
+        self._surface_plan(vehicle.hull_envelope_m)
         self.autopilots = autopilots or Autopilots()
         m = self.model
         # MjData's arrays, bound once: each attribute access builds a new numpy view
@@ -231,6 +269,62 @@ class Simulation:
         ground_ned = np.array([math.cos(heading_rad), math.sin(heading_rad), 0.0]) * speed + water
         d.qvel[0:3] = ground_ned * [1.0, -1.0, -1.0]
         mujoco.mj_forward(self.model, d)
+        if (above := self._surface_reached(self.sample())) is not None:  # a trough at t = 0
+            raise InputError(
+                f"depth_m {depth_m:g} m puts the hull out of the water at the start: its top "
+                f"stands {above[0]:.3g} m above the waves' elevation ({above[2]:.3g} m) at "
+                f"body x = {above[1]:.3g} m; start deeper"
+            )
+
+    def _surface_plan(self, envelope: tuple[float, float, float]) -> None:
+        """The surface stop's constants (`above_surface`). No point of the hull envelope
+        lies farther than its reach from the CB, nor a trough lower than the waves'
+        amplitudes summed, so a CB deeper than the guard needs no look. Along the envelope's
+        top line the height above the surface f(x) has |f''| <= sum a k^2 (the waves' along
+        any line; 0 in still water, where the line's ends suffice), so a highest sample of
+        points h apart is within h^2/8 sum a k^2 of the true highest point: the fine points
+        are spaced for SURFACE_TOLERANCE_M (at most MAX_TOP_LINE_POINTS), and COARSE_POINTS
+        with their own bound decide first, cheaply, whether the fine look is needed."""
+        nose, tail, radius = envelope
+        rows = self.water.wave_rows
+        self._surface_guard_m = math.hypot(max(abs(nose), abs(tail)), radius) + float(
+            np.sum(rows[:, AMPLITUDE]))
+        self._surface_curvature = float(np.sum(rows[:, AMPLITUDE] * rows[:, K] ** 2))
+        fine = 2
+        if self._surface_curvature > 0.0:
+            spacing = math.sqrt(8.0 * SURFACE_TOLERANCE_M / self._surface_curvature)
+            fine = min(math.ceil((nose - tail) / spacing) + 1, MAX_TOP_LINE_POINTS)
+        self._top_line_fine = np.linspace(tail, nose, max(fine, 2))
+        self._top_line_coarse = np.linspace(tail, nose, min(COARSE_POINTS, fine))
+        coarse_spacing = (nose - tail) / (len(self._top_line_coarse) - 1)
+        self._coarse_bound_m = coarse_spacing**2 / 8.0 * self._surface_curvature
+
+    def above_surface(self, s: Sample, points: np.ndarray | None = None) -> tuple[float, float,
+                                                                                  float]:
+        """(height m, body x m, elevation m) of the point of the hull envelope's top line
+        that stands highest above the local free surface at the sample's time, among the
+        top line's points at body x = points (by default spaced for SURFACE_TOLERANCE_M):
+        height > 0 is a hull out of the water (docs/physics.md "The surface stop"). The
+        envelope is the bottom stop's cylinder (nose x, tail x, radius about the CB); the
+        top of its section at body x lies x sin(pitch) + radius |cos(pitch)| above the CB and
+        x cos(pitch) - radius sin(pitch) sign(cos(pitch)) ahead of it along the heading (roll
+        does not move a body of revolution's envelope)."""
+        p = s.position_ned_m
+        return highest_above_surface(
+            self._top_line_fine if points is None else points, self._hull[3], float(p[0]),
+            float(p[1]), float(p[2]), s.pitch_rad, s.heading_rad, s.time_s,
+            *self.water.wave_arrays,
+        )  # fmt: skip
+
+    def _surface_reached(self, s: Sample) -> tuple[float, float, float] | None:
+        """above_surface where the hull may be out of the water (see _surface_plan), else
+        None: the guard depth, then the coarse points and their bound."""
+        if s.position_ned_m[2] >= self._surface_guard_m:
+            return None
+        if self.above_surface(s, self._top_line_coarse)[0] + self._coarse_bound_m <= 0.0:
+            return None
+        above = self.above_surface(s)
+        return above if above[0] > 0.0 else None
 
     @property
     def seabeds(self) -> list[tuple[str, float]]:
@@ -301,7 +395,10 @@ class Simulation:
         dt = self.model.opt.timestep
         substeps = control_substeps(h, dt)
         speed = self.vehicle.spec.nominal_speed_mps if speed_mps is None else speed_mps
-        require_range("speed_mps", speed, 0.0, 20.0, low_open=True, unit="m/s")
+        if thrust_n is None:  # held: no faster than the full thrust can hold
+            self.vehicle.check_speed(speed)
+        else:  # a start speed the given thrust may not hold (a coast-down, say)
+            require_range("speed_mps", speed, 0.0, 20.0, low_open=True, unit="m/s")
         rudder_spec, stern_spec = self.vehicle.spec.rudder, self.vehicle.spec.stern_plane
         rudder_fn = self._surface_source(rudder, rudder_spec.limit_rad, "rudder")
         stern_fn = (
@@ -344,8 +441,9 @@ class Simulation:
                                               stern_fn is not None, hold_input is not None)
                 mode = STEP_AND_READ if read_next else STEP
             s, healthy = read()
+            guard = self._surface_guard_m
             for k in range(n):
-                if not healthy:
+                if not healthy or s.state[2] < guard:  # the kernel's health, then the surface
                     check(s)  # raises, saying why
                 if fused and not (read_next and k):  # a sample read in Python: what it records
                     floats[RUDDER], floats[STERN] = s.rudder_rad, s.stern_plane_rad
@@ -531,7 +629,9 @@ class Simulation:
         depth = s.position_ned_m[2]
         bottom, nose, tail, radius = self._hull
         lowest = lowest_hull_depth(depth, s.pitch_rad, nose, tail, radius)
-        if finite and speed <= MAX_SPEED_MPS and rate <= MAX_RATE_RAD_S and lowest < bottom:
+        above = self._surface_reached(s)
+        if (finite and speed <= MAX_SPEED_MPS and rate <= MAX_RATE_RAD_S and lowest < bottom
+                and above is None):
             return
         if not finite:
             reason = "non-finite state"
@@ -539,11 +639,17 @@ class Simulation:
             reason = f"speed {speed:.3g} m/s > {MAX_SPEED_MPS}"
         elif rate > MAX_RATE_RAD_S:
             reason = f"angular rate {rate:.3g} rad/s > {MAX_RATE_RAD_S}"
-        else:
+        elif lowest >= bottom:
             field, seabed = min(self._seabeds, key=lambda fd: fd[1])
             reason = (f"the hull (its lowest point at {lowest:.4g} m: CB depth {depth:.4g} m, "
                       f"pitch {math.degrees(s.pitch_rad):.3g} deg) reached the bottom of the "
                       f"water, {field} = {seabed:g} m")  # fmt: skip
+        else:
+            height, x, eta = above
+            reason = (f"the hull left the water: its top at body x = {x:.3g} m stood "
+                      f"{height:.3g} m above the free surface (elevation {eta:.3g} m there; CB "
+                      f"depth {depth:.4g} m, pitch {math.degrees(s.pitch_rad):.3g} deg); the "
+                      "hydrodynamic model holds only for a hull under water")  # fmt: skip
         state = {
             "x_m": s.position_ned_m[0],
             "y_m": s.position_ned_m[1],

@@ -12,6 +12,7 @@ uniform velocity and acceleration; every other kind is evaluated inside the kern
 import math
 from dataclasses import dataclass, fields, is_dataclass
 
+import numba
 import numpy as np
 
 from auvsim.errors import InputError, require_range
@@ -184,6 +185,13 @@ class WaterField:
         self.extra_velocity = np.zeros(3)  # the Python-evaluated currents' sum, NED
         self.extra_acceleration = np.zeros(3)
         self._out = np.zeros(lk.WATER_SAMPLE + 3)
+        # every wave part's components (waves.py rows), for the free surface's elevation
+        waves = [p.components_array() for p in spec.parts if isinstance(p, ww.WAVE_KINDS)]
+        self.wave_rows = r = np.concatenate(waves) if waves else np.zeros((0, ww.WAVE_COLUMNS))
+        # elevation's operands, contiguous: the wavenumber vectors (north, east), w, eps, a
+        self._wave_k = np.stack([r[:, ww.K] * r[:, ww.COS_BETA], r[:, ww.K] * r[:, ww.SIN_BETA]])
+        self._wave_omega, self._wave_phase, self._wave_a = (
+            r[:, ww.OMEGA].copy(), r[:, ww.PHASE].copy(), r[:, ww.AMPLITUDE].copy())
         self.update(0.0)
 
     @property
@@ -230,6 +238,33 @@ class WaterField:
 
     def velocity(self, position_ned: np.ndarray, t: float) -> np.ndarray:
         return self.sample(position_ned, t).velocity
+
+    def elevation(self, north_m: np.ndarray, east_m: np.ndarray, t: float) -> np.ndarray:
+        """The free surface's elevation (m, up from the mean level) at horizontal points
+        (arrays of one shape) at time t: the waves' sum of a cos(theta) (waves.py); 0 where
+        there are none (no other part moves the surface). Linear theory's, as its kinematics."""
+        north, east = np.broadcast_arrays(np.asarray(north_m, float), np.asarray(east_m, float))
+        points = zip(north.ravel().tolist(), east.ravel().tolist(), strict=True)
+        flat = [elevation_at(*self.wave_arrays, n, e, float(t)) for n, e in points]
+        return np.array(flat).reshape(north.shape)
+
+    @property
+    def wave_arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """elevation_at's first four arguments: the waves' wavenumber vectors (2, n; north,
+        east), w, eps and a (contiguous, for the compiled surface stop)."""
+        return self._wave_k, self._wave_omega, self._wave_phase, self._wave_a
+
+
+@numba.njit(cache=True, fastmath=False)
+def elevation_at(wave_k: np.ndarray, omega: np.ndarray, phase: np.ndarray,
+                 amplitude: np.ndarray, north: float, east: float, t: float) -> float:  # fmt: skip
+    """The waves' free-surface elevation (m, up) at one horizontal point: sum over the
+    components of a cos(k . x - w t + eps) (waves.py)."""
+    eta = 0.0
+    for i in range(amplitude.size):
+        eta += amplitude[i] * math.cos(wave_k[0, i] * north + wave_k[1, i] * east
+                                       - omega[i] * t + phase[i])  # fmt: skip
+    return eta
 
 
 @dataclass(frozen=True)
