@@ -50,3 +50,13 @@ def _numba_cache_dir() -> str:
 
 # Read by numba when it is first imported, so it is set here, before any auvsim module loads it.
 os.environ.setdefault("NUMBA_CACHE_DIR", _numba_cache_dir())
+
+# A kernel a run always compiles (the compiled passive callback), by numba's cache file name
+FIRST_COMPILED = "layer_kernel.build_passive.*.nbi"
+
+
+def kernels_cached() -> bool:
+    """Whether numba's cache folder holds the compiled passive callback already; if not, the
+    next simulation compiles the kernels first (about a minute, more on a busy machine)."""
+    folder = os.environ.get("NUMBA_CACHE_DIR", "")
+    return bool(folder) and any(Path(folder).rglob(FIRST_COMPILED))

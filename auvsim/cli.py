@@ -12,7 +12,7 @@ from dataclasses import replace
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from auvsim import __version__, jsonio
+from auvsim import __version__, jsonio, kernels_cached
 from auvsim.errors import AuvsimError, InputError, require_range
 from auvsim.experiments.plant_box import box_text
 from auvsim.outputs import (
@@ -802,9 +802,17 @@ def main(argv: list[str] | None = None) -> int:
         signal.signal(signal.SIGTERM, before)  # main() called from Python: as it was
 
 
+# the commands that step the physics, so compile numba's kernels on a fresh cache
+SIMULATING = {"simulate", "paper", "compare", "run", "tune", "view"}
+
+
 def _run(args: argparse.Namespace, argv: list[str] | None) -> int:
     try:
         check_mujoco_gl()  # before anything imports MuJoCo, which raises on a bad value
+        if args.command in SIMULATING and not kernels_cached():
+            print("auvsim: compiling the simulator's kernels with numba (once after an install "
+                  "or a change to them: about a minute, longer on a busy machine)",
+                  file=sys.stderr)  # fmt: skip
         return args.func(args)
     except AuvsimError as exc:
         print(f"auvsim: error: {exc}", file=sys.stderr)

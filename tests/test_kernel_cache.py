@@ -26,3 +26,30 @@ def test_the_cache_folder_changes_with_any_kernel_source_and_only_with_them(tmp_
 
 def test_this_process_caches_into_the_folder_of_its_kernels_digest():
     assert os.environ["NUMBA_CACHE_DIR"].endswith(f"numba-{_kernel_sources_digest()}")
+
+
+def test_the_compiled_callback_is_found_in_the_cache_once_a_simulation_has_run(tmp_path,
+                                                                                monkeypatch):
+    from auvsim.sim.simulation import Simulation
+    from auvsim.vehicles.vehicle import load_vehicle
+
+    Simulation(load_vehicle("sailfish")).run(0.05)  # compiles or loads the callback
+    assert auvsim.kernels_cached()  # numba's own file name for it, in this process's cache
+    monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path))
+    assert not auvsim.kernels_cached()
+    monkeypatch.setenv("NUMBA_CACHE_DIR", "")  # numba caches nowhere: every run compiles
+    assert not auvsim.kernels_cached()
+
+
+def test_a_simulating_command_says_it_compiles_on_a_fresh_cache_and_a_light_one_does_not(
+    tmp_path, monkeypatch, capsys
+):
+    from auvsim.cli import main
+
+    monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path / "fresh"))
+    bad = tmp_path / "bad.toml"
+    bad.write_text("duration_s = -1\n")
+    assert main(["run", str(bad)]) == 2  # refused after the note, before any physics
+    assert "compiling the simulator's kernels" in capsys.readouterr().err
+    assert main(["list"]) == 0
+    assert "compiling" not in capsys.readouterr().err
