@@ -86,6 +86,41 @@ def test_without_waves_the_plan_gives_the_full_evaluation_to_the_bit(sailfish, n
         assert np.array_equal(fast[key], full[key]), (name, key, fast[key] - full[key])
 
 
+def moved(layer, north_m: float, dt_s: float) -> None:
+    """The layer's MjData elsewhere, faster the other way and later (forward-evaluated)."""
+    d = layer.data
+    d.qpos[0:3] += [north_m, 25.0, -6.0]
+    d.qvel[0:6] *= -1.3
+    d.time += dt_s
+    mujoco.mj_forward(layer.model, d)
+
+
+@pytest.mark.parametrize("name", list(EXACT))
+def test_a_steady_water_is_sampled_once_then_kept_to_the_bit(sailfish, name):
+    """Still water and a constant current are the same everywhere and always (the plan's
+    STEADY): the first evaluation's sample is kept; elsewhere and later the result is still the
+    full evaluation's. Every other water is sampled at each evaluation."""
+    layer = moving_layer(sailfish, EXACT[name], stations=True)
+    assert bool(layer._plan[lk.STEADY]) == (name in ("still", "constant current"))
+    evaluate(layer)
+    assert layer._scratch[lk.STEADY_KEPT] == layer._plan[lk.STEADY]
+    moved(layer, 40.0, 55.0)
+    fast, full = evaluate(layer), evaluate(layer, lk.FULL_PLAN)
+    for key in fast:
+        assert np.array_equal(fast[key], full[key]), (name, key, fast[key] - full[key])
+
+
+def test_a_kept_sample_is_dropped_when_the_layer_is_bound_to_other_water(sailfish):
+    layer = moving_layer(sailfish, EXACT["constant current"], stations=True)
+    evaluate(layer)
+    layer.current = WaterField(WaterSpec((CurrentSpec(0.9, 200.0),)))
+    layer._bind()
+    fast, full = evaluate(layer), evaluate(layer, lk.FULL_PLAN)
+    assert np.array_equal(fast["wrench"], full["wrench"])
+    kept = evaluate(moving_layer(sailfish, EXACT["constant current"], stations=True))
+    assert np.max(np.abs(fast["wrench"] - kept["wrench"])) > 1e-3  # the teeth: other water
+
+
 def test_the_plan_skips_the_stations_only_where_they_add_nothing(sailfish):
     """Teeth for the test above: a drifting eddy's acceleration varies along the hull, so its
     stations change the wrench and its plan keeps them; a scheduled current's does not."""
@@ -179,12 +214,13 @@ def test_waves_with_a_varying_field_sum_both_parts(sailfish):
 def test_the_plan_reads_the_water(sailfish):
     plan = moving_layer(sailfish, WaterSpec((SEAS["short-crested sea, finite depth"],)),
                         True)._plan  # fmt: skip
-    assert plan.tolist() == [1, 0, 1, 1]  # waves, no varying field, finite depth, affine
+    # waves, no varying field, finite depth, affine, not steady (the waves move)
+    assert plan.tolist() == [1, 0, 1, 1, 0]
     deep = moving_layer(sailfish, WaterSpec((SEAS["regular beam wave"],
                                              wk.LinearShear(0.5, 0.0, 0.01))), True)._plan
-    assert deep.tolist() == [1, 1, 0, 1]
+    assert deep.tolist() == [1, 1, 0, 1, 0]
     eddy = moving_layer(sailfish, EXACT["drifting eddy"], True)._plan
-    assert eddy.tolist() == [0, 1, 0, 0]
+    assert eddy.tolist() == [0, 1, 0, 0, 0]
 
 
 def test_a_steady_eddy_keeps_the_strips_of_its_centripetal_acceleration(sailfish):

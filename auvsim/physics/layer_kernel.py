@@ -47,7 +47,9 @@ WAVE_STATE = 13 + 3 * WAVE_VALUES
 RULE = WAVE_TIME + WAVE_STATE + 6 + 18
 RULE_NODES = 6
 RULE_ROWS = RULE + 4
-SCRATCH_SIZE = RULE_ROWS + 4 * RULE_NODES
+# 1 once a STEADY water's sample is kept in scratch (the layer's bind sets 0)
+STEADY_KEPT = RULE_ROWS + 4 * RULE_NODES
+SCRATCH_SIZE = STEADY_KEPT + 1
 # Smooth on the hull's scale: every varying kind is a shear (affine), an eddy whose core
 # radius, or a power-law or log profile whose height above its seabed, is at least this many
 # times the reach (the farthest of the strips' ends from the CB; a profile only while the
@@ -113,12 +115,14 @@ WAVE_WORK_ROWS = 20
 # strip theory adds nothing for it and the stations are not evaluated); FINITE_DEPTH: some
 # wave component has k d < inf; AFFINE: every kind but the waves is affine in space (uniform
 # currents, linear shear), so a(x) - a(CB) = x (a(CB + e) - a(CB)) along the hull axis e and
-# one point stands for the stations.
-PLAN_SIZE = 4
-HAS_WAVES, FIELD_VARIES, FINITE_DEPTH, AFFINE = range(PLAN_SIZE)
+# one point stands for the stations; STEADY: the water is the same everywhere and at all times
+# (still water or constant uniform currents: no schedule, no tide, nothing else), so the CB's
+# sample is evaluated once, at the layer's first evaluation, and kept (scratch[STEADY_KEPT]).
+PLAN_SIZE = 5
+HAS_WAVES, FIELD_VARIES, FINITE_DEPTH, AFFINE, STEADY = range(PLAN_SIZE)
 # everything evaluated, station by station (the tests' reference; the reduced strip rule for a
 # smooth water, `smooth_rule`, is the layer's scratch's: scratch[RULE] = 0 switches it off)
-FULL_PLAN = np.array([1, 1, 1, 0], dtype=np.int64)
+FULL_PLAN = np.array([1, 1, 1, 0, 0], dtype=np.int64)
 
 
 def smooth_rule(
@@ -172,8 +176,10 @@ def smooth_rule(
 def water_plan(kinds: np.ndarray, params: np.ndarray) -> np.ndarray:
     """The plan (PLAN_SIZE int64 flags) of a packed field (kinds, params)."""
     plan = np.zeros(PLAN_SIZE, dtype=np.int64)
-    plan[AFFINE] = 1
-    for kind, offset, _ in kinds.tolist():
+    plan[AFFINE] = plan[STEADY] = 1
+    for kind, offset, tide in kinds.tolist():
+        # a uniform current's params: ramp, number of schedule rows, ... (`_uniform`)
+        plan[STEADY] &= int(kind == UNIFORM and params[offset + 1] == 0 and tide < 0)
         if kind == WAVES:
             plan[HAS_WAVES] = 1
             n = int(params[offset])
@@ -854,7 +860,9 @@ def apply_layer(
     px, py, pz = qpos[0], -qpos[1], -qpos[2]  # the body origin (the CB), NED
     sample, work = scratch[48:66], scratch[66:81]
     waves, varies = plan[HAS_WAVES] != 0, plan[FIELD_VARIES] != 0
-    water_point(kinds, params, t, px, py, pz, False, sample, work, kind_cache, False)
+    if plan[STEADY] == 0 or scratch[STEADY_KEPT] == 0.0:
+        water_point(kinds, params, t, px, py, pz, False, sample, work, kind_cache, False)
+        scratch[STEADY_KEPT] = plan[STEADY]  # nothing else writes a steady water's sample
     # the material acceleration of everything but the waves, at the CB
     fa0 = material_acceleration(sample, vc_ned, 0)
     fa1 = material_acceleration(sample, vc_ned, 1)

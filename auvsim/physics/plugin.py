@@ -35,6 +35,7 @@ from auvsim.physics.layer_kernel import (
     RULE_ROWS,
     SCALARS_SIZE,
     SCRATCH_SIZE,
+    STEADY_KEPT,
     WAVE_TIME,
     WAVE_WORK_ROWS,
     YAW_TIME,
@@ -243,6 +244,7 @@ class HydrodynamicLayer:
         self._yaw = self.disturbance.rows if compiled else np.zeros((0, 3))
         self._scratch[YAW_TIME] = np.nan  # no moment computed yet
         self._scratch[WAVE_TIME] = np.nan  # no wave update made yet
+        self._scratch[STEADY_KEPT] = 0.0  # a steady water's sample not kept yet
         rule, z_lo, z_hi, reach = smooth_rule(water.kinds, water.params, self.stations)
         self._scratch[RULE : RULE_ROWS] = len(rule), z_lo, z_hi, reach  # count 0: every station
         self._scratch[RULE_ROWS : RULE_ROWS + rule.size] = rule.ravel()
