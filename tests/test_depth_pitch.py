@@ -5,12 +5,14 @@ python-control) and the stated minima, and the 6-DOF closed loop through a headi
 every speed on both vehicles."""
 
 import math
+import re
 
 import control
 import numpy as np
 import pytest
 from scipy import signal
 
+from auvsim.errors import InputError
 from auvsim.physics.frames import mujoco_quat_from_euler
 from auvsim.sim.depth_pitch import (
     DepthPitchDesign,
@@ -223,3 +225,41 @@ def test_the_old_autopilot_fails_the_heading_change_test(vehicles):
     t, pitch = run["t_s"], run["pitch_deg"]
     after, last = (t >= BACK_S) & (t < BACK_S + 30.0), t >= END_S - 30.0
     assert np.ptp(pitch[last]) > np.ptp(pitch[after])
+
+
+# -- a control period the design cannot take ---------------------------------------------------
+def _python_control_stable(vehicle, h: float, gains: DepthPitchGains) -> bool:
+    """The closed loop at the nominal speed sampled by python-control's c2d (zero-order hold),
+    not by sampled_loop's matrix exponential; the depth integral summed as the autopilot does."""
+    pm = vehicle.pitch_model(vehicle.spec.nominal_speed_mps)
+    ws = vehicle.spec.stern_plane.servo_bandwidth_rad_s
+    a = np.zeros((6, 6))
+    a[0:4, 0:4], a[0:4, 4], a[4, 5] = pm.a, pm.b, 1.0
+    a[5, 4], a[5, 5] = -ws * ws, -2.0 * ws
+    b = np.zeros((6, 1))
+    b[5, 0] = ws * ws
+    d = control.c2d(control.ss(a, b, np.eye(6), 0.0), h, method="zoh")
+    phi = np.eye(7)
+    phi[0:6, 0:6], phi[6, 3] = d.A, h
+    gamma = np.concatenate([np.asarray(d.B)[:, 0], [0.0]])
+    return _stable(phi, gamma, gains.feedback_row())
+
+
+@pytest.mark.parametrize("name", VEHICLES)
+def test_a_period_the_design_cannot_take_is_refused_naming_control_period_s_and_its_range(
+    vehicles, name
+):
+    vehicle, targets = vehicles[name], DepthPitchDesign()
+    with pytest.raises(InputError) as refused:
+        Simulation(vehicle).run(20.0, 0.0, control_period_s=5.0)
+    message = str(refused.value)
+    assert message.startswith("control_period_s = 5 s: ")
+    stated = re.search(r"control_period_s must be in \(0, ([0-9.]+)\] s", message)
+    assert stated is not None, message
+    limit = float(stated.group(1))
+    # every period of the stated range designs a loop that python-control finds stable, and
+    # the range is not short by more than its last digit: a little beyond it is refused
+    for h in (*np.geomspace(1e-3, limit, 12), limit):
+        assert _python_control_stable(vehicle, h, design(vehicle, float(h), targets)), h
+    with pytest.raises(InputError, match="control_period_s"):
+        design(vehicle, limit * 1.01 + 0.01, targets)

@@ -156,15 +156,27 @@ def design(vehicle: Vehicle, h_s: float, targets: DepthPitchDesign) -> DepthPitc
     return gains
 
 
+class _Infeasible(Exception):
+    """The pole placement fails at this control period (why, in words)."""
+
+
 def place_poles(vehicle: Vehicle, h_s: float, targets: DepthPitchDesign) -> DepthPitchGains:
     """Gains at the vehicle's nominal speed placing the two target pole pairs exactly on the
-    sampled loop (servo and zero-order hold included).
+    sampled loop (servo and zero-order hold included); refused, naming control_period_s and the
+    periods this vehicle's design is stable at (`stable_period_limit_s`), where it fails.
 
     The autopilot feeds back four states with four gains, and for one input
     det(zI - Phi - Gamma K) = det(zI - Phi) (1 - K (zI - Phi)^-1 Gamma), so each target pole z*
     gives K (z*I - Phi)^-1 Gamma = 1: two linear equations (real and imaginary parts) in
     (kd, kp, -kp kz, -kp ki). The other poles (heave, servo) fall where they fall; they are
     checked to be stable."""
+    try:
+        return _placed(vehicle, h_s, targets)
+    except _Infeasible as exc:
+        raise InputError(_period_message(vehicle, h_s, targets, str(exc))) from None
+
+
+def _placed(vehicle: Vehicle, h_s: float, targets: DepthPitchDesign) -> DepthPitchGains:
     speed = vehicle.spec.nominal_speed_mps
     phi, gamma = sampled_loop(vehicle, speed, h_s)
     w_pitch = targets.pitch_to_pendulum * pendulum_frequency(vehicle)
@@ -181,9 +193,7 @@ def place_poles(vehicle: Vehicle, h_s: float, targets: DepthPitchDesign) -> Dept
         rhs += [1.0, 0.0]
     kd, kp, k_z, k_int = np.linalg.solve(np.array(rows), np.array(rhs))
     if kp <= 0.0 or kd < 0.0:
-        raise InputError(
-            f"{vehicle.name}: the targets need kp {kp:.3g}, kd {kd:.3g}; choose slower poles"
-        )
+        raise _Infeasible(f"the target poles need kp {kp:.3g}, kd {kd:.3g}")
     gains = DepthPitchGains(
         depth_kp_rad_per_m=float(-k_z / kp),
         depth_ki_rad_per_ms=float(-k_int / kp),
@@ -191,8 +201,58 @@ def place_poles(vehicle: Vehicle, h_s: float, targets: DepthPitchDesign) -> Dept
         pitch_kd_s=float(kd),
     )
     if np.max(closed_loop_poles(vehicle, speed, h_s, gains).real) >= 0.0:
-        raise InputError(f"{vehicle.name}: the placed design leaves an unstable pole")
+        raise _Infeasible("the placed design leaves an unstable pole")
     return gains
+
+
+# stable_period_limit_s's search: a geometric scan from SHORTEST_PERIOD_S, then bisection
+SHORTEST_PERIOD_S, SCAN_POINTS, BISECTIONS = 1e-3, 32, 24
+
+
+def stable_period_limit_s(vehicle: Vehicle, targets: DepthPitchDesign, beyond_s: float) -> float:
+    """The longest control period below which the design succeeds (kp > 0, kd >= 0, every
+    closed-loop pole stable) from SHORTEST_PERIOD_S up, given a period `beyond_s` where it
+    fails: the first failure on a geometric scan from SHORTEST_PERIOD_S to beyond_s, bisected
+    against the last success. 0 if it fails already at SHORTEST_PERIOD_S. About 50 designs
+    (under a second): asked only to word a refusal."""
+
+    def works(h: float) -> bool:
+        try:
+            _placed(vehicle, h, targets)
+        except _Infeasible:
+            return False
+        return True
+
+    good = 0.0
+    for h in np.geomspace(SHORTEST_PERIOD_S, beyond_s, SCAN_POINTS):
+        if not works(float(h)):
+            bad = float(h)
+            break
+        good = float(h)
+    else:  # every scanned period works: beyond_s itself is the failure
+        bad = beyond_s
+    if good == 0.0:
+        return 0.0
+    for _ in range(BISECTIONS):
+        mid = 0.5 * (good + bad)
+        good, bad = (mid, bad) if works(mid) else (good, mid)
+    return good
+
+
+def _period_message(vehicle: Vehicle, h_s: float, targets: DepthPitchDesign, why: str) -> str:
+    limit = stable_period_limit_s(vehicle, targets, h_s)
+    speed = vehicle.spec.nominal_speed_mps
+    head = (
+        f"control_period_s = {h_s:g} s: {vehicle.name}'s depth and pitch hold, designed at "
+        f"its nominal {speed:g} m/s, cannot be made stable at this period ({why})"
+    )
+    if limit == 0.0:
+        return f"{head}; it fails at every period down to {SHORTEST_PERIOD_S:g} s"
+    # three digits, rounded down: every period in the stated range is one the design takes
+    shown = float(f"{limit:.3g}")
+    if shown > limit:
+        shown -= 10.0 ** (math.floor(math.log10(limit)) - 2)
+    return f"{head}; control_period_s must be in (0, {shown:.3g}] s for this vehicle"
 
 
 def scheduled_gains(
