@@ -33,7 +33,10 @@ class HeadingController(Protocol):
     ) -> float: ...
 
     @property
-    def signals(self) -> dict[str, float]: ...
+    def signals(self) -> dict[str, float]:
+        """Inner signals of the last step, a mapping {name: number} (a run records each as a
+        column ctrl_<name>_<unit>; anything but a mapping is refused, naming the controller)."""
+        ...
 
 
 @dataclass(frozen=True)

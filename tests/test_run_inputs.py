@@ -22,6 +22,20 @@ def test_an_extra_signal_may_not_write_over_a_recorded_column(sailfish, signals,
         Simulation(sailfish).run(0.5, extra_signals=lambda: signals)
 
 
+@pytest.mark.parametrize(
+    ("returned", "message"),
+    [
+        ([2.0], r"extra_signals must return a mapping \{column name: number\} \(dict\[str, "
+                r"float\]\), got a list: \[2\.0\]"),
+        (2.0, r"extra_signals must return a mapping .* got a float: 2\.0"),
+        ({"mine_deg": "two"}, r"extra signal 'mine_deg' must be a number, got 'two'"),
+    ],
+)  # fmt: skip
+def test_extra_signals_of_another_type_are_refused_by_name(sailfish, returned, message):
+    with pytest.raises(InputError, match=message):
+        Simulation(sailfish).run(0.5, extra_signals=lambda: returned)
+
+
 def test_extra_signals_of_their_own_names_are_recorded(sailfish):
     traj = Simulation(sailfish).run(0.3, extra_signals=lambda: {"mine_deg": 2.0})
     assert list(traj["mine_deg"]) == [2.0] * 4

@@ -91,3 +91,21 @@ def test_a_signal_of_ones_own_needs_a_unit():
         run_scenario(scenario, Own())
     traj = run_scenario(scenario, Own({"offset": "m"})).trajectory
     assert np.all(traj["ctrl_offset_m"] == 1.5)
+
+
+class ListSignals(Own):
+    """A controller of a user's whose signals are a list, not a mapping."""
+
+    name = "listing"
+
+    @property
+    def signals(self):
+        return [1.5]
+
+
+def test_a_controller_whose_signals_are_not_a_mapping_is_refused_by_name():
+    scenario = replace(load_scenario("heading_change"), duration_s=1.0)
+    expected = (r"controller 'listing' \(ListSignals\): its `signals` must be a mapping "
+                r"\{signal name: number\} \(dict\[str, float\].* got a list: \[1\.5\]")  # fmt: skip
+    with pytest.raises(InputError, match=expected):
+        run_scenario(scenario, ListSignals())

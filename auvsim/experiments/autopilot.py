@@ -74,7 +74,18 @@ class HeadingAutopilot:
             "desired_heading_deg": math.degrees(desired),
             "measured_heading_deg": math.degrees(heading),
         }
-        for k, v in self.controller.signals.items():
+        signals = self.controller.signals
+        try:
+            items = signals.items()
+        except AttributeError:  # named here: the record's own message cannot name the controller
+            c = self.controller
+            raise InputError(
+                f"controller {getattr(c, 'name', '?')!r} ({type(c).__name__}): its `signals` "
+                f"must be a mapping {{signal name: number}} (dict[str, float], the controller "
+                f"protocol, controllers.HeadingController), got a {type(signals).__name__}: "
+                f"{signals!r:.80}; they are recorded through Simulation.run's extra_signals"
+            ) from None
+        for k, v in items:
             name = self._names.get(k)
             if name is None:  # made once a signal
                 name = self._names[k] = signal_column(k, self.controller)

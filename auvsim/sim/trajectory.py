@@ -162,12 +162,25 @@ class Recorder:
 
     def store_extras(self, k: int, extras: dict[str, float]) -> None:
         """Row k of the extra columns (made, NaN-filled, at a signal's first value; a name
-        that is empty or a recorded column's is refused, not written over it)."""
-        for name, value in extras.items():
+        that is empty or a recorded column's is refused, not written over it, and so is
+        anything but a mapping of numbers)."""
+        try:
+            items = extras.items()
+        except AttributeError:  # a list or a number: numpy's and Python's messages name neither
+            raise InputError(
+                f"extra_signals must return a mapping {{column name: number}} (dict[str, "
+                f"float]), got a {type(extras).__name__}: {extras!r:.80}"
+            ) from None
+        for name, value in items:
             column = self._extras.get(name)
             if column is None:
                 column = self._new_extra(name)
-            column[k] = value
+            try:
+                column[k] = value
+            except (TypeError, ValueError):
+                raise InputError(
+                    f"extra signal {name!r} must be a number, got {value!r:.80}"
+                ) from None
 
     def _new_extra(self, name: str) -> np.ndarray:
         c = self.trajectory.columns
