@@ -18,6 +18,7 @@ from auvsim.envs.gym_env import AuvEnv, HeadingEnv, PathFollowingEnv
 from auvsim.envs.observation import observation_row, observation_rows
 from auvsim.envs.policies import ControllerPolicy, evaluate
 from auvsim.envs.task import DOMAIN, NOMINAL, Randomisation, Task
+from auvsim.envs.vector import AuvVectorEnv
 from auvsim.errors import InputError
 from auvsim.experiments.runner import run_scenario
 from auvsim.experiments.scenarios import load_scenario
@@ -155,6 +156,34 @@ def test_observation_reward_and_info_are_as_stated():
     obs, reward, *_ = env.step(np.array([3.0]))
     e = math.degrees(math.atan2(obs[0], obs[1])) / 10.0
     assert obs[4] == 1.0 and reward == pytest.approx(-(e * e + 0.01 + 0.1 * 0.25), rel=1e-9)
+
+
+# docs/envs.md: what info holds, each a Python float (the vector env: float64 arrays)
+INFO = ("time_s", "desired_heading_rad", "heading_rad", "yaw_rate_rad_s", "rudder_rad")
+
+
+@pytest.mark.parametrize(
+    "scenario", ["heading_change", "lake_40", "path_tracking", "path_tracking_sensors"]
+)
+def test_every_info_value_is_a_python_float(scenario):
+    """Heading noise (lake_40), LOS guidance (path_tracking) and the navigation sensors
+    (path_tracking_sensors) each make their own readings; randomised."""
+    env = AuvEnv(short(scenario, 1.0), randomisation=DOMAIN)
+    infos = [env.reset(seed=3)[1]] + [env.step(np.array([0.3]))[4] for _ in range(3)]
+    for info in infos:
+        assert list(info) == list(INFO)
+        assert {k: type(v) for k, v in info.items()} == dict.fromkeys(INFO, float)
+
+
+def test_every_vector_info_value_is_an_array_of_one_float_per_env():
+    vector = AuvVectorEnv(3, short("lake_40", 1.0), nthread=0)
+    for _, info in (vector.reset(seed=1), vector.step(np.full((3, 1), 0.3))[::4]):
+        assert set(info) == {*INFO, *(f"_{k}" for k in INFO)}
+        for key in INFO:
+            assert type(info[key]) is np.ndarray and info[key].dtype == np.float64
+            assert info[key].shape == (3,), key
+            assert info[f"_{key}"].dtype == bool and info[f"_{key}"].all()
+    vector.close()
 
 
 def test_an_episode_truncates_at_the_scenario_length():

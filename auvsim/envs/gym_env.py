@@ -24,7 +24,8 @@ class AuvEnv(gymnasium.Env):
 
     Action: the rudder command over the rudder's limit, in [-1, 1] (beyond it the servo
     saturates). Observation, reward, termination and randomisation: docs/envs.md. `info`
-    carries what a heading controller reads (auvsim.envs.policies.ControllerPolicy).
+    carries what a heading controller reads (auvsim.envs.policies.ControllerPolicy) and the
+    time, every value a Python float.
     """
 
     metadata = {"render_modes": []}  # noqa: RUF012 (Gymnasium's convention)
@@ -68,7 +69,7 @@ class AuvEnv(gymnasium.Env):
         return self.task.observation_vector()
 
     def _info(self) -> dict[str, Any]:
-        return {"time_s": self.task.sample.time_s, **self.task.measurement()}
+        return {"time_s": float(self.task.sample.time_s), **self.task.measurement()}
 
 
 class HeadingEnv(AuvEnv):

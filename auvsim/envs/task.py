@@ -349,12 +349,13 @@ class Task:
         return traj
 
     def measurement(self) -> dict[str, float]:
-        """What a heading controller reads this sample (the controller protocol's inputs)."""
+        """What a heading controller reads this sample (the controller protocol's inputs), each
+        a Python float (docs/envs.md; the gyro's reading is a numpy scalar until here)."""
         return {
-            "desired_heading_rad": self.desired_rad,
-            "heading_rad": self.measured_heading_rad,
-            "yaw_rate_rad_s": self.measured_rate_rad_s,
-            "rudder_rad": self.sample.rudder_rad,
+            "desired_heading_rad": float(self.desired_rad),
+            "heading_rad": float(self.measured_heading_rad),
+            "yaw_rate_rad_s": float(self.measured_rate_rad_s),
+            "rudder_rad": float(self.sample.rudder_rad),
         }
 
     def observation_layout(self) -> dict[str, tuple[int, float]]:
