@@ -23,6 +23,7 @@ from auvsim.errors import InputError
 from auvsim.experiments.runner import run_scenario
 from auvsim.experiments.scenarios import load_scenario
 from auvsim.physics.frames import wrap_pi
+from auvsim.sim.trajectory import Trajectory
 from tests.helpers import python_water
 
 
@@ -173,6 +174,23 @@ def test_every_info_value_is_a_python_float(scenario):
     for info in infos:
         assert list(info) == list(INFO)
         assert {k: type(v) for k, v in info.items()} == dict.fromkeys(INFO, float)
+
+
+@pytest.mark.parametrize(
+    "scenario", ["heading_change", "tracking", "lake_40", "path_tracking", "path_tracking_sensors"]
+)
+def test_evaluate_returns_the_documented_types_for_every_task(scenario):
+    """docs/envs.md: (Trajectory, dict[str, float], float) for a step, a tracking, a lake and
+    a path task (a path's return was a numpy scalar), and every step's reward a float."""
+    env = AuvEnv(short(scenario, 3.0), record=True)
+    traj, metrics, total = evaluate(env, ControllerPolicy.tuned("pid", env), seed=0)
+    assert type(traj) is Trajectory and type(total) is float
+    assert metrics and {type(v) for v in metrics.values()} == {float}
+    env.reset(seed=0)
+    assert type(env.step(np.array([0.3]))[1]) is float
+    dm = AuvDmEnv(short(scenario, 3.0), seed=0)
+    dm.reset()
+    assert type(dm.step(np.array([0.3])).reward) is float
 
 
 def test_every_vector_info_value_is_an_array_of_one_float_per_env():

@@ -51,7 +51,8 @@ def evaluate(
     env: AuvEnv, policy: Policy, seed: int | None = None
 ) -> tuple[Trajectory, dict[str, float], float]:
     """One episode of `policy` on a recording env: its trajectory, the paper's metrics (as
-    run_scenario computes them, on the episode's scenario) and the return."""
+    run_scenario computes them, on the episode's scenario; each a Python float) and the return
+    (a Python float), the same types for every task (docs/envs.md)."""
     task = env.unwrapped.task
     if not task.record:
         raise ValueError("evaluate needs an env made with record=True")

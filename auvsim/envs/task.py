@@ -406,7 +406,7 @@ class Task:
         if self.guidance is not None:
             c = min(abs(self.guidance.cross_track_m) / self.guidance.lookahead_m, ERROR_CLIP)
             cost += w.cross_track * c * c
-        return -cost
+        return float(-cost)  # a Python float for every task: the cross-track term is numpy's
 
     @property
     def worst_reward(self) -> float:
