@@ -325,3 +325,25 @@ def test_the_figures_drawn_on_the_workers_are_those_drawn_here(quick_report, tmp
     for name in drawn:
         assert (tmp_path / name).read_bytes() == (quick_report / "figures" / name).read_bytes()
     assert not list(runs.glob("figures")) and not list(runs.glob("*.auvsim-done.json"))
+
+
+@pytest.mark.parametrize(
+    ("ratio", "shown"),
+    [(1.0 - 1e-9, "0.0 %"), (1.0 + 1e-9, "0.0 %"), (1.0, "0.0 %"), (0.9996, "0.0 %"),
+     (0.9994, "-0.1 %"), (1.015, "+1.5 %"), (0.97, "-3.0 %")],
+)  # fmt: skip
+def test_the_current_effect_lines_print_a_change_that_rounds_to_zero_unsigned(ratio, shown):
+    """The report's current-effect lines: an RMSE a hair below the still-water one printed
+    "-0.0 %" (a newcomer's find); the change is tracking_current's RMSE over tracking's - 1."""
+    from types import SimpleNamespace
+
+    from auvsim.experiments.paper_report import current_effect_lines
+
+    def run(rmse):
+        return SimpleNamespace(metrics={"rmse_deg": rmse})
+
+    by_key = {("tracking", "pid"): run(2.0), ("tracking_current", "pid"): run(2.0 * ratio)}
+    paper = {"table4": {c: [0.0, 1.0] for c in CONTROLLERS},
+             "table5": {c: [0.0, 1.5] for c in CONTROLLERS}}  # fmt: skip
+    lines = current_effect_lines(by_key, paper, quick=False)
+    assert f"- pid: tracking_current {shown}" in lines

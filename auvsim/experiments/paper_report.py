@@ -251,6 +251,13 @@ def tuning_section(meta: dict) -> str:
     return "\n".join(lines)
 
 
+def signed_percent(fraction: float) -> str:
+    """100 fraction with its sign and one decimal, "+1.5 %"; one that rounds to zero reads
+    "0.0 %" (Python prints a tiny negative "-0.0", and a sign says nothing at zero)."""
+    text = f"{100.0 * fraction:+.1f}"
+    return f"{'0.0' if float(text) == 0.0 else text} %"
+
+
 def current_effect_lines(by_key: dict, paper: dict, quick: bool) -> list[str]:
     """How much the current windows change our tracking RMSE, beside the paper's change."""
     if quick:
@@ -269,7 +276,7 @@ def current_effect_lines(by_key: dict, paper: dict, quick: bool) -> list[str]:
             other = by_key.get((scenario, controller))
             if other is not None:
                 change = other.metrics["rmse_deg"] / base.metrics["rmse_deg"] - 1.0
-                cells.append(f"{scenario} {100 * change:+.1f} %")
+                cells.append(f"{scenario} {signed_percent(change)}")
         lines.append(f"- {controller}: " + ", ".join(cells))
     rise = {
         c: paper["table5"][c][1] / paper["table4"][c][1] - 1.0 for c in ("pid", "fuzzy-adrc-mfac")
