@@ -1,6 +1,7 @@
 """Performance indices on synthetic signals with hand-computed answers."""
 
 import math
+import warnings
 
 import numpy as np
 import pytest
@@ -85,3 +86,36 @@ def test_settling_band_is_two_percent_of_the_step_not_of_the_target():
     y = np.interp(t, [0.0, 4.0, 8.0, 8.25, 20.0], [100.0, 111.0, 111.0, 110.0, 110.0])
     m = step_metrics(t, y, 100.0, 110.0, 0.0)
     assert m["adjusting_time_s"] == pytest.approx(8.25)
+
+
+def test_a_window_without_samples_gives_nan_and_no_numpy_warning():
+    """A scenario cut shorter than its steady window (the viewer test's 6 s of a 360 s path)
+    has no samples there: its means are NaN, stated, not numpy's "Mean of empty slice"."""
+    from dataclasses import replace
+
+    from auvsim.experiments.runner import compute_metrics
+    from auvsim.experiments.scenarios import load_scenario
+    from auvsim.sim.trajectory import Trajectory
+
+    empty = np.array([])
+    t = np.arange(0.0, 6.05, 0.1)  # 0 .. 6 s
+    cross = 0.5 * np.sin(t)
+    traj = Trajectory({
+        "t_s": t, "heading_unwrapped_deg": np.full_like(t, 10.0),
+        "desired_heading_deg": np.full_like(t, 12.0), "cross_track_m": cross,
+        "rudder_deg": np.linspace(0.0, 3.0, len(t)), "rudder_cmd_deg": np.zeros_like(t),
+    }, {})  # fmt: skip
+    path = replace(load_scenario("path_tracking_current_ilos"), duration_s=6.0)
+    step = replace(load_scenario("lake_40"), duration_s=6.0)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert math.isnan(rms(empty)) and math.isnan(mae(empty, empty))
+        assert math.isnan(rmse(empty, empty))
+        m = compute_metrics(path, traj, 30.0)
+        s = compute_metrics(step, traj, 30.0)
+    assert math.isnan(m["cross_track_steady_mean_m"])
+    # the whole-run window holds the samples: by hand
+    assert m["cross_track_rms_m"] == pytest.approx(math.sqrt(np.sum(cross**2) / len(t)))
+    assert m["rmse_deg"] == pytest.approx(2.0) and m["mae_deg"] == pytest.approx(2.0)
+    for key in ("sse_deg", "rms_deg", "desired_rms_deg", "rmse_deg"):  # lake_40's 17.5-45 s
+        assert math.isnan(s[key]), key

@@ -12,7 +12,16 @@ a 20 deg step) and every error is wrapped to (-180, 180] deg, so a heading recor
 unwrapped gives the same metrics.
 """
 
+import math
+
 import numpy as np
+
+
+def mean(x: np.ndarray) -> float:
+    """The mean; NaN for no samples (a window the run does not reach, e.g. a scenario cut
+    shorter than its analysis windows), stated here rather than by numpy's RuntimeWarning."""
+    x = np.asarray(x, dtype=float)
+    return float(np.mean(x)) if x.size else math.nan
 
 
 def wrap_deg(x: "np.ndarray | float") -> "np.ndarray | float":
@@ -23,7 +32,7 @@ def wrap_deg(x: "np.ndarray | float") -> "np.ndarray | float":
 def rms(y: np.ndarray) -> float:
     """Eq. 56: sqrt(mean(y^2))."""
     y = np.asarray(y, dtype=float)
-    return float(np.sqrt(np.mean(y**2)))
+    return math.sqrt(mean(y**2))
 
 
 def rmse(desired: np.ndarray, actual: np.ndarray) -> float:
@@ -33,7 +42,7 @@ def rmse(desired: np.ndarray, actual: np.ndarray) -> float:
 
 def mae(desired: np.ndarray, actual: np.ndarray) -> float:
     """Eq. 58."""
-    return float(np.mean(np.abs(np.asarray(desired) - np.asarray(actual))))
+    return mean(np.abs(np.asarray(desired) - np.asarray(actual)))
 
 
 def step_metrics(

@@ -13,6 +13,7 @@ from auvsim.experiments.guidance import LineOfSight
 from auvsim.experiments.guidance3d import LineOfSight3D
 from auvsim.experiments.metrics import (
     mae,
+    mean,
     path_errors,
     rms,
     rmse,
@@ -347,7 +348,7 @@ def compute_metrics(
         out["cross_track_max_m"] = float(np.max(np.abs(traj["cross_track_m"][window])))
         if a.steady_window_s is not None:
             steady = (t >= a.steady_window_s[0] - 1e-9) & (t <= a.steady_window_s[1] + 1e-9)
-            out["cross_track_steady_mean_m"] = float(np.mean(traj["cross_track_m"][steady]))
+            out["cross_track_steady_mean_m"] = mean(traj["cross_track_m"][steady])
     out["rudder_travel_deg"] = float(np.sum(np.abs(np.diff(traj["rudder_deg"][window]))))
     out["max_abs_rudder_cmd_deg"] = float(np.max(np.abs(traj["rudder_cmd_deg"][window])))
     # share of the window with the rudder within 0.5 deg of its limit: bang-bang shows here
