@@ -561,7 +561,12 @@ def cmd_list(a: argparse.Namespace) -> int:
 
 
 def cmd_plot(a: argparse.Namespace) -> int:
-    from auvsim.experiments.plots import PLOT_FORMATS, RUN_FIGURE_COLUMNS, run_figure
+    from auvsim.experiments.plots import (
+        PLOT_FORMATS,
+        RUN_FIGURE_COLUMNS,
+        recorded_rudder_sign,
+        run_figure,
+    )
     from auvsim.sim.trajectory import load_npz
     from auvsim.video.command import recorded_path
 
@@ -587,10 +592,11 @@ def cmd_plot(a: argparse.Namespace) -> int:
     check_new_file(out, a.force)
     trajectory = load_npz(run, RUN_FIGURE_COLUMNS)
     path = recorded_path(run)  # a path run's, drawn on its track
+    sign = recorded_rudder_sign(run)  # the rudder panel's "+ turns to ..."
     out.parent.mkdir(parents=True, exist_ok=True)
     with single_writer(out):
         check_new_file(out, a.force)
-        run_figure(trajectory, out, run.stem, path)
+        run_figure(trajectory, out, run.stem, path, sign)
     add_to_result(out)
     print(f"wrote {out}")
     return 0

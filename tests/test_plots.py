@@ -1,5 +1,7 @@
 """The comparison figures: every controller, told apart, windows scaled to what they show."""
 
+import json
+
 import numpy as np
 import pytest
 
@@ -113,3 +115,51 @@ def test_the_commanded_rudder_shows_where_it_coincides_with_the_applied_one(tmp_
     applied, command = (next(x for x in rudder.get_lines() if x.get_label() == name)
                         for name in ("applied rudder", "commanded"))  # fmt: skip
     assert command.get_linestyle() == "--" and command.get_zorder() > applied.get_zorder()
+
+
+def _rudder_labels(figures: list) -> list[str]:
+    return [ax.get_ylabel() for fig in figures for ax in fig.axes
+            if ax.get_ylabel().startswith("rudder")]  # fmt: skip
+
+
+@pytest.mark.parametrize("name", ["sailfish", "remus100"])
+def test_the_rudder_panels_say_the_side_a_positive_rudder_turns_to_as_the_vehicle_does(
+    tmp_path, monkeypatch, name
+):
+    """The paper's heading figures and `auvsim plot` label the rudder "+ turns to <side>"
+    from the vehicle's rudder_sign; the side is checked against the vehicle itself: a
+    constant +10 deg rudder turns the simulated bow that way (heading clockwise from north)."""
+    import math
+
+    from auvsim.experiments import plots
+    from auvsim.experiments.autopilot import rudder_sign
+    from auvsim.experiments.paper_figures import draw_group
+    from auvsim.sim.simulation import Simulation
+    from auvsim.vehicles.vehicle import load_vehicle
+
+    vehicle = load_vehicle(name)
+    run = Simulation(vehicle).run(10.0, math.radians(10.0), speed_mps=1.5)
+    turned = run["heading_unwrapped_deg"][-1] - run["heading_unwrapped_deg"][0]
+    assert abs(turned) > 5.0  # a clear turn
+    expected = f"rudder (deg; + turns to {'starboard' if turned > 0 else 'port'})"
+
+    figures = []
+    monkeypatch.setattr(plots.plt, "close", figures.append)
+    draw_group("heading_change", step_runs(), {}, name, tmp_path)
+    assert _rudder_labels(figures) == [expected, expected]  # the whole run and its 0-40 s
+    # `auvsim plot`: the vehicle named in the run's JSON summary beside its NPZ
+    npz = tmp_path / "run.npz"
+    (tmp_path / "run.json").write_text(json.dumps({"vehicle": name}))
+    assert plots.recorded_rudder_sign(npz) == rudder_sign(vehicle)
+    plots.run_figure(long_straight_run(), tmp_path / "run.png",
+                     rudder_sign=plots.recorded_rudder_sign(npz))  # fmt: skip
+    assert _rudder_labels(figures[2:]) == [expected]
+
+
+def test_a_run_whose_vehicle_is_not_known_states_no_rudder_side(tmp_path):
+    from auvsim.experiments import plots
+
+    assert plots.recorded_rudder_sign(tmp_path / "alone.npz") is None  # no JSON beside it
+    (tmp_path / "own.json").write_text(json.dumps({"vehicle": "my_own_folder_vehicle"}))
+    assert plots.recorded_rudder_sign(tmp_path / "own.npz") is None
+    assert plots.rudder_label(None) == "rudder (deg)"

@@ -39,6 +39,14 @@ def rudder_sign(vehicle: Vehicle) -> int:
     return 1 if vehicle.coefficients.get("N_uudr") > 0 else -1
 
 
+def turn_side(sign: int) -> str:
+    """The side a positive rudder turns the bow to for a vehicle of this rudder_sign: the
+    heading is clockwise from north, so up (+1) is "starboard" and down (-1) "port"."""
+    if sign not in (1, -1):
+        raise ValueError(f"rudder_sign must be +1 or -1, got {sign!r}")
+    return "starboard" if sign == 1 else "port"
+
+
 class HeadingAutopilot:
     """Calls the controller once per control sample with what the sensors report.
 

@@ -61,17 +61,17 @@ def draw_group(group: str, runs: dict[str, Trajectory], parameters: dict[str, di
     # matplotlib (most of a second of its serial start-up)
     from auvsim.experiments import plots
 
+    sign = rudder_sign(load_vehicle(vehicle_name))  # the rudder panels' "+ turns to ..."
     if group in HEADING:
         stem, title, zoom = HEADING[group]
         tracking = group.startswith("tracking") or group == "path_tracking"
-        plots.heading_figure(runs, figures / f"{stem}_{group}.png", title, None, tracking)
+        plots.heading_figure(runs, figures / f"{stem}_{group}.png", title, None, tracking, sign)
         if zoom:
             plots.heading_figure(runs, figures / f"{stem}_{group}_0-{zoom}s.png",
-                                 title + f", 0-{zoom} s", (0, zoom))  # fmt: skip
+                                 title + f", 0-{zoom} s", (0, zoom), rudder_sign=sign)  # fmt: skip
     elif group == "td":
         plots.td_figure(runs["adrc-mfac"], figures / "fig06_td.png")
     elif group == "eso":
-        sign = rudder_sign(load_vehicle(vehicle_name))
         plots.eso_figure(runs["adrc-mfac"], parameters["adrc-mfac"]["b0"], sign,
                          figures / "fig07_eso.png")  # fmt: skip
     elif group == "paths":

@@ -11,11 +11,15 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
+from auvsim.experiments.autopilot import rudder_sign, turn_side
 from auvsim.experiments.metrics import path_errors, waypoint_arrivals
 from auvsim.experiments.paper_plan import LABELS
 from auvsim.experiments.runner import unwrapped_desired_deg
 from auvsim.outputs import publish
 from auvsim.sim.trajectory import Trajectory
+from auvsim.vehicles.catalog import available_vehicles
+from auvsim.vehicles.vehicle import load_vehicle
+from auvsim.video.command import summary_beside
 from auvsim.video.job import desired_path_points
 
 # The paper's colours: blue PID, red MFAC, green ADRC+MFAC, pink fuzzy (and grey for ADRC).
@@ -35,6 +39,14 @@ STYLES = {
     "adrc-mfac": {"ls": "-."},
     "fuzzy-adrc-mfac": {"ls": "-", "marker": "o", "markevery": 0.05, "ms": 3},
 }
+
+
+def rudder_label(rudder_sign: int | None) -> str:
+    """The rudder axis' label, with the side a positive angle turns the bow to from the
+    vehicle's rudder_sign (auvsim.experiments.autopilot; None: the vehicle is not known)."""
+    if rudder_sign is None:
+        return "rudder (deg)"
+    return f"rudder (deg; + turns to {turn_side(rudder_sign)})"
 
 
 def _save(fig, path: Path) -> Path:
@@ -59,9 +71,11 @@ def heading_axes(
     title: str,
     window_s: tuple[float, float] | None = None,
     error_panel: bool = False,
+    rudder_sign: int | None = None,
 ):
     """Heading against time per controller with the desired heading, the tracking error (if
-    asked) and the rudder below; a window scales the heading axis to what it shows."""
+    asked) and the rudder below, labelled with the side a positive angle turns to where the
+    vehicle's rudder_sign is given; a window scales the heading axis to what it shows."""
     ratios = [3, 1.4, 1.4] if error_panel else [3, 1.4]
     fig, axes = plt.subplots(
         len(ratios), 1, figsize=(8, 2.2 * len(ratios) + 1.6), sharex=True,
@@ -89,7 +103,7 @@ def heading_axes(
     if error_panel:
         axes[1].set_ylabel("error (deg)")
         axes[1].axhline(0.0, color="k", lw=0.5)
-    axr.set_ylabel("rudder (deg)")
+    axr.set_ylabel(rudder_label(rudder_sign))
     axr.set_xlabel("time (s)")
     ax.set_title(title)
     ax.legend(fontsize=8, ncol=3)
@@ -104,9 +118,10 @@ def heading_figure(
     title: str,
     window_s: tuple[float, float] | None = None,
     error_panel: bool = False,
+    rudder_sign: int | None = None,
 ) -> Path:
     """heading_axes saved as a PNG."""
-    return _save(heading_axes(runs, title, window_s, error_panel), path)
+    return _save(heading_axes(runs, title, window_s, error_panel, rudder_sign), path)
 
 
 def td_figure(traj: Trajectory, path: Path) -> Path:
@@ -251,10 +266,25 @@ RUN_FIGURE_COLUMNS = (
 )  # fmt: skip
 
 
+def recorded_rudder_sign(npz: Path) -> int | None:
+    """The rudder_sign of the vehicle a run names in its JSON summary beside its NPZ; None
+    where there is no summary or it names no shipped vehicle (a vehicle folder of one's own:
+    its coefficients are not in the run)."""
+    name = summary_beside(npz).get("vehicle")
+    if not isinstance(name, str) or name not in available_vehicles():
+        return None
+    return rudder_sign(load_vehicle(name))
+
+
 def run_figure(
-    traj: Trajectory, path: Path, title: str = "", desired_path: Sequence | None = None
+    traj: Trajectory,
+    path: Path,
+    title: str = "",
+    desired_path: Sequence | None = None,
+    rudder_sign: int | None = None,
 ) -> Path:
-    """One run at a glance: heading (and the desired heading if recorded), rudder, the track
+    """One run at a glance: heading (and the desired heading if recorded), rudder (labelled
+    with the side a positive angle turns to, if the vehicle's rudder_sign is given), the track
     north-up (and a path run's desired path, (north, east[, depth]) points), depth and pitch.
     The format follows the file's suffix (PNG, SVG or PDF); the file appears whole or not at
     all."""
@@ -276,7 +306,7 @@ def run_figure(
     ar.plot(t, traj["rudder_deg"], lw=1.8, color="tab:blue", alpha=0.7, label="applied rudder")
     ar.plot(t, traj["rudder_cmd_deg"], lw=1.1, ls="--", color=COMMAND_COLOR, zorder=3,
             label="commanded")  # fmt: skip
-    ar.set(ylabel="rudder (deg; + turns to port)", xlabel="time (s)")
+    ar.set(ylabel=rudder_label(rudder_sign), xlabel="time (s)")
     at.plot(traj["y_m"], traj["x_m"], lw=1.2, label="track")
     if desired_path is not None:  # a path run's waypoints (north, east[, depth]) from its JSON
         north_east, _ = desired_path_points(desired_path)
