@@ -209,12 +209,18 @@ def _placed(vehicle: Vehicle, h_s: float, targets: DepthPitchDesign) -> DepthPit
 SHORTEST_PERIOD_S, SCAN_POINTS, BISECTIONS = 1e-3, 32, 24
 
 
+def scan_start_s(beyond_s: float) -> float:
+    """Where stable_period_limit_s's scan starts: SHORTEST_PERIOD_S, or half of a shorter
+    refused period."""
+    return min(SHORTEST_PERIOD_S, 0.5 * beyond_s)
+
+
 def stable_period_limit_s(vehicle: Vehicle, targets: DepthPitchDesign, beyond_s: float) -> float:
     """The longest control period below which the design succeeds (kp > 0, kd >= 0, every
-    closed-loop pole stable) from SHORTEST_PERIOD_S up, given a period `beyond_s` where it
-    fails: the first failure on a geometric scan from SHORTEST_PERIOD_S to beyond_s, bisected
-    against the last success. 0 if it fails already at SHORTEST_PERIOD_S. About 50 designs
-    (under a second): asked only to word a refusal."""
+    closed-loop pole stable) from scan_start_s up, given a period `beyond_s` where it fails:
+    the first failure on a geometric scan from scan_start_s to beyond_s (the last point, a
+    failure), bisected against the last success. 0 if it fails already at the scan's start.
+    About 50 designs (1.2 s of CPU here): asked only to word a refusal."""
 
     def works(h: float) -> bool:
         try:
@@ -223,14 +229,12 @@ def stable_period_limit_s(vehicle: Vehicle, targets: DepthPitchDesign, beyond_s:
             return False
         return True
 
-    good = 0.0
-    for h in np.geomspace(SHORTEST_PERIOD_S, beyond_s, SCAN_POINTS):
+    good, bad = 0.0, beyond_s
+    for h in np.geomspace(scan_start_s(beyond_s), beyond_s, SCAN_POINTS):
         if not works(float(h)):
             bad = float(h)
             break
         good = float(h)
-    else:  # every scanned period works: beyond_s itself is the failure
-        bad = beyond_s
     if good == 0.0:
         return 0.0
     for _ in range(BISECTIONS):
@@ -247,7 +251,7 @@ def _period_message(vehicle: Vehicle, h_s: float, targets: DepthPitchDesign, why
         f"its nominal {speed:g} m/s, cannot be made stable at this period ({why})"
     )
     if limit == 0.0:
-        return f"{head}; it fails at every period down to {SHORTEST_PERIOD_S:g} s"
+        return f"{head}; it fails at every period down to {scan_start_s(h_s):g} s"
     # three digits, rounded down: every period in the stated range is one the design takes
     shown = float(f"{limit:.3g}")
     if shown > limit:
