@@ -349,12 +349,13 @@ class Task:
         return traj
 
     def measurement(self) -> dict[str, float]:
-        """What a heading controller reads this sample (the controller protocol's inputs)."""
+        """What a heading controller reads this sample (the controller protocol's inputs), each
+        a Python float (docs/envs.md; the gyro's reading is a numpy scalar until here)."""
         return {
-            "desired_heading_rad": self.desired_rad,
-            "heading_rad": self.measured_heading_rad,
-            "yaw_rate_rad_s": self.measured_rate_rad_s,
-            "rudder_rad": self.sample.rudder_rad,
+            "desired_heading_rad": float(self.desired_rad),
+            "heading_rad": float(self.measured_heading_rad),
+            "yaw_rate_rad_s": float(self.measured_rate_rad_s),
+            "rudder_rad": float(self.sample.rudder_rad),
         }
 
     def observation_layout(self) -> dict[str, tuple[int, float]]:
@@ -405,7 +406,7 @@ class Task:
         if self.guidance is not None:
             c = min(abs(self.guidance.cross_track_m) / self.guidance.lookahead_m, ERROR_CLIP)
             cost += w.cross_track * c * c
-        return -cost
+        return float(-cost)  # a Python float for every task: the cross-track term is numpy's
 
     @property
     def worst_reward(self) -> float:

@@ -39,6 +39,14 @@ def rudder_sign(vehicle: Vehicle) -> int:
     return 1 if vehicle.coefficients.get("N_uudr") > 0 else -1
 
 
+def turn_side(sign: int) -> str:
+    """The side a positive rudder turns the bow to for a vehicle of this rudder_sign: the
+    heading is clockwise from north, so up (+1) is "starboard" and down (-1) "port"."""
+    if sign not in (1, -1):
+        raise ValueError(f"rudder_sign must be +1 or -1, got {sign!r}")
+    return "starboard" if sign == 1 else "port"
+
+
 class HeadingAutopilot:
     """Calls the controller once per control sample with what the sensors report.
 
@@ -74,7 +82,18 @@ class HeadingAutopilot:
             "desired_heading_deg": math.degrees(desired),
             "measured_heading_deg": math.degrees(heading),
         }
-        for k, v in self.controller.signals.items():
+        signals = self.controller.signals
+        try:
+            items = signals.items()
+        except AttributeError:  # named here: the record's own message cannot name the controller
+            c = self.controller
+            raise InputError(
+                f"controller {getattr(c, 'name', '?')!r} ({type(c).__name__}): its `signals` "
+                f"must be a mapping {{signal name: number}} (dict[str, float], the controller "
+                f"protocol, controllers.HeadingController), got a {type(signals).__name__}: "
+                f"{signals!r:.80}; they are recorded through Simulation.run's extra_signals"
+            ) from None
+        for k, v in items:
             name = self._names.get(k)
             if name is None:  # made once a signal
                 name = self._names[k] = signal_column(k, self.controller)
