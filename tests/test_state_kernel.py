@@ -90,7 +90,7 @@ def test_a_recorded_row_holds_the_sample_in_the_columns_units(sailfish):
     )
 
 
-NO_BOTTOM = np.array([math.inf, 1.0, -1.0, 0.1])
+NO_BOTTOM = np.array([math.inf, 1.0, -1.0, 0.1, -math.inf])  # no bottom, no surface guard
 
 
 @pytest.mark.parametrize("seed", range(10))
@@ -133,9 +133,22 @@ def test_read_sample_flags_a_hull_at_or_below_the_bottom():
     qpos = np.array([0, 0, -10, 1, 0, 0, 0, 0, 0], dtype=float)
     out = np.empty(STATE_SIZE)
     flags = [read_sample(qpos, np.zeros(8), np.zeros(3), np.zeros(3), 7, 8,
-                         np.array([bottom, 1.5, -2.0, 0.2]), out)[5]
+                         np.array([bottom, 1.5, -2.0, 0.2, -math.inf]), out)[5]
              for bottom in (10.5, 10.2, 9.5)]  # fmt: skip
     assert flags == [True, False, False]
+
+
+def test_read_sample_flags_a_cb_shallower_than_the_surface_guard():
+    """The CB 10 m down (qpos z up) is surely healthy for a guard at or above 10 m; for a
+    deeper guard the caller's exact surface look is asked for (not healthy here)."""
+    from auvsim.sim.state_kernel import read_sample
+
+    qpos = np.array([0, 0, -10, 1, 0, 0, 0, 0, 0], dtype=float)
+    out = np.empty(STATE_SIZE)
+    flags = [read_sample(qpos, np.zeros(8), np.zeros(3), np.zeros(3), 7, 8,
+                         np.array([math.inf, 1.5, -2.0, 0.2, guard]), out)[5]
+             for guard in (9.0, 10.0, 10.5)]  # fmt: skip
+    assert flags == [True, True, False]
 
 
 @pytest.mark.parametrize("pitch_deg", [0.0, 5.0, -12.0, 30.0, -75.0, 90.0])

@@ -68,7 +68,10 @@ class AuvEnv(gymnasium.Env):
         return self.task.observation_vector()
 
     def _info(self) -> dict[str, Any]:
-        return {"time_s": self.task.sample.time_s, **self.task.measurement()}
+        info = {"time_s": self.task.sample.time_s, **self.task.measurement()}
+        if self.task.stop_reason is not None:  # terminated by the simulator's stop: why
+            info["stop_reason"] = self.task.stop_reason
+        return info
 
 
 class HeadingEnv(AuvEnv):

@@ -84,7 +84,7 @@ class VehicleTable:
         self.steps = np.zeros((n, 2))
         self.holds: np.ndarray | None = None  # (n, the holds' constants), sized at first load
         self.limits = np.zeros(n)
-        self.hulls = np.zeros((n, 4))
+        self.hulls = np.zeros((n, 5))  # Simulation._hull: read_sample's hull
         self.read = np.zeros(n, dtype=bool)
         self.integrators = np.zeros((n, 2))
         self.hold_inputs = np.zeros((n, 4))

@@ -216,6 +216,7 @@ class Task:
         self.k = 0
         self.last_action = 0.0
         self.diverged = False
+        self.stop_reason: str | None = None  # why Simulation.check stopped the episode
         self._read_sample()
 
     def begin_step(self, action: float) -> tuple[float, float]:
@@ -299,13 +300,13 @@ class Task:
     # -- what the sample shows ---------------------------------------------------------------
     def _read_sample(self, s: Sample | None = None, healthy: bool = True) -> None:
         if s is None:
-            s = self.sim.sample()
+            s, healthy = self.sim.sample(), False  # check's look every sample
+        if not healthy:  # or the batch kernel's flag (maybe near the surface): check decides
             try:
                 self.sim.check(s)
-            except SimulationDiverged:
+            except SimulationDiverged as e:  # out of the water, at the bottom or diverged
                 self.diverged = True
-        elif not healthy:  # what check would raise for
-            self.diverged = True
+                self.stop_reason = str(e)
         self.sample = s
         # once a sample, as run_scenario: the LOS state and the noise draws advance here
         self.desired_rad = self._desired(s)

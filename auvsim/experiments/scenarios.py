@@ -192,7 +192,10 @@ TOP = sc.Table(
         ),
         sc.Number(
             key="speed_mps",
-            doc="surge speed held through the water",
+            doc=("surge speed held through the water; the run also refuses (naming speed_mps) a "
+                 "speed above its vehicle's top speed, where full thrust equals the axial drag "
+                 "(Vehicle.top_speed_mps: Sailfish 2.851 m/s, REMUS 100 2.485 m/s; "
+                 "docs/physics.md): the vehicle is only known when the scenario is run"),
             default=None,
             default_text="the vehicle's nominal speed",
             unit="m/s",

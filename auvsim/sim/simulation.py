@@ -231,9 +231,10 @@ class Simulation:
         self._hull_radius_m = vehicle.hull_radius_m
         self._seabeds = bottoms(self.water_spec, seabed_depth_m)
         bottom = min([d for _, d in self._seabeds], default=math.inf)
-        # [bottom, nose x, tail x, radius]: read_sample stops a run whose hull reaches it
-        self._hull = np.array([bottom, *vehicle.hull_envelope_m])
         self._surface_plan(vehicle.hull_envelope_m)
+        # [bottom, nose x, tail x, radius, surface guard]: read_sample flags a hull that
+        # reaches the bottom and a CB above the guard (where check looks at the surface)
+        self._hull = np.array([bottom, *vehicle.hull_envelope_m, self._surface_guard_m])
         self.autopilots = autopilots or Autopilots()
         m = self.model
         # MjData's arrays, bound once: each attribute access builds a new numpy view
@@ -441,9 +442,8 @@ class Simulation:
                                               stern_fn is not None, hold_input is not None)
                 mode = STEP_AND_READ if read_next else STEP
             s, healthy = read()
-            guard = self._surface_guard_m
             for k in range(n):
-                if not healthy or s.state[2] < guard:  # the kernel's health, then the surface
+                if not healthy:  # the kernel's flag (a CB above the surface guard included)
                     check(s)  # raises, saying why
                 if fused and not (read_next and k):  # a sample read in Python: what it records
                     floats[RUDDER], floats[STERN] = s.rudder_rad, s.stern_plane_rad
@@ -627,7 +627,7 @@ class Simulation:
         """Raise SimulationDiverged if the state is non-finite or physically absurd."""
         speed, rate, finite = s.state[SPEED], s.state[RATE], s.state[FINITE] == 1.0
         depth = s.position_ned_m[2]
-        bottom, nose, tail, radius = self._hull
+        bottom, nose, tail, radius = self._hull[:4]
         lowest = lowest_hull_depth(depth, s.pitch_rad, nose, tail, radius)
         above = self._surface_reached(s)
         if (finite and speed <= MAX_SPEED_MPS and rate <= MAX_RATE_RAD_S and lowest < bottom

@@ -105,13 +105,15 @@ def read_sample(
 ) -> tuple[float, float, float, float, float, bool]:
     """sample_state, returning what a Sample holds as floats (roll, pitch, heading, the rudder
     and stern-plane hinge angles at qpos[rudder_q], qpos[stern_q]) and whether the state is
-    healthy (finite, speed and rate within MAX_*, the hull's lowest point above the bottom:
-    hull = [bottom depth, nose x, tail x, radius], as lowest_hull_depth): one call a sample
-    instead of several numpy look-ups."""
+    surely healthy (finite, speed and rate within MAX_*, the hull's lowest point above the
+    bottom, the CB at or below the surface guard depth: hull = [bottom depth, nose x, tail x,
+    radius, guard depth], as lowest_hull_depth and Simulation's surface stop): one call a
+    sample instead of several numpy look-ups. A CB shallower than the guard may have the hull
+    out of the water: not healthy here, the caller's Simulation.check makes the exact look."""
     sample_state(qpos, qvel, water_ned, water_rotation_ned, out)
     low = lowest_hull_depth(out[2], out[4], hull[1], hull[2], hull[3])
     healthy = (out[FINITE] == 1.0 and out[SPEED] <= MAX_SPEED_MPS and out[RATE] <= MAX_RATE_RAD_S
-               and low < hull[0])  # fmt: skip
+               and low < hull[0] and out[2] >= hull[4])  # fmt: skip
     return out[3], out[4], out[5], qpos[rudder_q], qpos[stern_q], healthy
 
 

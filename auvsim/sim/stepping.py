@@ -108,10 +108,10 @@ RUN_INTS = 21
 # the calls carry from one sample to the next: the holds' integrators, the record's last
 # unwrapped heading (deg), and what the next call records or holds from a sample read in
 # Python (the holds' inputs, the hinge angles, the current's record columns).
-FLOAT_HOLD, FLOAT_STEPS, FLOAT_HULL, FLOAT_STILL = 0, HOLD_SIZE, HOLD_SIZE + 2, HOLD_SIZE + 6
+FLOAT_HOLD, FLOAT_STEPS, FLOAT_HULL, FLOAT_STILL = 0, HOLD_SIZE, HOLD_SIZE + 2, HOLD_SIZE + 7
 (FLOAT_PERIOD, SPEED_INT, DEPTH_INT, LAST_HEADING, HELD_U, HELD_Z, HELD_PITCH, HELD_Q, RUDDER,
- STERN, CURRENT_SPEED, CURRENT_DIR) = range(HOLD_SIZE + 9, HOLD_SIZE + 21)  # fmt: skip
-RUN_FLOATS_SIZE = HOLD_SIZE + 21
+ STERN, CURRENT_SPEED, CURRENT_DIR) = range(HOLD_SIZE + 10, HOLD_SIZE + 22)  # fmt: skip
+RUN_FLOATS_SIZE = HOLD_SIZE + 22
 # what a sample's call does after the holds and the record's row (control_sample's `mode`)
 RECORD_ONLY, STEP, STEP_AND_READ = 0, 1, 2
 
