@@ -12,7 +12,6 @@ must end at the first step whose sample has it above z = 0, not one earlier."""
 import copy
 import dataclasses
 import math
-import tomllib
 
 import dm_env
 import numpy as np
@@ -24,6 +23,7 @@ from auvsim.envs.task import Randomisation
 from auvsim.envs.vector import AuvVectorEnv
 from auvsim.experiments.scenarios import load_scenario
 from auvsim.vehicles.vehicle import load_vehicle
+from tests import test_surface
 
 DURATION_S = 10.0  # 100 steps of heading_change's 0.1 s
 # start at the shallowest depth allowed (its top 0.84 m under the mean level); 100 N more
@@ -32,6 +32,7 @@ SHALLOW = dataclasses.replace(load_scenario("heading_change"), depth_m=1.0)
 EXTRA_BUOYANCY_N = 100.0
 # the vector env's vehicles differ: start headings drawn from each one's seed
 HEADINGS = Randomisation(initial_heading_deg=30.0)
+hull = test_surface.hull  # the fixture: (nose x, tail x, radius) from the geometry file
 
 
 @pytest.fixture(scope="module")
@@ -40,15 +41,6 @@ def buoyant():
     b = copy.copy(v)
     b.spec = dataclasses.replace(v.spec, buoyancy_n=v.spec.buoyancy_n + EXTRA_BUOYANCY_N)
     return b
-
-
-@pytest.fixture(scope="module")
-def hull() -> tuple[float, float, float]:
-    """(nose x, tail x, radius) about the CB, from the geometry file."""
-    with open(load_vehicle("sailfish").folder / "geometry.toml", "rb") as f:
-        h = tomllib.load(f)["hull"]
-    length = h["a_m"] - h["a_offset_m"] + h["b_m"] + h["c_m"] - h["c_offset_m"]
-    return h["cb_from_nose_m"], h["cb_from_nose_m"] - length, h["diameter_m"] / 2.0
 
 
 def top_above_mean_level(hull, depth_m: float, pitch_rad: float) -> float:
