@@ -27,7 +27,8 @@ from auvsim.sim.stepping import advance_compiled, bind_mj_step
 MODEL, DATA, QPOS, QVEL, CTRL = range(5)
 # columns: the rudder servo's, the stern-plane servo's and the thrust's actuator
 RUDDER, STERN, THRUST = range(3)
-# samples[i]: roll, pitch, heading, rudder hinge, stern-plane hinge (rad) and 1.0 if healthy
+# samples[i]: roll, pitch, heading, rudder hinge, stern-plane hinge (rad) and 1.0 if surely
+# healthy (read_sample's flag; 0.0: Task.end_step asks Simulation.check, e.g. near the surface)
 READ_SIZE = 6
 # hold_inputs[i]: what the holds read of the present sample (Simulation.hold's arguments)
 U_REL, DEPTH, PITCH, PITCH_RATE = range(4)

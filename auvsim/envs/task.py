@@ -280,7 +280,8 @@ class Task:
         self, sample: Sample | None = None, healthy: bool = True
     ) -> tuple[float, bool, bool]:
         """After the period's physics: the new sample's reward, terminated, truncated. The
-        sample is read here unless given (read by the batch path, with its health)."""
+        sample is read here unless given (read by the batch path, with read_sample's flag: not
+        healthy asks Simulation.check, which also knows the surface)."""
         self.k += 1
         self._read_sample(sample, healthy)
         if self.diverged:

@@ -192,7 +192,7 @@ class AuvVectorEnv(gymnasium.vector.VectorEnv):
             infos[key] = np.ascontiguousarray(column)
             infos[f"_{key}"] = np.ones(self.num_envs, dtype=bool)
         reasons = [t.stop_reason for t in self.tasks]
-        if any(r is not None for r in reasons):  # AuvEnv's info key, where a stop ended one
+        if reasons.count(None) < self.num_envs:  # AuvEnv's info key, where a stop ended one
             infos["stop_reason"] = np.array(["" if r is None else r for r in reasons], dtype=object)
             infos["_stop_reason"] = np.array([r is not None for r in reasons])
         return infos
