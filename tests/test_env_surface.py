@@ -32,6 +32,10 @@ SHALLOW = dataclasses.replace(load_scenario("heading_change"), depth_m=1.0)
 EXTRA_BUOYANCY_N = 100.0
 # the vector env's vehicles differ: start headings drawn from each one's seed
 HEADINGS = Randomisation(initial_heading_deg=30.0)
+# lake_15_sea 2 m higher (test_surface: its run stops there): the troughs uncover the hull;
+# each vehicle its own wave phases (the sea's read is Python's, after the batch)
+SHALLOW_SEA = dataclasses.replace(load_scenario("lake_15_sea"), depth_m=1.0)
+SEAS = Randomisation(reseed=True)
 hull = test_surface.hull  # the fixture: (nose x, tail x, radius) from the geometry file
 
 
@@ -120,20 +124,26 @@ def test_the_dm_env_terminates_at_the_same_step(buoyant):
 
 
 @pytest.mark.parametrize("nthread", [0, 2])
-def test_the_vector_env_ends_each_vehicle_at_its_single_env_step(buoyant, nthread):
-    """Three buoyant vehicles, batched in still water (the sample read in the kernel): each
-    ends at its single env's step to the bit (observation, reward, terminated, truncated,
-    stop reason); the step after only resets it (NEXT_STEP)."""
+@pytest.mark.parametrize("sea", [False, True])
+def test_the_vector_env_ends_each_vehicle_at_its_single_env_step(buoyant, nthread, sea):
+    """Three vehicles batched (every layer compiled) that leave the water: buoyant in still
+    water (the sample read in the kernel), or uncovered by lake_15_sea's troughs (read after
+    the batch). Each ends at its single env's step to the bit (observation, reward,
+    terminated, truncated, stop reason); the step after only resets it (NEXT_STEP)."""
     n = 3
-    vector = AuvVectorEnv(n, SHALLOW, vehicle=buoyant, randomisation=HEADINGS,
-                          duration_s=DURATION_S, nthread=nthread)  # fmt: skip
-    singles = [AuvEnv(SHALLOW, vehicle=buoyant, randomisation=HEADINGS, duration_s=DURATION_S)
+    scenario, vehicle, randomisation, duration = (
+        (SHALLOW_SEA, "sailfish", SEAS, None) if sea else (SHALLOW, buoyant, HEADINGS, DURATION_S)
+    )
+    vector = AuvVectorEnv(n, scenario, vehicle=vehicle, randomisation=randomisation,
+                          duration_s=duration, nthread=nthread)  # fmt: skip
+    singles = [AuvEnv(scenario, vehicle=vehicle, randomisation=randomisation, duration_s=duration)
                for _ in range(n)]  # fmt: skip
     a = np.random.default_rng(5).uniform(-1.0, 1.0, (vector.tasks[0].steps_per_episode, n, 1))
     obs, _ = vector.reset(seed=20)
     for i, env in enumerate(singles):
         assert np.array_equal(obs[i], env.reset(seed=20 + i)[0])
-    assert all(t.persistent and vector._table.read[i] for i, t in enumerate(vector.tasks))
+    # batched; in still water read in the kernel, in the sea after it
+    assert all(t.persistent and vector._table.read[i] != sea for i, t in enumerate(vector.tasks))
     ended = np.zeros(n, dtype=bool)
     stopped = np.zeros(n, dtype=bool)
     for step in a:
