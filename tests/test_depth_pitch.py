@@ -228,10 +228,12 @@ def test_the_old_autopilot_fails_the_heading_change_test(vehicles):
 
 
 # -- a control period the design cannot take ---------------------------------------------------
-def _python_control_stable(vehicle, h: float, gains: DepthPitchGains) -> bool:
-    """The closed loop at the nominal speed sampled by python-control's c2d (zero-order hold),
-    not by sampled_loop's matrix exponential; the depth integral summed as the autopilot does."""
-    pm = vehicle.pitch_model(vehicle.spec.nominal_speed_mps)
+def _python_control_stable(vehicle, h: float, gains: DepthPitchGains,
+                           speed_mps: float | None = None) -> bool:  # fmt: skip
+    """The closed loop at the nominal speed (or speed_mps) sampled by python-control's c2d
+    (zero-order hold), not by sampled_loop's matrix exponential; the depth integral summed as
+    the autopilot does."""
+    pm = vehicle.pitch_model(speed_mps or vehicle.spec.nominal_speed_mps)
     ws = vehicle.spec.stern_plane.servo_bandwidth_rad_s
     a = np.zeros((6, 6))
     a[0:4, 0:4], a[0:4, 4], a[4, 5] = pm.a, pm.b, 1.0
@@ -263,3 +265,26 @@ def test_a_period_the_design_cannot_take_is_refused_naming_control_period_s_and_
         assert _python_control_stable(vehicle, h, design(vehicle, float(h), targets)), h
     with pytest.raises(InputError, match="control_period_s"):
         design(vehicle, limit * 1.01 + 0.01, targets)
+
+
+def test_a_period_unstable_at_the_runs_speed_is_refused_with_the_range_at_that_speed(vehicles):
+    """A newcomer's find: the Sailfish's design at its nominal 1.5 m/s takes 3.5 s, but its
+    gains scheduled to 2.5 m/s left the depth swinging 3 m and growing; now refused."""
+    vehicle, targets, speed = vehicles["sailfish"], DepthPitchDesign(), 2.5
+    assert _python_control_stable(vehicle, 3.5, design(vehicle, 3.5, targets))  # at 1.5 m/s
+    with pytest.raises(InputError) as refused:
+        Simulation(vehicle).run(20.0, 0.0, control_period_s=3.5, speed_mps=speed)
+    message = str(refused.value)
+    assert message.startswith("control_period_s = 3.5 s: ") and "speed_mps = 2.5 m/s" in message
+    stated = re.search(r"control_period_s must be in \(0, ([0-9.]+)\] s for this vehicle at "
+                       r"2.5 m/s", message)  # fmt: skip
+    assert stated is not None, message
+    limit = float(stated.group(1))
+    assert limit < 3.5
+    nominal = vehicle.spec.nominal_speed_mps
+    for h in (*np.geomspace(1e-3, limit, 12), limit):
+        gains = scheduled_gains(vehicle, speed, float(h), targets)
+        assert _python_control_stable(vehicle, h, gains, speed), h
+        assert gains == design(vehicle, float(h), targets).scheduled(nominal, speed)
+    with pytest.raises(InputError, match=r"speed_mps = 2\.5 m/s"):
+        scheduled_gains(vehicle, speed, limit * 1.01 + 0.01, targets)

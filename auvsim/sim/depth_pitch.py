@@ -215,19 +215,21 @@ def scan_start_s(beyond_s: float) -> float:
     return min(SHORTEST_PERIOD_S, 0.5 * beyond_s)
 
 
-def stable_period_limit_s(vehicle: Vehicle, targets: DepthPitchDesign, beyond_s: float) -> float:
+def stable_period_limit_s(vehicle: Vehicle, targets: DepthPitchDesign, beyond_s: float,
+                          speed_mps: float | None = None) -> float:
     """The longest control period below which the design succeeds (kp > 0, kd >= 0, every
-    closed-loop pole stable) from scan_start_s up, given a period `beyond_s` where it fails:
-    the first failure on a geometric scan from scan_start_s to beyond_s (the last point, a
-    failure), bisected against the last success. 0 if it fails already at the scan's start.
-    About 50 designs (1.2 s of CPU here): asked only to word a refusal."""
+    closed-loop pole stable; with speed_mps, also every pole of the gains scheduled to that
+    speed) from scan_start_s up, given a period `beyond_s` where it fails: the first failure
+    on a geometric scan from scan_start_s to beyond_s (the last point, a failure), bisected
+    against the last success. 0 if it fails already at the scan's start. About 50 designs
+    (1.2 s of CPU here): asked only to word a refusal."""  # fmt: skip
 
     def works(h: float) -> bool:
         try:
-            _placed(vehicle, h, targets)
+            gains = _placed(vehicle, h, targets)
         except _Infeasible:
             return False
-        return True
+        return speed_mps is None or _stable_at(vehicle, speed_mps, h, gains)
 
     good, bad = 0.0, beyond_s
     for h in np.geomspace(scan_start_s(beyond_s), beyond_s, SCAN_POINTS):
@@ -243,12 +245,14 @@ def stable_period_limit_s(vehicle: Vehicle, targets: DepthPitchDesign, beyond_s:
     return good
 
 
-def _period_message(vehicle: Vehicle, h_s: float, targets: DepthPitchDesign, why: str) -> str:
-    limit = stable_period_limit_s(vehicle, targets, h_s)
+def _period_message(vehicle: Vehicle, h_s: float, targets: DepthPitchDesign, why: str,
+                    speed_mps: float | None = None) -> str:  # fmt: skip
+    limit = stable_period_limit_s(vehicle, targets, h_s, speed_mps)
     speed = vehicle.spec.nominal_speed_mps
+    at = "" if speed_mps is None else f" and scheduled to speed_mps = {speed_mps:g} m/s"
     head = (
         f"control_period_s = {h_s:g} s: {vehicle.name}'s depth and pitch hold, designed at "
-        f"its nominal {speed:g} m/s, cannot be made stable at this period ({why})"
+        f"its nominal {speed:g} m/s{at}, cannot be made stable at this period ({why})"
     )
     if limit == 0.0:
         return f"{head}; it fails at every period down to {scan_start_s(h_s):g} s"
@@ -256,15 +260,30 @@ def _period_message(vehicle: Vehicle, h_s: float, targets: DepthPitchDesign, why
     shown = float(f"{limit:.3g}")
     if shown > limit:
         shown -= 10.0 ** (math.floor(math.log10(limit)) - 2)
-    return f"{head}; control_period_s must be in (0, {shown:.3g}] s for this vehicle"
+    where = "" if speed_mps is None else f" at {speed_mps:g} m/s"
+    return f"{head}; control_period_s must be in (0, {shown:.3g}] s for this vehicle{where}"
+
+
+def _stable_at(vehicle: Vehicle, speed_mps: float, h_s: float, gains: DepthPitchGains) -> bool:
+    """The nominal design's gains, scheduled to speed_mps, leave every sampled pole stable
+    there (the schedule keeps the loop's proportions, not its poles: at a long period and
+    speed they can leave the unit circle, as the Sailfish's do at 3 s and 2.5 m/s)."""
+    scheduled = gains.scheduled(vehicle.spec.nominal_speed_mps, speed_mps)
+    return bool(np.max(closed_loop_poles(vehicle, speed_mps, h_s, scheduled).real) < 0.0)
 
 
 def scheduled_gains(
     vehicle: Vehicle, speed_mps: float, h_s: float, targets: DepthPitchDesign
 ) -> DepthPitchGains:
-    """The autopilot's gains at a speed: designed at the nominal speed, scheduled by U0/U."""
+    """The autopilot's gains at a speed: designed at the nominal speed, scheduled by U0/U;
+    refused, naming control_period_s, speed_mps and the periods stable at this speed, where
+    the scheduled loop is unstable."""
     require_range("speed_mps", speed_mps, 0.0, None, low_open=True, unit="m/s")
-    return design(vehicle, h_s, targets).scheduled(vehicle.spec.nominal_speed_mps, speed_mps)
+    gains = design(vehicle, h_s, targets)
+    if not _stable_at(vehicle, speed_mps, h_s, gains):
+        why = f"the gains scheduled to {speed_mps:g} m/s leave an unstable pole"
+        raise InputError(_period_message(vehicle, h_s, targets, why, speed_mps))
+    return gains.scheduled(vehicle.spec.nominal_speed_mps, speed_mps)
 
 
 def loop_response(
