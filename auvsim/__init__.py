@@ -56,7 +56,15 @@ FIRST_COMPILED = "layer_kernel.build_passive.*.nbi"
 
 
 def kernels_cached() -> bool:
-    """Whether numba's cache folder holds the compiled passive callback already; if not, the
-    next simulation compiles the kernels first (about a minute, more on a busy machine)."""
+    """Whether numba's cache holds this installation's compiled passive callback already; if
+    not, the next simulation compiles the kernels first (about a minute, more on a busy
+    machine). Numba keeps each source folder's cache in a subfolder named after that folder's
+    path, so another checkout of the same sources has its own: only this one's is looked at."""
     folder = os.environ.get("NUMBA_CACHE_DIR", "")
-    return bool(folder) and any(Path(folder).rglob(FIRST_COMPILED))
+    if not folder:
+        return False
+    from numba.core.caching import _CacheLocator  # numba's own naming of that subfolder
+
+    physics = Path(__file__).parent / "physics" / "layer_kernel.py"
+    subfolder = Path(folder) / _CacheLocator.get_suitable_cache_subpath(str(physics))
+    return any(subfolder.glob(FIRST_COMPILED))

@@ -37,6 +37,12 @@ def test_the_compiled_callback_is_found_in_the_cache_once_a_simulation_has_run(t
     assert auvsim.kernels_cached()  # numba's own file name for it, in this process's cache
     monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path))
     assert not auvsim.kernels_cached()
+    # another checkout's callback (numba names the subfolder after the source folder's path):
+    # this one still compiles its own (a newcomer's second clone waited 118 s in silence)
+    other = tmp_path / "physics_0123456789abcdef0123456789abcdef01234567"
+    other.mkdir()
+    (other / "layer_kernel.build_passive.locals.passive-1133.py311.nbi").write_bytes(b"")
+    assert not auvsim.kernels_cached()
     monkeypatch.setenv("NUMBA_CACHE_DIR", "")  # numba caches nowhere: every run compiles
     assert not auvsim.kernels_cached()
 
