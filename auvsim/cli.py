@@ -241,6 +241,9 @@ def cmd_vehicle(a: argparse.Namespace) -> int:
         "weight_N": mass * 9.81,
         "rudder_limit_deg": math.degrees(vehicle.spec.rudder.limit_rad),
         "rudder_rate_deg_s": math.degrees(vehicle.spec.rudder.rate_rad_s),
+        "nominal_speed_mps": vehicle.spec.nominal_speed_mps,
+        "max_thrust_N": vehicle.spec.max_thrust_n,
+        "top_speed_mps": vehicle.top_speed_mps(),  # the highest speed_mps a run may hold
         "coefficient_convention": vehicle.coefficients.convention,
         "yaw_models": [],
     }
@@ -281,6 +284,9 @@ def cmd_vehicle(a: argparse.Namespace) -> int:
     print(f"  CG from CB (FRD) {report['cg_from_cb_m_frd']} m")
     print(f"  inertia about CG {report['inertia_about_cg_kg_m2']} kg m^2")
     print(f"  rudder +-{report['rudder_limit_deg']:g} deg at {report['rudder_rate_deg_s']:g} deg/s")
+    print(f"  speed: nominal {report['nominal_speed_mps']:g} m/s, top "
+          f"{report['top_speed_mps']:.4g} m/s (full thrust {report['max_thrust_N']:g} N = axial "
+          "drag; a run holds at most this speed_mps)")  # fmt: skip
     print("  linear yaw model r/delta = (K1 s + K0) / (B2 s^2 + B1 s + B0):")
     for y in report["yaw_models"]:
         if y["straight_line_stable"]:

@@ -253,6 +253,11 @@ def test_vehicle_json_reports_the_unstable_yaw_model(capsys):
     assert ym["dc_gain_dps_per_deg"] == pytest.approx(hand["K0"] / hand["B0"], rel=1e-8)
     assert ym["steady_turn_rate_dps_per_deg"] is None
     assert report["mass_kg"] == pytest.approx(30.51, rel=1e-9)
+    # the top speed a run may hold, stated where a user looks (a newcomer's find): full thrust
+    # = X_u|u| u^2 by hand from the data files (Prestero's X_u|u| -1.62 kg/m, 10 N)
+    assert report["top_speed_mps"] == pytest.approx(
+        math.sqrt(report["max_thrust_N"] / 1.62), rel=1e-9)  # fmt: skip
+    assert report["nominal_speed_mps"] == 1.5
 
 
 def test_vehicle_text_report_and_several_speeds(capsys):
@@ -265,6 +270,7 @@ def test_vehicle_text_report_and_several_speeds(capsys):
     rc, stdout, _ = run(["vehicle", "remus100"], capsys)  # default speeds: 1.5 and 0.5 m/s
     assert rc == 0 and f"B0 {hand_yaw_model(1.5)['B0']:.4g}," in stdout, stdout
     assert "U = 0.5 m/s" in stdout
+    assert "top 2.485 m/s" in stdout and "full thrust" in stdout
 
 
 def test_vehicle_unknown_name(capsys):
