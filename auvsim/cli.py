@@ -414,7 +414,7 @@ def cmd_compare(a: argparse.Namespace) -> int:
 
 def cmd_run(a: argparse.Namespace) -> int:
     import controllers
-    from auvsim.experiments.runner import run_scenario, tuning_mismatch
+    from auvsim.experiments.runner import check_start, run_scenario, tuning_mismatch
     from auvsim.experiments.scenarios import load_scenario
     from auvsim.experiments.water_tables import load_water
 
@@ -428,6 +428,7 @@ def cmd_run(a: argparse.Namespace) -> int:
     check_destination(out, a.force)
     vehicle = load_vehicle(a.vehicle or scenario.vehicle or DEFAULT_VEHICLE)
     check_video_arguments(a, scenario.duration_s)
+    check_start(scenario, vehicle)  # a refused start says so before any note
     if (note := tuning_mismatch(scenario, vehicle)) is not None:
         print(note, file=sys.stderr)
     with result_set(out, "run", a.force) as staging:

@@ -288,3 +288,15 @@ def test_a_period_unstable_at_the_runs_speed_is_refused_with_the_range_at_that_s
         assert gains == design(vehicle, float(h), targets).scheduled(nominal, speed)
     with pytest.raises(InputError, match=r"speed_mps = 2\.5 m/s"):
         scheduled_gains(vehicle, speed, limit * 1.01 + 0.01, targets)
+
+
+def test_a_scenario_at_such_a_period_is_refused_by_name_before_it_runs(vehicles):
+    from dataclasses import replace
+
+    from auvsim.experiments.runner import check_start
+    from auvsim.experiments.scenarios import load_scenario
+
+    scenario = replace(load_scenario("tracking"), speed_mps=2.5, control_period_s=3.5)
+    with pytest.raises(InputError, match=r"^scenario tracking: control_period_s = 3\.5 s: "):
+        check_start(scenario, vehicles["sailfish"])
+    check_start(replace(scenario, speed_mps=1.5), vehicles["sailfish"])  # stable at 1.5 m/s

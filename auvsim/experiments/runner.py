@@ -26,8 +26,9 @@ from auvsim.navigation.dead_reckoning import drift_metrics
 from auvsim.navigation.suite import Navigation
 from auvsim.physics.water.field import WaterSpec, bottoms, check_hull_above
 from auvsim.physics.water.waves import ENCOUNTER_SPEED_M_S
+from auvsim.sim.depth_pitch import scheduled_gains
 from auvsim.sim.sample import Sample
-from auvsim.sim.simulation import MIN_DEPTH_M, Simulation
+from auvsim.sim.simulation import MIN_DEPTH_M, Autopilots, Simulation
 from auvsim.sim.trajectory import Trajectory
 from auvsim.vehicles.vehicle import DEFAULT_VEHICLE, Vehicle, load_vehicle
 
@@ -225,9 +226,14 @@ def check_start(scenario: Scenario, plant: Vehicle) -> None:
     beyond its error bound's; a start depth, or a 3-D path's deepest waypoint, that puts the
     hull at or below the water's bottom. A path below the bottom cannot be flown: said before
     the run, not when the hull reaches the bottom minutes in (an attacker's find); a speed
-    the plant's full thrust cannot hold (an attacker's 12 m/s ran with the thrust saturated)."""
+    the plant's full thrust cannot hold (an attacker's 12 m/s ran with the thrust saturated);
+    a control period at which the depth and pitch hold is unstable at the scenario's speed."""
     speed = scenario.speed_mps or plant.spec.nominal_speed_mps
     plant.check_speed(speed, f"scenario {scenario.name}: speed_mps")
+    try:  # the depth and pitch hold the run designs (Simulation.holds), at its period and speed
+        scheduled_gains(plant, speed, scenario.control_period_s, Autopilots().depth_pitch)
+    except InputError as exc:
+        raise InputError(f"scenario {scenario.name}: {exc}") from None
     for part in scenario.water.parts:  # the coarser sea's bound assumes a slower hull
         if getattr(part, "update_period_s", 0.0) > 0.0 and speed > ENCOUNTER_SPEED_M_S:
             raise InputError(
