@@ -210,5 +210,9 @@ def test_a_start_in_a_trough_is_refused(sailfish, hull):
         Simulation(sailfish, WaterSpec((trough,))).run(1.0, depth_m=1.0)
     stood = float(str(e.value).split(" stands ")[1].split(" m above")[0])
     assert stood == pytest.approx(1.5 - 1.0 + hull[2], abs=SURFACE_TOLERANCE_M)
+    # the allowed start (a newcomer asked for it): deeper than 1 m + that height, and it is
+    deepest = float(str(e.value).split("depth_m must be more than ")[1].split(" m")[0])
+    assert deepest == pytest.approx(1.0 + stood, abs=0.011)
+    Simulation(sailfish, WaterSpec((trough,))).run(0.1, depth_m=deepest + 0.01)
     crest = dataclasses.replace(trough, phase_deg=0.0)
     Simulation(sailfish, WaterSpec((crest,))).run(0.1, depth_m=1.0)

@@ -274,7 +274,9 @@ class Simulation:
             raise InputError(
                 f"depth_m {depth_m:g} m puts the hull out of the water at the start: its top "
                 f"stands {above[0]:.3g} m above the waves' elevation ({above[2]:.3g} m) at "
-                f"body x = {above[1]:.3g} m; start deeper"
+                f"body x = {above[1]:.3g} m; depth_m must be more than "
+                # the start is level: deeper by that height, the same points just touch
+                f"{math.ceil((depth_m + above[0]) * 100.0) / 100.0:g} m for this start"
             )
 
     def _surface_plan(self, envelope: tuple[float, float, float]) -> None:
