@@ -13,13 +13,16 @@ class InputError(AuvsimError, ValueError):
 
 
 class SimulationDiverged(AuvsimError, RuntimeError):
-    """The simulation state became non-finite or physically absurd."""
+    """The simulation state became non-finite or physically absurd, or (stopped) the hull
+    left the water the model holds for: through its bottom or its surface."""
 
-    def __init__(self, time_s: float, reason: str, state: dict[str, float]):
+    def __init__(self, time_s: float, reason: str, state: dict[str, float],
+                 stopped: bool = False):  # fmt: skip
         self.time_s = time_s
         self.state = state
-        shown = ", ".join(f"{k}={v:.4g}" for k, v in state.items())
-        super().__init__(f"simulation diverged at t = {time_s:.3f} s: {reason} (state: {shown})")
+        shown = ", ".join(f"{k}={v + 0.0:.4g}" for k, v in state.items())  # + 0.0: no "-0"
+        what = "stopped" if stopped else "diverged"
+        super().__init__(f"simulation {what} at t = {time_s:.3f} s: {reason} (state: {shown})")
 
 
 def require_finite(name: str, value: float) -> float:

@@ -216,3 +216,16 @@ def test_a_start_in_a_trough_is_refused(sailfish, hull):
     Simulation(sailfish, WaterSpec((trough,))).run(0.1, depth_m=deepest + 0.01)
     crest = dataclasses.replace(trough, phase_deg=0.0)
     Simulation(sailfish, WaterSpec((crest,))).run(0.1, depth_m=1.0)
+
+
+def test_the_surface_stop_is_called_a_stop_not_a_divergence(sailfish):
+    """A newcomer's find: "simulation diverged ... the hull left the water", and "y_m=-0"."""
+    from auvsim.errors import SimulationDiverged
+
+    trough = ww.RegularWave(height_m=3.0, period_s=8.0, phase_deg=180.0)
+    sim = Simulation(sailfish, WaterSpec((trough,)))
+    with pytest.raises(SimulationDiverged) as stop:
+        sim.run(60.0, 0.0, depth_m=2.2, stern_plane=math.radians(-20.0))  # planes: climb
+    message = str(stop.value)
+    assert message.startswith("simulation stopped at t = ") and "left the water" in message
+    assert "=-0," not in message and "=-0)" not in message

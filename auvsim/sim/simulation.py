@@ -635,6 +635,7 @@ class Simulation:
         if (finite and speed <= MAX_SPEED_MPS and rate <= MAX_RATE_RAD_S and lowest < bottom
                 and above is None):
             return
+        physical = False  # a stop at the water's bottom or surface, not a divergence
         if not finite:
             reason = "non-finite state"
         elif speed > MAX_SPEED_MPS:
@@ -642,11 +643,13 @@ class Simulation:
         elif rate > MAX_RATE_RAD_S:
             reason = f"angular rate {rate:.3g} rad/s > {MAX_RATE_RAD_S}"
         elif lowest >= bottom:
+            physical = True
             field, seabed = min(self._seabeds, key=lambda fd: fd[1])
             reason = (f"the hull (its lowest point at {lowest:.4g} m: CB depth {depth:.4g} m, "
                       f"pitch {math.degrees(s.pitch_rad):.3g} deg) reached the bottom of the "
                       f"water, {field} = {seabed:g} m")  # fmt: skip
         else:
+            physical = True
             height, x, eta = above
             reason = (f"the hull left the water: its top at body x = {x:.3g} m stood "
                       f"{height:.3g} m above the free surface (elevation {eta:.3g} m there; CB "
@@ -666,6 +669,6 @@ class Simulation:
             "q_rad_s": s.nu[4],
             "r_rad_s": s.nu[5],
         }
-        raise SimulationDiverged(s.time_s, reason, state)
+        raise SimulationDiverged(s.time_s, reason, state, stopped=physical)
 
 
