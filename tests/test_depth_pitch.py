@@ -300,3 +300,23 @@ def test_a_scenario_at_such_a_period_is_refused_by_name_before_it_runs(vehicles)
     with pytest.raises(InputError, match=r"^scenario tracking: control_period_s = 3\.5 s: "):
         check_start(scenario, vehicles["sailfish"])
     check_start(replace(scenario, speed_mps=1.5), vehicles["sailfish"])  # stable at 1.5 m/s
+
+
+@pytest.mark.parametrize("name", VEHICLES)
+def test_a_speed_too_slow_for_the_scheduled_hold_is_refused_naming_speed_mps(vehicles, name):
+    """An attacker's find: at 0.3 m/s the scheduled depth hold was unstable at every period
+    (the Sailfish sank 10 m in 900 s, the REMUS surfaced in 94 s), yet the run was accepted."""
+    vehicle, targets, h = vehicles[name], DepthPitchDesign(), 0.1
+    with pytest.raises(InputError) as refused:
+        Simulation(vehicle).run(10.0, 0.0, speed_mps=0.3)
+    message = str(refused.value)
+    assert message.startswith("speed_mps = 0.3 m/s: ")
+    stated = re.search(r"speed_mps must be at least ([0-9.]+) m/s for this vehicle at "
+                       r"control_period_s = 0\.1 s", message)  # fmt: skip
+    assert stated is not None, message
+    lowest = float(stated.group(1))
+    for speed in (lowest, 0.5 * (lowest + 1.5), 1.5):  # python-control: stable
+        gains = scheduled_gains(vehicle, speed, h, targets)
+        assert _python_control_stable(vehicle, h, gains, speed), speed
+    with pytest.raises(InputError, match="speed_mps"):
+        scheduled_gains(vehicle, 0.98 * lowest, h, targets)

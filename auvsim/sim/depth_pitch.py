@@ -282,8 +282,29 @@ def scheduled_gains(
     gains = design(vehicle, h_s, targets)
     if not _stable_at(vehicle, speed_mps, h_s, gains):
         why = f"the gains scheduled to {speed_mps:g} m/s leave an unstable pole"
+        if stable_period_limit_s(vehicle, targets, h_s, speed_mps) == 0.0:  # the speed's fault
+            raise InputError(_speed_message(vehicle, h_s, gains, speed_mps, why))
         raise InputError(_period_message(vehicle, h_s, targets, why, speed_mps))
     return gains.scheduled(vehicle.spec.nominal_speed_mps, speed_mps)
+
+
+def _speed_message(vehicle: Vehicle, h_s: float, gains: DepthPitchGains, speed_mps: float,
+                   why: str) -> str:  # fmt: skip
+    """speed_mps refused where no control period makes the scheduled hold stable: the speeds
+    it is stable at for this period, bisected between the refused speed and the nominal one
+    (stable: the design succeeded there), rounded inward to three digits."""
+    nominal = vehicle.spec.nominal_speed_mps
+    good, bad = nominal, speed_mps
+    for _ in range(BISECTIONS):
+        mid = 0.5 * (good + bad)
+        good, bad = (mid, bad) if _stable_at(vehicle, mid, h_s, gains) else (good, mid)
+    step = 10.0 ** (math.floor(math.log10(good)) - 2)
+    side, bound = (("at least", math.ceil(good / step) * step) if speed_mps < nominal
+                   else ("at most", math.floor(good / step) * step))  # fmt: skip
+    return (f"speed_mps = {speed_mps:g} m/s: {vehicle.name}'s depth and pitch hold, designed "
+            f"at its nominal {nominal:g} m/s and scheduled to this speed, is unstable at every "
+            f"control period ({why}); speed_mps must be {side} {bound:.3g} m/s for this "
+            f"vehicle at control_period_s = {h_s:g} s")
 
 
 def loop_response(
