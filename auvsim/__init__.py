@@ -51,20 +51,24 @@ def _numba_cache_dir() -> str:
 # Read by numba when it is first imported, so it is set here, before any auvsim module loads it.
 os.environ.setdefault("NUMBA_CACHE_DIR", _numba_cache_dir())
 
-# A kernel a run always compiles (the compiled passive callback), by numba's cache file name
-FIRST_COMPILED = "layer_kernel.build_passive.*.nbi"
+# A kernel every run compiles (the layer's evaluation, through either callback), by numba's
+# cache file name
+FIRST_COMPILED = "layer_kernel.apply_layer-*.nbi"
 
 
 def kernels_cached() -> bool:
-    """Whether numba's cache holds this installation's compiled passive callback already; if
-    not, the next simulation compiles the kernels first (about a minute, more on a busy
-    machine). Numba keeps each source folder's cache in a subfolder named after that folder's
-    path, so another checkout of the same sources has its own: only this one's is looked at."""
-    folder = os.environ.get("NUMBA_CACHE_DIR", "")
-    if not folder:
-        return False
+    """Whether numba's cache holds this installation's layer kernel already; if not, the next
+    simulation compiles the kernels first (about a minute, more on a busy machine). Numba
+    keeps each source folder's cache in a subfolder of NUMBA_CACHE_DIR named after that
+    folder's path (so another checkout of the same sources has its own: only this one's is
+    looked at), or, with NUMBA_CACHE_DIR empty, in __pycache__ beside the sources."""
     from numba.core.caching import _CacheLocator  # numba's own naming of that subfolder
 
-    physics = Path(__file__).parent / "physics" / "layer_kernel.py"
-    subfolder = Path(folder) / _CacheLocator.get_suitable_cache_subpath(str(physics))
-    return any(subfolder.glob(FIRST_COMPILED))
+    physics = Path(__file__).parent / "physics"
+    folder = os.environ.get("NUMBA_CACHE_DIR", "")
+    if folder:
+        where = Path(folder) / _CacheLocator.get_suitable_cache_subpath(
+            str(physics / "layer_kernel.py"))  # fmt: skip
+    else:
+        where = physics / "__pycache__"
+    return any(where.glob(FIRST_COMPILED))

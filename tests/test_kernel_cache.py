@@ -41,10 +41,13 @@ def test_the_compiled_callback_is_found_in_the_cache_once_a_simulation_has_run(t
     # this one still compiles its own (a newcomer's second clone waited 118 s in silence)
     other = tmp_path / "physics_0123456789abcdef0123456789abcdef01234567"
     other.mkdir()
-    (other / "layer_kernel.build_passive.locals.passive-1133.py311.nbi").write_bytes(b"")
+    (other / "layer_kernel.apply_layer-797.py311.nbi").write_bytes(b"")
     assert not auvsim.kernels_cached()
-    monkeypatch.setenv("NUMBA_CACHE_DIR", "")  # numba caches nowhere: every run compiles
-    assert not auvsim.kernels_cached()
+    # NUMBA_CACHE_DIR empty: numba caches beside the sources (an attacker's find: the note came
+    # every run); that folder is looked at, so the answer is whether it holds the kernel
+    monkeypatch.setenv("NUMBA_CACHE_DIR", "")
+    beside = ROOT / "physics" / "__pycache__"
+    assert auvsim.kernels_cached() == any(beside.glob(auvsim.FIRST_COMPILED))
 
 
 def test_a_simulating_command_says_it_compiles_on_a_fresh_cache_and_a_light_one_does_not(
