@@ -131,3 +131,16 @@ def test_every_shipped_scenario_is_within_its_vehicles_top_speed(scenario, name)
     # the same scenario just beyond the top speed is refused: the check looked at its speed
     with pytest.raises(InputError, match="speed_mps"):
         check_start(dataclasses.replace(s, speed_mps=closed_form(name) * 1.001), v)
+
+
+def test_a_nominal_speed_above_the_top_speed_is_refused_at_load_naming_its_file(tmp_path):
+    """An attacker's find: REMUS with nominal_speed_mps 2.6 loaded, then every run was refused
+    as "speed_mps ... got 2.6" although the user gave no speed_mps."""
+    from helpers import vehicle_variant
+
+    top = closed_form("remus100")
+    with pytest.raises(InputError, match=r"vehicle\.toml: \[vehicle\] nominal_speed_mps 2\.6 m/s "
+                                         r"is above this vehicle's top speed, 2\.48452 m/s"):
+        vehicle_variant(tmp_path, "remus100", {"vehicle": {"nominal_speed_mps": 2.6}})
+    ok = vehicle_variant(tmp_path / "ok", "remus100", {"vehicle": {"nominal_speed_mps": top}})
+    assert ok.spec.nominal_speed_mps == top

@@ -179,6 +179,23 @@ class Vehicle:
         self.coefficients: CoefficientSet = load_coefficients(self.folder / "hydrodynamics.toml")
         self.mjcf_path = mjcf_path(self.folder)
         self._model: mujoco.MjModel | None = None
+        self._check_nominal_speed()
+
+    def _check_nominal_speed(self) -> None:
+        """A nominal speed the full thrust cannot hold is the vehicle file's fault, said at
+        load, not as a speed_mps refusal of a run that gave none (an attacker's find)."""
+        try:
+            top = self.top_speed_mps()
+        except InputError:  # no axial drag to balance the thrust: only a run that holds says
+            return
+        nominal = self.spec.nominal_speed_mps
+        if nominal > top:
+            raise InputError(
+                f"{self.folder / 'vehicle.toml'}: [vehicle] nominal_speed_mps {nominal:g} m/s "
+                f"is above this vehicle's top speed, {top:.6g} m/s (its max_thrust_N "
+                f"{self.spec.max_thrust_n:g} N against its axial drag): it must be in "
+                f"(0, {top:.6g}] m/s"
+            )
 
     @property
     def name(self) -> str:
