@@ -157,14 +157,44 @@ def check_writable(path: Path, flag: str = "--out") -> Path:
     return path
 
 
+# What auvsim writes into a single output file's own metadata (a figure's Creator, a video's
+# comment), so that --force replaces a file auvsim wrote and no other
+AUTHOR_MARK = "written by auvsim"
+
+
+def written_by_auvsim(path: Path) -> bool:
+    """path is auvsim's own: listed, as it is now, in its folder's result manifest, or holding
+    AUTHOR_MARK (its metadata; read in 1 MB chunks, a video's may sit at its end)."""
+    manifest = read_manifest(path.parent)
+    entry = manifest["files"].get(path.name) if manifest is not None else None
+    st = os.lstat(path)
+    if entry is not None and (entry.get("size"), entry.get("mtime_ns")) == (
+            st.st_size, st.st_mtime_ns):  # fmt: skip
+        return True
+    mark = AUTHOR_MARK.encode()
+    with open(path, "rb") as f:
+        tail = b""
+        while chunk := f.read(1 << 20):
+            if mark in tail + chunk:
+                return True
+            tail = chunk[-len(mark):]
+    return False
+
+
 def check_new_file(path: Path, force: bool, flag: str = "--out") -> None:
-    """A single output file: refuse a folder or a link there, and an existing file unless
-    forced."""
+    """A single output file: refuse a folder or a link there, an existing file unless forced,
+    and, forced, one auvsim did not write (never overwrite a file the tool did not write)."""
     check_writable(path, flag)
     if path.is_symlink() or path.is_dir():
         raise InputError(f"{flag} {path} is a folder or a link; give a file name")
     if path.exists() and not force:
         raise InputError(f"{flag} {path} exists; pass --force to replace it")
+    if path.exists() and not written_by_auvsim(path):
+        raise InputError(
+            f"{flag} {path} exists and auvsim did not write it (it bears no auvsim mark and no "
+            "result folder lists it): --force replaces only auvsim's own files; give another "
+            "name"
+        )
 
 
 def check_destination(out: Path, force: bool = False, flag: str = "--out") -> Path:

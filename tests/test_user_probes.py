@@ -252,6 +252,29 @@ def test_plot_a_run_in_each_format(tmp_path, capsys, suffix, magic):
     assert figure.read_bytes().startswith(magic)
     refused(["plot", str(out), "--out", str(figure)], capsys, "--force")
     refused(["plot", str(out), "--out", str(tmp_path / "fig.gif")], capsys, ".png, .svg, .pdf")
+    # --force replaces auvsim's own figure, and no other file (an attacker's find: any file)
+    assert run(["plot", str(out), "--out", str(figure), "--force"], capsys)[0] == 0
+    mine = tmp_path / f"mine{suffix}"
+    mine.write_bytes(magic + b" a figure of the user's own")
+    refused(["plot", str(out), "--out", str(mine), "--force"], capsys, "auvsim did not write it")
+    assert mine.read_bytes() == magic + b" a figure of the user's own"
+
+
+def test_written_by_auvsim_reads_a_mark_across_chunks_or_its_folders_manifest(tmp_path):
+    from auvsim.outputs import AUTHOR_MARK, result_set, written_by_auvsim
+
+    split = tmp_path / "split.bin"  # the mark straddles the 1 MB read boundary
+    mark = AUTHOR_MARK.encode()
+    split.write_bytes(b"\0" * ((1 << 20) - 5) + mark + b"\0")
+    assert written_by_auvsim(split)
+    split.write_bytes(b"\0" * ((1 << 20) - 5) + mark[:-1] + b"\0")
+    assert not written_by_auvsim(split)
+    with result_set(tmp_path / "out", "run", False) as staging:
+        (staging / "table.csv").write_text("t_s\n0\n")
+    listed = tmp_path / "out" / "table.csv"
+    assert written_by_auvsim(listed)
+    listed.write_text("t_s\n10\n")  # changed since (another size): no longer as written
+    assert not written_by_auvsim(listed)
 
 
 def test_plot_on_a_folder_whose_runs_are_one_level_down_names_them(tmp_path, capsys):

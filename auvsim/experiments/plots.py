@@ -15,7 +15,7 @@ from auvsim.experiments.autopilot import rudder_sign, turn_side
 from auvsim.experiments.metrics import path_errors, waypoint_arrivals
 from auvsim.experiments.paper_plan import LABELS
 from auvsim.experiments.runner import unwrapped_desired_deg
-from auvsim.outputs import publish
+from auvsim.outputs import AUTHOR_MARK, publish
 from auvsim.sim.trajectory import Trajectory
 from auvsim.vehicles.catalog import available_vehicles
 from auvsim.vehicles.vehicle import load_vehicle
@@ -335,7 +335,7 @@ def run_figure(
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=path.suffix)
     os.close(fd)
     try:
-        fig.savefig(tmp, dpi=110)
+        fig.savefig(tmp, dpi=110, metadata={"Creator": AUTHOR_MARK})  # --force may replace it
         publish(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)

@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 
 from auvsim.errors import AuvsimError
-from auvsim.outputs import publish
+from auvsim.outputs import AUTHOR_MARK, publish
 from auvsim.progress import Progress
 
 
@@ -40,7 +40,8 @@ def atomic_video(
             # H.264 at x264's veryfast preset: half the CPU of `fast`, which competes with the
             # CPU renderer (docs/rendering.md).
             writer = mediapy.VideoWriter(tmp, shape, fps=fps, codec="h264",
-                                         ffmpeg_args=["-preset", "veryfast"])  # fmt: skip
+                                         ffmpeg_args=["-preset", "veryfast", "-metadata",
+                                                      f"comment={AUTHOR_MARK}"])  # fmt: skip
             writer.__enter__()
 
         def add(frame: np.ndarray) -> None:
