@@ -490,9 +490,16 @@ def load_tuned_output(path: Path) -> dict:
 
 def cmd_tune(a: argparse.Namespace) -> int:
     import controllers
+    from auvsim.experiments.runner import check_start
     from auvsim.experiments.scenarios import load_scenario
     from auvsim.experiments.tuned import tuned_file
-    from auvsim.experiments.tuning import TuningSetup, cycling_warning, tune_all, write_tuned
+    from auvsim.experiments.tuning import (
+        TuningSetup,
+        cycling_warning,
+        tracking_scenario,
+        tune_all,
+        write_tuned,
+    )
 
     names = a.controller or list(controllers.REGISTRY)
     for n in names:
@@ -505,7 +512,12 @@ def cmd_tune(a: argparse.Namespace) -> int:
     require_workers(a.workers)
     # the workers load the vehicle from its folder: a user's folder, not the shipped namesake
     setup = TuningSetup(str(vehicle.folder), a.profile, a.budget, a.initial, a.seed, a.scenario)
-    load_scenario(setup.scenario_name)  # a bad --scenario stops here, not in the workers
+    # a bad --scenario, or one its vehicle cannot start (too fast, a period the depth hold
+    # cannot take), stops here, not in the workers (an attacker's find)
+    scenario = load_scenario(setup.scenario_name)
+    check_start(scenario, vehicle)
+    if (tracking := tracking_scenario(a.profile)) is not None:  # the cost's tracking part
+        check_start(tracking, vehicle)
     out = tuned_file() if a.install else a.out
     load_tuned_output(out)
     out.parent.mkdir(parents=True, exist_ok=True)

@@ -180,6 +180,22 @@ def test_tune_refuses_to_replace_a_file_it_did_not_write(tmp_path, capsys):
     assert foreign.read_text() == "my = 1\n"
 
 
+def test_tune_refuses_a_scenario_its_vehicle_cannot_start_before_any_worker(tmp_path, capsys):
+    """An attacker's find: a tuning scenario at 2.9 m/s (above the Sailfish's 2.85) was refused
+    only by the workers, 6 s in ("1 of 1 runs failed")."""
+    from auvsim.experiments.catalog import scenario_folder
+
+    fast = tmp_path / "fast_tuning.toml"
+    text = (scenario_folder() / "tuning.toml").read_text()
+    fast.write_text(text.replace('name = "tuning"', 'name = "fast_tuning"').replace(
+        "speed_mps = 1.5", "speed_mps = 2.9", 1))  # fmt: skip
+    assert "speed_mps = 2.9" in fast.read_text()
+    err = refused(["tune", "--controller", "pid", "--budget", "3", "--initial", "2",
+                   "--scenario", str(fast), "--out", str(tmp_path / "t.toml")], capsys,
+                  "scenario fast_tuning: speed_mps")  # fmt: skip
+    assert "runs failed" not in err and not (tmp_path / "t.toml").exists()
+
+
 # -- a user's own controller -----------------------------------------------------------------
 def test_a_controller_object_runs_like_its_name(sailfish):
     scenario = load_scenario("heading_change")
