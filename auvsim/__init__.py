@@ -8,6 +8,12 @@ from pathlib import Path
 # Off-screen rendering needs the GL backend chosen before MuJoCo or dm_control is imported;
 # EGL works on a CPU through Mesa. Users may still set MUJOCO_GL=osmesa themselves.
 os.environ.setdefault("MUJOCO_GL", "egl")
+# One OpenBLAS thread: the simulator's linear algebra is on matrices of 7 x 7 at most, and each
+# call woke OpenBLAS's worker threads, which then spin for about 0.1 s: 0.19 s of CPU a 400 s
+# run (20 % of it; a batch's other worker loses it), for nothing. Read by numpy when it is
+# first imported, so set here, before any auvsim module imports numpy (a process that imported
+# numpy before auvsim keeps its own setting), and inherited by the batch's worker processes.
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 __version__ = "0.1.0"
 
