@@ -296,3 +296,17 @@ def test_workers_must_be_positive(tmp_path, capsys, command):
     rc, stdout, err = run([*command, "--workers", "0", "--out", str(out)], capsys)
     assert rc == 2 and "--workers must be in [1, 64]" in err and stdout == ""
     assert not out.exists()
+
+
+def test_simulate_says_when_the_duration_is_not_whole_control_periods(tmp_path, capsys):
+    """A newcomer's find: 20 s at 0.9 s periods recorded 19.8 s without a word."""
+    out = tmp_path / "cut"
+    rc, stdout, err = run(["simulate", "--duration-s", "2", "--control-period-s", "0.9",
+                           "--out", str(out)], capsys)  # fmt: skip
+    assert rc == 0, err
+    assert "not a whole number of control periods (0.9 s): the run records 1.8 s" in err
+    summary = json.loads(next(line for line in stdout.splitlines() if line.startswith("{")))
+    assert summary["duration_s"] == pytest.approx(1.8)
+    rc, _, err = run(["simulate", "--duration-s", "1.8", "--control-period-s", "0.9",
+                      "--out", str(tmp_path / "whole")], capsys)  # fmt: skip
+    assert rc == 0 and "whole number" not in err
