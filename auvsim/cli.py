@@ -874,6 +874,9 @@ def _say_what_was_kept(exc: BaseException, args: argparse.Namespace, argv: list[
     print(f"auvsim: the runs finished so far are kept for a re-run with --resume (in "
           f"{kept}); to go on from them, run:\n"
           f"  auvsim {shlex.join(words)}", file=sys.stderr)  # fmt: skip
+    if getattr(exc, "failures", None):  # a BatchError: its runs are deterministic
+        print("auvsim: the runs that failed run the same again on --resume (the same inputs, "
+              "the same physics): change what they say first", file=sys.stderr)
 
 
 if __name__ == "__main__":

@@ -310,3 +310,24 @@ def test_simulate_says_when_the_duration_is_not_whole_control_periods(tmp_path, 
     rc, _, err = run(["simulate", "--duration-s", "1.8", "--control-period-s", "0.9",
                       "--out", str(tmp_path / "whole")], capsys)  # fmt: skip
     assert rc == 0 and "whole number" not in err
+
+
+def test_a_failed_batch_says_its_failed_runs_fail_again_on_resume(tmp_path, capsys):
+    """An attacker's find: a compare whose seed surfaced suggested --resume, which ran the same
+    failing run again; the hint now says so (a Ctrl-C's message has no such line)."""
+    import argparse
+
+    from auvsim.cli import _say_what_was_kept
+    from auvsim.workers import BatchError
+
+    args = argparse.Namespace(resume=False)
+    failed = BatchError("compare", [({"seed": 1}, "simulation stopped at t = 9 s")], 4)
+    failed.resumable_staging = tmp_path / ".cmp.auvsim-staging-x"
+    _say_what_was_kept(failed, args, ["compare", "x.toml"])
+    err = capsys.readouterr().err
+    assert "auvsim compare x.toml --resume" in err and "run the same again on --resume" in err
+    stopped = KeyboardInterrupt()
+    stopped.resumable_staging = failed.resumable_staging
+    _say_what_was_kept(stopped, args, ["compare", "x.toml"])
+    err = capsys.readouterr().err
+    assert "--resume" in err and "run the same again" not in err
