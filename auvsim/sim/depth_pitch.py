@@ -273,14 +273,16 @@ def _stable_at(vehicle: Vehicle, speed_mps: float, h_s: float, gains: DepthPitch
 
 
 def scheduled_gains(
-    vehicle: Vehicle, speed_mps: float, h_s: float, targets: DepthPitchDesign
+    vehicle: Vehicle, speed_mps: float, h_s: float, targets: DepthPitchDesign,
+    held: bool = True,
 ) -> DepthPitchGains:
     """The autopilot's gains at a speed: designed at the nominal speed, scheduled by U0/U;
     refused, naming control_period_s, speed_mps and the periods stable at this speed, where
-    the scheduled loop is unstable."""
+    the scheduled loop is unstable. held=False: the speed is only where a run with a given
+    thrust starts (a coast-down, a body at rest), not one the loop keeps: not checked."""
     require_range("speed_mps", speed_mps, 0.0, None, low_open=True, unit="m/s")
     gains = design(vehicle, h_s, targets)
-    if not _stable_at(vehicle, speed_mps, h_s, gains):
+    if held and not _stable_at(vehicle, speed_mps, h_s, gains):
         why = f"the gains scheduled to {speed_mps:g} m/s leave an unstable pole"
         if stable_period_limit_s(vehicle, targets, h_s, speed_mps) == 0.0:  # the speed's fault
             raise InputError(_speed_message(vehicle, h_s, gains, speed_mps, why))

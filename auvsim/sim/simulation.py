@@ -511,7 +511,7 @@ class Simulation:
         and pitch gains designed for this speed and control period (auvsim.sim.depth_pitch)."""
         ap = self.autopilots
         gains = ap.depth_pitch_gains or scheduled_gains(
-            self.vehicle, speed_mps, control_period_s, ap.depth_pitch
+            self.vehicle, speed_mps, control_period_s, ap.depth_pitch, held=thrust_n is None
         )
         ff = -self.vehicle.coefficients.get("X_u|u|") * speed_mps * speed_mps
         return Holds(control_period_s, speed_mps, depth_m, thrust_n, ff, gains)
