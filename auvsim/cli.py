@@ -191,11 +191,6 @@ def cmd_simulate(a: argparse.Namespace) -> int:
         current = WaterSpec.of(current) + load_water(a.water)
     check_video_arguments(a, a.duration_s)
     sim = Simulation(vehicle, current, dt_s=a.dt_s, integrator=a.integrator)
-    h = a.control_period_s  # a bad value is refused by the run, with its range
-    kept = math.floor(a.duration_s / h + 1e-9) * h if h > 0 and math.isfinite(a.duration_s) else 0
-    if 0 < kept < a.duration_s * (1 - 1e-9):  # as Simulation.run counts its samples
-        print(f"auvsim: note: --duration-s {a.duration_s:g} is not a whole number of control "
-              f"periods ({a.control_period_s:g} s): the run records {kept:g} s", file=sys.stderr)
     with result_set(a.out, "simulate", a.force) as staging:
         with Progress(round(a.duration_s, 3), "simulate", "sim s") as bar:
             traj = sim.run(
@@ -207,6 +202,11 @@ def cmd_simulate(a: argparse.Namespace) -> int:
                 heading_rad=math.radians(a.heading_deg),
                 progress=bar.update,
             )
+        kept = traj["t_s"][-1]  # whole control periods (said after the run checked its inputs)
+        if kept < a.duration_s * (1 - 1e-9):
+            print(f"auvsim: note: --duration-s {a.duration_s:g} is not a whole number of "
+                  f"control periods ({a.control_period_s:g} s): the run recorded {kept:g} s",
+                  file=sys.stderr)  # fmt: skip
         names = [p.name for p in traj.write_files(staging, "trajectory")]
         if a.video:
             names.append(render_video(a, vehicle, traj, staging / "trajectory.mp4").name)

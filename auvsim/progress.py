@@ -79,12 +79,13 @@ class Progress:
         now = self._clock()
         self._last, self._shown = now, (self.done, self.detail)
         share = 100.0 * self.done / self.total if self.total else 100.0
-        print(
+        # one write, newline included: print writes the text and its end separately, and a
+        # Ctrl-C between the two left "auvsim: interrupted" on the progress line (seen in CI)
+        self.stream.write(
             f"{self.label}: {self.done:g}/{self.total:g} {self.unit} ({share:.0f} %), "
-            f"{now - self._start:.0f} s" + (f"; {self.detail}" if self.detail else ""),
-            file=self.stream,
-            flush=True,
+            f"{now - self._start:.0f} s" + (f"; {self.detail}" if self.detail else "") + "\n"
         )
+        self.stream.flush()
 
     def __enter__(self) -> "Progress":
         return self

@@ -304,7 +304,7 @@ def test_simulate_says_when_the_duration_is_not_whole_control_periods(tmp_path, 
     rc, stdout, err = run(["simulate", "--duration-s", "2", "--control-period-s", "0.9",
                            "--out", str(out)], capsys)  # fmt: skip
     assert rc == 0, err
-    assert "not a whole number of control periods (0.9 s): the run records 1.8 s" in err
+    assert "not a whole number of control periods (0.9 s): the run recorded 1.8 s" in err
     summary = json.loads(next(line for line in stdout.splitlines() if line.startswith("{")))
     assert summary["duration_s"] == pytest.approx(1.8)
     rc, _, err = run(["simulate", "--duration-s", "1.8", "--control-period-s", "0.9",
