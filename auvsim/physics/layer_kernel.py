@@ -24,9 +24,10 @@ from numba.extending import intrinsic
 # arrays their caller owns, so numba's reference counting (NRT) is off for them
 # (`_nrt=False`, numba's `nrt` compiler flag; the lock file pins numba), and for the other
 # kernels that allocate nothing and make no numba.carray (sim.state_kernel, sim.stepping,
-# envs.observation). With it, each array argument and slice costs an NRT_incref/decref call
-# on entry and exit (218 of the callback's 282 call sites), about a quarter of the
-# still-water layer's time (docs/physics.md, "Reference counting"). No arithmetic changes.
+# sim.simulation's surface look, water.field's elevation, envs.observation). With it, each
+# array argument and slice costs an NRT_incref/decref call on entry and exit (218 of the
+# callback's 282 call sites), about a quarter of the still-water layer's time
+# (docs/physics.md, "Reference counting"). No arithmetic changes.
 KERNEL_OPTIONS = {"cache": True, "fastmath": False, "_nrt": False}
 MAX_FACTORS = 4
 # apply_layer's work space: 6 floats, the wrench f (6), the 6x6 block (36), a water sample

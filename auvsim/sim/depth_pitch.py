@@ -138,9 +138,10 @@ def pendulum_frequency(vehicle: Vehicle) -> float:
     return math.sqrt(stiffness)
 
 
-# design() per vehicle object, by (h_s, targets), with the coefficients it was made from: every
-# run designs its holds, and the design (about 30 ms) would otherwise be a few percent of a
-# 400 s run. Weak keys: a vehicle that goes also takes its designs.
+# design() (and _stable_at) per vehicle object, by (h_s, targets) (and speed, gains), with the
+# coefficients it was made from: every run designs its holds, and the design (about 30 ms)
+# would otherwise be a few percent of a 400 s run. Weak keys: a vehicle that goes also takes
+# its designs.
 _DESIGNS: "weakref.WeakKeyDictionary[Vehicle, dict]" = weakref.WeakKeyDictionary()
 
 
@@ -267,9 +268,16 @@ def _period_message(vehicle: Vehicle, h_s: float, targets: DepthPitchDesign, why
 def _stable_at(vehicle: Vehicle, speed_mps: float, h_s: float, gains: DepthPitchGains) -> bool:
     """The nominal design's gains, scheduled to speed_mps, leave every sampled pole stable
     there (the schedule keeps the loop's proportions, not its poles: at a long period and
-    speed they can leave the unit circle, as the Sailfish's do at 3 s and 2.5 m/s)."""
+    speed they can leave the unit circle, as the Sailfish's do at 3 s and 2.5 m/s).
+    Remembered beside the designs (a run asks it in check_start and again in its holds)."""
+    key = ("stable", float(speed_mps), float(h_s), gains)
+    known = _DESIGNS.setdefault(vehicle, {}).get(key)
+    if known is not None and known[0] is vehicle.coefficients:
+        return known[1]
     scheduled = gains.scheduled(vehicle.spec.nominal_speed_mps, speed_mps)
-    return bool(np.max(closed_loop_poles(vehicle, speed_mps, h_s, scheduled).real) < 0.0)
+    stable = bool(np.max(closed_loop_poles(vehicle, speed_mps, h_s, scheduled).real) < 0.0)
+    _DESIGNS[vehicle][key] = (vehicle.coefficients, stable)
+    return stable
 
 
 def scheduled_gains(

@@ -21,6 +21,7 @@ from auvsim.physics.currents import CurrentSpec
 from auvsim.physics.frames import (
     mujoco_quat_from_euler,
 )
+from auvsim.physics.layer_kernel import KERNEL_OPTIONS
 from auvsim.physics.plugin import HydrodynamicLayer
 from auvsim.physics.water.field import (
     WaterField,
@@ -105,7 +106,7 @@ _NATIVE: list = []  # the compiled passive callback once looked up (None: not av
 RudderCommand = float | Callable[[Sample], float] | tuple[Sequence[float], Sequence[float]]
 
 
-@numba.njit(cache=True, fastmath=False)
+@numba.njit(**KERNEL_OPTIONS)
 def highest_above_surface(x: np.ndarray, radius: float, north: float, east: float, depth: float,
                           pitch: float, heading: float, t: float, wave_k: np.ndarray,
                           omega: np.ndarray, phase: np.ndarray,

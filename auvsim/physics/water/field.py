@@ -255,7 +255,7 @@ class WaterField:
         return self._wave_k, self._wave_omega, self._wave_phase, self._wave_a
 
 
-@numba.njit(cache=True, fastmath=False)
+@numba.njit(**lk.KERNEL_OPTIONS)
 def elevation_at(wave_k: np.ndarray, omega: np.ndarray, phase: np.ndarray,
                  amplitude: np.ndarray, north: float, east: float, t: float) -> float:  # fmt: skip
     """The waves' free-surface elevation (m, up) at one horizontal point: sum over the
