@@ -238,13 +238,15 @@ def test_a_steady_eddy_keeps_the_strips_of_its_centripetal_acceleration(sailfish
 def test_the_stations_reuse_what_depends_on_time_only():
     """The hull's stations share the CB's time: a uniform current's schedule, a tide factor
     and a grid's time cell are computed at the CB and read at the stations. Each station's
-    sample is its own full evaluation's to the bit (the reference: water_point with a fresh
-    cache), and reading a cache filled at another time changes it (it is read)."""
+    material acceleration (`station_acceleration`) is its own full evaluation's to the bit
+    (the reference: water_point with a fresh cache, then material_acceleration), and reading
+    a cache filled at another time changes it (it is read)."""
     water = WaterField(WaterSpec((
         CurrentSpec(0.2, 10.0).windowed(2.0, 10.0),
         wk.LinearShear(0.5, 45.0, 0.02, tide=wk.Tide(900.0)),
         wk.LambOseenEddy(300.0, 8.0, 15.0, -4.0, 0.2, -0.1),
         load_grid(PATH),
+        wk.PowerLawProfile(0.4, 20.0, 80.0, tide=wk.Tide(700.0)),
     )))  # fmt: skip
     kinds, p = water.kinds, water.params
     rows = len(kinds)
@@ -252,15 +254,17 @@ def test_the_stations_reuse_what_depends_on_time_only():
     k = np.empty(lk.KIND_SAMPLE)
     cache = np.empty((rows, lk.KIND_CACHE))
     cb = np.empty(lk.WATER_SAMPLE)
-    lk.water_point(kinds, p, t, 12.0, -7.0, 9.0, False, cb, k, cache, False)
+    lk.water_point(kinds, p, t, 12.0, -7.0, 9.0, False, cb, k, cache)
     stale = np.empty((rows, lk.KIND_CACHE))
-    lk.water_point(kinds, p, t + 1.0, 12.0, -7.0, 9.0, False, cb, k, stale, False)
+    lk.water_point(kinds, p, t + 1.0, 12.0, -7.0, 9.0, False, cb, k, stale)
+    extra = np.array([0.03, -0.2, 0.01])  # a Gauss-Markov current's velocity, say
     for x in np.linspace(-1.8, 1.8, 7):
         point = (12.0 + 0.8 * x, -7.0 + 0.55 * x, 9.0 + 0.2 * x)
-        reused, full, wrong = (np.empty(lk.WATER_SAMPLE) for _ in range(3))
-        lk.water_point(kinds, p, t, *point, False, reused, k, cache, True)
-        lk.water_point(kinds, p, t, *point, False, full, k, np.empty((rows, lk.KIND_CACHE)),
-                       False)  # fmt: skip
-        lk.water_point(kinds, p, t, *point, False, wrong, k, stale, True)
-        assert np.array_equal(reused, full), reused - full
-        assert np.max(np.abs(wrong - full)) > 1e-6
+        full = np.empty(lk.WATER_SAMPLE)
+        lk.water_point(kinds, p, t, *point, False, full, k, np.empty((rows, lk.KIND_CACHE)))
+        expected = [lk.material_acceleration(full, extra, i) for i in range(3)]
+        reused = lk.station_acceleration(kinds, p, t, *point, k, cache, extra)
+        wrong = lk.station_acceleration(kinds, p, t, *point, k, stale, extra)
+        assert np.array_equal(reused, expected), np.subtract(reused, expected)
+        assert np.array_equal(np.signbit(reused), np.signbit(expected))
+        assert np.max(np.abs(np.subtract(wrong, expected))) > 1e-6

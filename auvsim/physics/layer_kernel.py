@@ -29,6 +29,12 @@ from numba.extending import intrinsic
 # callback's 282 call sites), about a quarter of the still-water layer's time
 # (docs/physics.md, "Reference counting"). No arithmetic changes.
 KERNEL_OPTIONS = {"cache": True, "fastmath": False, "_nrt": False}
+# The few kernels the strip stations call once a station, and the layer itself, are inlined
+# where they are called (numba's IR inlining): as calls, the arrays' fields passed on the
+# stack cost more than the arithmetic (the layer's 29 arrays, 200+ words a call; a station's
+# kind sample). Inlining every kernel took the callback's first compile from 30 s to 200 s;
+# these four add 5 s (docs/physics.md, "Session 8")
+INLINED = {**KERNEL_OPTIONS, "inline": "always"}
 MAX_FACTORS = 4
 # apply_layer's work space: 6 floats, the wrench f (6), the 6x6 block (36), a water sample
 # (18), a kind's sample (15), the strip wrench (6), the waves' station sums (12), the time and
@@ -288,7 +294,7 @@ def _shear(p, o, x, y, k):
     k[3 + 3], k[3 + 4] = -rate * sa * sa, rate * sa * ca
 
 
-@numba.njit(**KERNEL_OPTIONS)
+@numba.njit(**INLINED)
 def _eddy(p, o, t, x, y, k):
     """params Gamma, r_c, north0, east0, drift north, drift east (Lamb-Oseen):
     v = f(r^2) (-dy, dx), f = Gamma/(2 pi r_c^2) g(x), g(x) = (1 - exp(-x))/x, x = r^2/r_c^2."""
@@ -435,14 +441,46 @@ def _waves(p, o, t, x, y, z, out):
         out[14] += aww * g * c
 
 
+@numba.njit(**INLINED)
+def _kind_sample(kind, p, o, t, x, y, z, k, c, reuse):
+    """One non-wave kind's sample at (x, y, z), t (KIND_SAMPLE floats, before its tide
+    factor) into k; c its row of water_point's cache (written unless reuse, read if reuse).
+    Returns the array that holds the sample: a uniform current's is the cache row itself
+    when reused (no copy)."""
+    if kind == UNIFORM and reuse:
+        return c
+    for i in range(KIND_SAMPLE):
+        k[i] = 0.0
+    if kind == UNIFORM:
+        _uniform(p, o, t, k)
+        for i in range(KIND_SAMPLE):
+            c[i] = k[i]
+    elif kind == POWER_LAW:
+        _power_law(p, o, z, k)
+    elif kind == LOG_PROFILE:
+        _log_profile(p, o, z, k)
+    elif kind == TABLE:
+        _table(p, o, z, k)
+    elif kind == SHEAR:
+        _shear(p, o, x, y, k)
+    elif kind == EDDY:
+        _eddy(p, o, t, x, y, k)
+    elif kind == GRID:
+        if not reuse:
+            it, st, ht = _cell(p, o + 4, int(p[o]), t)
+            c[17], c[18], c[19] = it, st, ht
+        _grid(p, o, int(c[17]), c[18], c[19], x, y, z, k)
+    return k
+
+
 @numba.njit(**KERNEL_OPTIONS)
-def water_point(kinds, p, t, x, y, z, with_waves, out, k, cache, reuse):
+def water_point(kinds, p, t, x, y, z, with_waves, out, k, cache):
     """Fill out (WATER_SAMPLE) at NED point (x, y, z) and time t; k: KIND_SAMPLE floats of
     work space. Waves are skipped unless with_waves (the hull's stations take them along the
-    hull in one sweep, `waves_on_hull`). cache (kinds, KIND_CACHE): what depends on t only,
-    per kind row: a uniform current's sample (0:15), the tide factor and its rate (15, 16),
-    a grid's time cell (17:20); written unless reuse, read if reuse (the stations of one
-    evaluation share t: the same numbers, not computed again)."""
+    hull in one sweep, `waves_on_hull`). cache (kinds, KIND_CACHE), written here: what
+    depends on t only, per kind row: a uniform current's sample (0:15), the tide factor and
+    its rate (15, 16), a grid's time cell (17:20), which the stations of this evaluation
+    read (`station_acceleration`: they share t, so the same numbers, not computed again)."""
     for i in range(WATER_SAMPLE):
         out[i] = 0.0
     for row in range(kinds.shape[0]):
@@ -451,45 +489,56 @@ def water_point(kinds, p, t, x, y, z, with_waves, out, k, cache, reuse):
             if with_waves:
                 _waves(p, o, t, x, y, z, out)
             continue
-        for i in range(KIND_SAMPLE):
-            k[i] = 0.0
         c = cache[row]
-        if kind == UNIFORM:
-            if reuse:
-                for i in range(KIND_SAMPLE):
-                    k[i] = c[i]
-            else:
-                _uniform(p, o, t, k)
-                for i in range(KIND_SAMPLE):
-                    c[i] = k[i]
-        elif kind == POWER_LAW:
-            _power_law(p, o, z, k)
-        elif kind == LOG_PROFILE:
-            _log_profile(p, o, z, k)
-        elif kind == TABLE:
-            _table(p, o, z, k)
-        elif kind == SHEAR:
-            _shear(p, o, x, y, k)
-        elif kind == EDDY:
-            _eddy(p, o, t, x, y, k)
-        elif kind == GRID:
-            if not reuse:
-                it, st, ht = _cell(p, o + 4, int(p[o]), t)
-                c[17], c[18], c[19] = it, st, ht
-            _grid(p, o, int(c[17]), c[18], c[19], x, y, z, k)
-        if not reuse:
-            f, df = 1.0, 0.0
-            if tide >= 0:  # params mean, amplitude, omega, phase
-                arg = p[tide + 2] * t + p[tide + 3]
-                f = p[tide] + p[tide + 1] * math.cos(arg)
-                df = -p[tide + 1] * p[tide + 2] * math.sin(arg)
-            c[15], c[16] = f, df
-        f, df = c[15], c[16]
+        s = _kind_sample(kind, p, o, t, x, y, z, k, c, False)
+        f, df = 1.0, 0.0
+        if tide >= 0:  # params mean, amplitude, omega, phase
+            arg = p[tide + 2] * t + p[tide + 3]
+            f = p[tide] + p[tide + 1] * math.cos(arg)
+            df = -p[tide + 1] * p[tide + 2] * math.sin(arg)
+        c[15], c[16] = f, df
         for i in range(12):
-            out[i] += f * k[i]
+            out[i] += f * s[i]
         for i in range(3):
-            out[12 + i] += f * k[12 + i] + df * k[i]
-            out[15 + i] += f * k[i]
+            out[12 + i] += f * s[12 + i] + df * s[i]
+            out[15 + i] += f * s[i]
+
+
+@numba.njit(**INLINED)
+def station_acceleration(kinds, p, t, x, y, z, k, cache, extra_v):
+    """The material acceleration Dv/Dt (NED) of everything but the waves at a station
+    (x, y, z) of the evaluation whose CB filled cache (`water_point` at time t): the
+    arithmetic of water_point then `material_acceleration`, in the same order (the same
+    bits), kept in registers rather than an 18-float sample, and a uniform current's
+    sample read from the cache, not computed or copied (docs/physics.md, "Fast paths")."""
+    v0 = v1 = v2 = 0.0
+    g0 = g1 = g2 = g3 = g4 = g5 = g6 = g7 = g8 = 0.0
+    d0 = d1 = d2 = 0.0
+    for row in range(kinds.shape[0]):
+        kind, o = kinds[row, 0], kinds[row, 1]
+        if kind == WAVES:
+            continue
+        c = cache[row]
+        s = _kind_sample(kind, p, o, t, x, y, z, k, c, True)
+        f, df = c[15], c[16]
+        v0 += f * s[0]
+        v1 += f * s[1]
+        v2 += f * s[2]
+        g0 += f * s[3]
+        g1 += f * s[4]
+        g2 += f * s[5]
+        g3 += f * s[6]
+        g4 += f * s[7]
+        g5 += f * s[8]
+        g6 += f * s[9]
+        g7 += f * s[10]
+        g8 += f * s[11]
+        d0 += f * s[12] + df * s[0]
+        d1 += f * s[13] + df * s[1]
+        d2 += f * s[14] + df * s[2]
+    u0, u1, u2 = v0 + extra_v[0], v1 + extra_v[1], v2 + extra_v[2]
+    return (d0 + g0 * u0 + g1 * u1 + g2 * u2, d1 + g3 * u0 + g4 * u1 + g5 * u2,
+            d2 + g6 * u0 + g7 * u1 + g8 * u2)  # fmt: skip
 
 
 @numba.njit(**KERNEL_OPTIONS)
@@ -503,12 +552,12 @@ def material_acceleration(sample, extra_v, i):
 
 
 @numba.njit(**KERNEL_OPTIONS)
-def _body_difference(sample, extra_v, fa0, fa1, fa2, r):
-    """The body FRD components of the material acceleration at a sample (NED) less the CB's
+def _body_difference(a0, a1, a2, fa0, fa1, fa2, r):
+    """The body FRD components of a material acceleration (a0, a1, a2; NED) less the CB's
     (fa0, fa1, fa2); r the body-to-world rotation (MuJoCo NWU/FLU)."""
-    d0 = material_acceleration(sample, extra_v, 0) - fa0
-    d1 = -(material_acceleration(sample, extra_v, 1) - fa1)
-    d2 = -(material_acceleration(sample, extra_v, 2) - fa2)
+    d0 = a0 - fa0
+    d1 = -(a1 - fa1)
+    d2 = -(a2 - fa2)
     return (r[0] * d0 + r[3] * d1 + r[6] * d2, -(r[1] * d0 + r[4] * d1 + r[7] * d2),
             -(r[2] * d0 + r[5] * d1 + r[8] * d2))  # fmt: skip
 
@@ -745,7 +794,7 @@ def water_sample(kinds, p, t, position, extra_v, extra_a, out):
     out[0:18] as water_point with the uniform extra added, out[18:21] Dv/Dt."""
     k = np.empty(KIND_SAMPLE)
     cache = np.empty((kinds.shape[0], KIND_CACHE))
-    water_point(kinds, p, t, position[0], position[1], position[2], True, out, k, cache, False)
+    water_point(kinds, p, t, position[0], position[1], position[2], True, out, k, cache)
     for i in range(3):
         out[18 + i] = material_acceleration(out, extra_v, i) + extra_a[i]
         out[i] += extra_v[i]
@@ -801,7 +850,7 @@ def wrench_kernel(
         out[axis[i]] += term
 
 
-@numba.njit(**KERNEL_OPTIONS)
+@numba.njit(**INLINED)
 def apply_layer(
     t,
     xmat,
@@ -862,7 +911,7 @@ def apply_layer(
     sample, work = scratch[48:66], scratch[66:81]
     waves, varies = plan[HAS_WAVES] != 0, plan[FIELD_VARIES] != 0
     if plan[STEADY] == 0 or scratch[STEADY_KEPT] == 0.0:
-        water_point(kinds, params, t, px, py, pz, False, sample, work, kind_cache, False)
+        water_point(kinds, params, t, px, py, pz, False, sample, work, kind_cache)
         scratch[STEADY_KEPT] = plan[STEADY]  # nothing else writes a steady water's sample
     # the material acceleration of everything but the waves, at the CB
     fa0 = material_acceleration(sample, vc_ned, 0)
@@ -948,9 +997,9 @@ def apply_layer(
     ns = stations.shape[0]
     if ns > 0 and varies and plan[AFFINE] != 0:
         # v and dv/dt affine in space, G constant: a(x) - a(CB) = x (a(CB + e) - a(CB))
-        water_point(kinds, params, t, px + ex, py + ey, pz + ez, False, sample, work,
-                    kind_cache, True)  # fmt: skip
-        b0, b1, b2 = _body_difference(sample, vc_ned, fa0, fa1, fa2, r)
+        a0, a1, a2 = station_acceleration(kinds, params, t, px + ex, py + ey, pz + ez, work,
+                                          kind_cache, vc_ned)  # fmt: skip
+        b0, b1, b2 = _body_difference(a0, a1, a2, fa0, fa1, fa2, r)
         wax = wtx = wtxx = 0.0
         for j in range(ns):
             x, wa, wt = stations[j, 0], stations[j, 1], stations[j, 2]
@@ -969,9 +1018,9 @@ def apply_layer(
         for j in range(int(scratch[RULE])):
             row = RULE_ROWS + 4 * j
             x = scratch[row]
-            water_point(kinds, params, t, px + x * ex, py + x * ey, pz + x * ez, False,
-                        sample, work, kind_cache, True)  # fmt: skip
-            b0, b1, b2 = _body_difference(sample, vc_ned, fa0, fa1, fa2, r)
+            a0, a1, a2 = station_acceleration(kinds, params, t, px + x * ex, py + x * ey,
+                                              pz + x * ez, work, kind_cache, vc_ned)  # fmt: skip
+            b0, b1, b2 = _body_difference(a0, a1, a2, fa0, fa1, fa2, r)
             wa, wt, wx = scratch[row + 1], scratch[row + 2], scratch[row + 3]
             strip[0] += wa * b0
             strip[1] += wt * b1
@@ -981,10 +1030,9 @@ def apply_layer(
     elif ns > 0 and varies:
         for j in range(ns):
             x = stations[j, 0]
-            water_point(kinds, params, t, px + x * ex, py + x * ey, pz + x * ez, False,
-                        sample, work, kind_cache, True)  # fmt: skip
-            for i in range(3):
-                strip_acc[j, i] = material_acceleration(sample, vc_ned, i)
+            a0, a1, a2 = station_acceleration(kinds, params, t, px + x * ex, py + x * ey,
+                                              pz + x * ez, work, kind_cache, vc_ned)  # fmt: skip
+            strip_acc[j, 0], strip_acc[j, 1], strip_acc[j, 2] = a0, a1, a2
         for j in range(ns):
             d0 = strip_acc[j, 0] - fa0
             d1 = -(strip_acc[j, 1] - fa1)
