@@ -1,6 +1,8 @@
 """The reduced strip rule for water smooth on the hull's scale (`layer_kernel.smooth_rule`):
-six nodes whose weights reproduce the 24 stations' sums for every polynomial of degree below
-six, against the full station-by-station quadrature (the rule switched off)."""
+four nodes (six with a grid) whose weights reproduce the 24 stations' sums for every
+polynomial of degree below their count, against the full station-by-station quadrature (the
+rule switched off), and the full quadrature's own error (against 2400 stations) that bounds
+what the rule needs."""
 
 import math
 
@@ -16,11 +18,14 @@ from auvsim.physics.water import waves as ww
 from auvsim.physics.water.example_grid import PATH
 from auvsim.physics.water.field import WaterField, WaterSpec
 from auvsim.physics.water.gridded import load_grid
+from auvsim.vehicles.estimation import hull_stations
+from auvsim.vehicles.geometry import load_geometry
 from auvsim.vehicles.vehicle import load_vehicle
 
 # a hull's strip wrench differs from the full quadrature's by at most this fraction of the
-# strips' own size (measured: at most 2.5e-10 for the 50 m core, docs/physics.md)
-TOLERANCE = 1e-6
+# strips' own size (measured: at most 2.3e-6 for the 50 m core and 8.8e-6 for 20 m, the
+# smallest the rule takes; docs/physics.md), far below the 24 stations' own error (below)
+TOLERANCE = 1e-5
 
 
 @pytest.fixture(scope="module")
@@ -33,11 +38,11 @@ def test_the_rule_reproduces_the_station_sums_of_polynomials(sailfish):
     field = WaterField(WaterSpec((wk.LambOseenEddy(250.0, 50.0, 0.0, 0.0),)))
     rule, z_lo, z_hi, reach = lk.smooth_rule(field.kinds, field.params, stations)
     assert (z_lo, z_hi) == (-math.inf, math.inf)  # an eddy: at any depth
-    assert rule.shape == (lk.RULE_NODES, 4)
+    assert rule.shape == (lk.SMOOTH_NODES, 4)
     x = stations[:, 0]
     h = x[1] - x[0]
     assert reach == max(abs(x[0] - h / 2), abs(x[-1] + h / 2))  # the strips' farthest end
-    for degree in range(lk.RULE_NODES):
+    for degree in range(lk.SMOOTH_NODES):
         f, fr = (x / reach) ** degree, (rule[:, 0] / reach) ** degree
         for column, w in enumerate((stations[:, 1], stations[:, 2], x * stations[:, 2])):
             assert rule[:, 1 + column] @ fr == pytest.approx(w @ f, rel=1e-12, abs=1e-12)
@@ -54,11 +59,12 @@ def test_the_rule_is_taken_only_for_a_smooth_water(sailfish):
 
     big = wk.LambOseenEddy(250.0, lk.SMOOTH_RADII * reach * 1.01, 0.0, 0.0)
     small = wk.LambOseenEddy(250.0, lk.SMOOTH_RADII * reach * 0.99, 0.0, 0.0)
-    assert len(rule(big)) == lk.RULE_NODES
-    assert len(rule(big, CurrentSpec(0.5, 45.0), ww.RegularWave(1.0, 5.0))) == lk.RULE_NODES
+    assert len(rule(big)) == lk.SMOOTH_NODES
+    assert len(rule(big, CurrentSpec(0.5, 45.0), ww.RegularWave(1.0, 5.0))) == lk.SMOOTH_NODES
+    assert len(rule(big, load_grid(PATH))) == lk.RULE_NODES  # a grid's degree 5 needs six
     assert len(rule(small)) == 0
     assert len(rule(big, wk.TabulatedProfile(((0.0, 0.5, 0.0), (50.0, 0.2, 0.0))))) == 0
-    assert len(rule(wk.PowerLawProfile(0.5, 45.0, 100.0))) == lk.RULE_NODES
+    assert len(rule(wk.PowerLawProfile(0.5, 45.0, 100.0))) == lk.SMOOTH_NODES
     field = WaterField(WaterSpec((wk.PowerLawProfile(0.5, 45.0, 100.0),
                                   wk.LogProfile(0.3, 0.0, 60.0))))  # fmt: skip
     # a profile: only below the surface (where its depth is clipped) and away from its seabed
@@ -67,7 +73,7 @@ def test_the_rule_is_taken_only_for_a_smooth_water(sailfish):
     assert len(rule(wk.LinearShear(0.5, 45.0, 0.01))) == 0  # affine: one point already
 
 
-def layer_at(vehicle, water, north, east, angles_deg, t=2.0, depth=4.0):
+def layer_at(vehicle, water, north, east, angles_deg, t=2.0, depth=4.0, stations=None):
     model = vehicle.compile()
     data = mujoco.MjData(model)
     data.qpos[0:3] = [north, -east, -depth]
@@ -78,7 +84,8 @@ def layer_at(vehicle, water, north, east, angles_deg, t=2.0, depth=4.0):
     data.time = t
     mujoco.mj_forward(model, data)
     layer = HydrodynamicLayer(model, data, vehicle.coefficients, vehicle.spec.buoyancy_n,
-                              WaterField(water), stations=vehicle.stations())  # fmt: skip
+                              WaterField(water), stations=vehicle.stations() if stations is None
+                              else stations)  # fmt: skip
     layer._bind()
     return layer
 
@@ -128,7 +135,7 @@ def test_the_rule_gives_the_full_quadratures_strip_wrench(sailfish, distance, wa
     for bearing in (0.0, 1.0, 2.5):
         north, east = distance * math.cos(bearing), distance * math.sin(bearing)
         layer = layer_at(sailfish, WaterSpec(parts), north + 0.3, east, [4.0, -9.0, 70.0])
-        assert layer._scratch[lk.RULE] == lk.RULE_NODES
+        assert layer._scratch[lk.RULE] == lk.SMOOTH_NODES
         fast, full = strip_wrench(layer, True), strip_wrench(layer, False)
         no_eddy = strip_wrench(layer_at(sailfish, WaterSpec(parts[1:]), north + 0.3, east,
                                         [4.0, -9.0, 70.0]), False)  # fmt: skip
@@ -151,6 +158,7 @@ def test_a_grid_takes_the_rule_only_within_one_cell(sailfish, north, east, depth
     Across a face the full quadrature itself is taken."""
     water = WaterSpec((load_grid(PATH), CurrentSpec(0.2, 30.0)))
     layer = layer_at(sailfish, water, north, east, [4.0, -15.0, 70.0], t=45.0, depth=depth)
+    assert layer._scratch[lk.RULE] == lk.RULE_NODES
     fast, full = strip_wrench(layer, True), strip_wrench(layer, False)
     scale = np.abs(full).max()
     assert scale > 0.0
@@ -159,3 +167,26 @@ def test_a_grid_takes_the_rule_only_within_one_cell(sailfish, north, east, depth
         assert not np.array_equal(fast, full)  # the rule was taken
     else:
         assert np.array_equal(fast, full)
+
+
+def test_the_stations_own_error_is_far_above_the_rules(sailfish):
+    """What the rule's tolerance is measured against: the 24 stations' midpoint sum is
+    itself a quadrature of the slender-body integral (the hull's taper and its fin section
+    vary on the strips' own scale), off the converged integral (2400 stations) by more than
+    a thousandth of the eddy's strips, a hundred times the rule's TOLERANCE."""
+    hull, fins = load_geometry(sailfish.folder / "geometry.toml")
+    fine = hull_stations(hull, fins, sailfish.coefficients.rho, count=2400)
+    eddy = wk.LambOseenEddy(250.0, 50.0, 0.0, 0.0)
+    parts = (eddy, CurrentSpec(0.5, 45.0))
+    worst = 0.0
+
+    def strips(stations, water_parts, north, east):
+        layer = layer_at(sailfish, WaterSpec(water_parts), north, east, [4.0, -9.0, 70.0],
+                         stations=stations)  # fmt: skip
+        return strip_wrench(layer, False)
+
+    for place in ((0.3, 0.0), (10.0, 17.0), (30.0, 47.0)):
+        coarse = strips(None, parts, *place) - strips(None, parts[1:], *place)
+        converged = strips(fine, parts, *place) - strips(fine, parts[1:], *place)
+        worst = max(worst, np.abs(coarse - converged).max() / np.abs(converged).max())
+    assert worst > 100 * TOLERANCE

@@ -49,10 +49,16 @@ WAVE_VALUES = 24
 WAVE_STATE = 13 + 3 * WAVE_VALUES
 # A reduced rule for the strips of a water smooth on the hull's scale (`smooth_rule`): its
 # node count at RULE (0: every station), the depths (NED z) between which the hull's span must
-# lie for it, the reach (the farthest strip end from the CB), then RULE_NODES rows (x, then the
-# weights rho A dx, (rho A + m_a) dx, x (rho A + m_a) dx)
+# lie for it, the reach (the farthest strip end from the CB), then its rows (x, then the
+# weights rho A dx, (rho A + m_a) dx, x (rho A + m_a) dx). RULE_NODES for a grid (within a cell
+# its a(x) along the hull is a polynomial of degree 5, which six nodes integrate exactly);
+# SMOOTH_NODES for the analytic kinds (an eddy, a profile): their remainder, of order
+# (reach / scale)^4, is below 1e-5 of the kind's own strips (measured 2.3e-6 for a 50 m eddy
+# core, 8.8e-6 for 20 m, the smallest taken), while the 24 stations themselves are 1-2 % off
+# the converged strip integral of the same strips (2400 stations; docs/physics.md)
 RULE = WAVE_TIME + WAVE_STATE + 6 + 18
 RULE_NODES = 6
+SMOOTH_NODES = 4
 RULE_ROWS = RULE + 4
 # 1 once a STEADY water's sample is kept in scratch (the layer's bind sets 0)
 STEADY_KEPT = RULE_ROWS + 4 * RULE_NODES
@@ -135,14 +141,14 @@ FULL_PLAN = np.array([1, 1, 1, 0, 0], dtype=np.int64)
 def smooth_rule(
     kinds: np.ndarray, params: np.ndarray, stations: np.ndarray
 ) -> tuple[np.ndarray, float, float, float]:
-    """(rule, z_lo, z_hi, reach): the reduced strip rule (RULE_NODES rows: x, then the three
-    weights) for a water smooth on the hull's scale (an empty array if it is not), to be
-    taken while the hull's span lies in depth (z_lo, z_hi] (and, for a grid, in one cell
-    of each axis: `_rule_applies`), and the reach (the farthest strip end from the CB).
-    Its nodes are Gauss-Legendre's on the hull's span and its weights give each station
-    sum, sum_j w_j f(x_j), exactly for every polynomial f of degree below RULE_NODES: for
-    such a water the strip integrand a(x) - a(CB) is that polynomial plus a remainder of
-    order (reach / scale)^RULE_NODES (docs/physics.md)."""
+    """(rule, z_lo, z_hi, reach): the reduced strip rule (n rows: x, then the three weights;
+    n = RULE_NODES with a grid, else SMOOTH_NODES) for a water smooth on the hull's scale
+    (an empty array if it is not), to be taken while the hull's span lies in depth
+    (z_lo, z_hi] (and, for a grid, in one cell of each axis: `_rule_applies`), and the reach
+    (the farthest strip end from the CB). Its nodes are Gauss-Legendre's on the hull's span
+    and its weights give each station sum, sum_j w_j f(x_j), exactly for every polynomial f
+    of degree below n: for such a water the strip integrand a(x) - a(CB) is that polynomial
+    plus a remainder of order (reach / scale)^n (docs/physics.md)."""
     none = np.zeros((0, 4)), 0.0, 0.0, 0.0
     n = len(stations)
     if n <= RULE_NODES:
@@ -151,7 +157,7 @@ def smooth_rule(
     h = x[1] - x[0]
     lo, hi = x[0] - h / 2, x[-1] + h / 2  # the strips' span: the nodes and stations lie in it
     reach = max(abs(lo), abs(hi))
-    varies, z_lo, z_hi = False, -math.inf, math.inf
+    varies, z_lo, z_hi, count = False, -math.inf, math.inf, SMOOTH_NODES
     for kind, offset, _ in kinds.tolist():
         if kind == EDDY:
             varies = True
@@ -162,18 +168,18 @@ def smooth_rule(
             varies, z_lo = True, 0.0
             z_hi = min(z_hi, params[offset + 3] - SMOOTH_RADII * reach)
         elif kind == GRID:
-            varies = True  # checked at each evaluation (`_rule_applies`)
+            varies, count = True, RULE_NODES  # the cell is checked at each evaluation
         elif kind not in (UNIFORM, SHEAR, WAVES):
             return none
     if not varies:  # nothing to reduce (affine or uniform)
         return none
-    g, _ = np.polynomial.legendre.leggauss(RULE_NODES)
+    g, _ = np.polynomial.legendre.leggauss(count)
     nodes = 0.5 * (lo + hi) + 0.5 * (hi - lo) * g
     # moments in the scaled variable x / reach (a well-conditioned Vandermonde system)
-    powers = np.arange(RULE_NODES)
+    powers = np.arange(count)
     v = (nodes[None, :] / reach) ** powers[:, None]
     station_powers = (x[None, :] / reach) ** powers[:, None]
-    rule = np.empty((RULE_NODES, 4))
+    rule = np.empty((count, 4))
     rule[:, 0] = nodes
     for column, w in enumerate((stations[:, 1], stations[:, 2], x * stations[:, 2])):
         rule[:, 1 + column] = np.linalg.solve(v, station_powers @ w)
