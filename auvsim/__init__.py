@@ -57,9 +57,10 @@ def _numba_cache_dir() -> str:
 # Read by numba when it is first imported, so it is set here, before any auvsim module loads it.
 os.environ.setdefault("NUMBA_CACHE_DIR", _numba_cache_dir())
 
-# A kernel every run compiles (the layer's evaluation, through either callback), by numba's
-# cache file name
-FIRST_COMPILED = "layer_kernel.apply_layer-*.nbi"
+# A kernel every run compiles: the compiled passive callback, which every layer's install
+# builds or loads once a process (the layer's evaluation is inlined into it, so apply_layer
+# has no cache file of its own unless the Python callback ran), by numba's cache file name
+FIRST_COMPILED = "layer_kernel.build_passive.locals.passive-*.nbi"
 
 
 def kernels_cached() -> bool:

@@ -41,7 +41,7 @@ def test_the_compiled_callback_is_found_in_the_cache_once_a_simulation_has_run(t
     # this one still compiles its own (a newcomer's second clone waited 118 s in silence)
     other = tmp_path / "physics_0123456789abcdef0123456789abcdef01234567"
     other.mkdir()
-    (other / "layer_kernel.apply_layer-797.py311.nbi").write_bytes(b"")
+    (other / "layer_kernel.build_passive.locals.passive-1196.py311.nbi").write_bytes(b"")
     assert not auvsim.kernels_cached()
     # NUMBA_CACHE_DIR empty: numba caches beside the sources (an attacker's find: the note came
     # every run); that folder is looked at, so the answer is whether it holds the kernel
