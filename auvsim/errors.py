@@ -14,12 +14,16 @@ class InputError(AuvsimError, ValueError):
 
 class SimulationDiverged(AuvsimError, RuntimeError):
     """The simulation state became non-finite or physically absurd, or (stopped) the hull
-    left the water the model holds for: through its bottom or its surface."""
+    left the water the model holds for: through its bottom or its surface. `stopped` tells
+    the two apart (a batch records a stop as a result, a divergence as a failure); `reason`
+    is why, without the state."""
 
     def __init__(self, time_s: float, reason: str, state: dict[str, float],
                  stopped: bool = False):  # fmt: skip
         self.time_s = time_s
+        self.reason = reason
         self.state = state
+        self.stopped = stopped
         shown = ", ".join(f"{k}={v + 0.0:.4g}" for k, v in state.items())  # + 0.0: no "-0"
         what = "stopped" if stopped else "diverged"
         super().__init__(f"simulation {what} at t = {time_s:.3f} s: {reason} (state: {shown})")

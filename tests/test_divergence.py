@@ -64,6 +64,7 @@ def test_run_raises_with_time_and_state(request, which):
     assert set(exc.state) == set(STATE_KEYS)
     # the stated reason is true of the reported state
     reason = found.group(2)
+    assert not exc.stopped and exc.reason == reason  # a divergence, not a stop: a batch fails
     speed = math.sqrt(sum(exc.state[k] ** 2 for k in ("u_mps", "v_mps", "w_mps")))
     rate = math.sqrt(sum(exc.state[k] ** 2 for k in ("p_rad_s", "q_rad_s", "r_rad_s")))
     if reason.startswith("speed"):

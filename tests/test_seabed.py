@@ -76,6 +76,8 @@ def test_a_run_that_reaches_the_water_depth_stops_with_its_state(sailfish, radiu
         sim.run(300.0, depth_m=20.0, pitch_command=lambda s: np.radians(-30.0))
     e = caught.value
     assert 0.0 < e.time_s < 300.0
+    # a stop (a batch records it), its reason the message's, without the state
+    assert e.stopped and e.reason in str(e) and "state:" not in e.reason
     pitch = np.radians(e.state["pitch_deg"])
     assert pitch < 0  # nose down: the nose is the lowest point
     lowest = e.state["z_m"] - nose * np.sin(pitch) + radius * np.cos(pitch)

@@ -145,6 +145,7 @@ def test_a_climbing_hull_stops_where_it_leaves_still_water(sailfish, hull):
     assert f"CB depth {position[2]:.4g} m" in message
     assert f"pitch {math.degrees(pitch):.3g} deg" in message
     assert reported_height(e) == pytest.approx(height, abs=1e-3)  # its 3 digits
+    assert e.stopped and message.startswith("simulation stopped") and e.reason in message
     # the sample before: the same run, ended there, completes with its hull under water
     before = Simulation(sailfish).run(**{**CLIMB, "duration_s": e.time_s - 0.1})
     last = {k: before[k][-1] for k in ("x_m", "y_m", "z_m", "roll_deg", "pitch_deg",
