@@ -82,9 +82,10 @@ def test_the_paper_orderings_follow_the_papers_direction():
                          "pid": [0.2, 5.5], "mfac": [0.1, 5.1]}}  # fmt: skip
     n = 8
     base = np.linspace(1.0, 2.0, n)
+    runs = [("nominal", k) for k in range(n)]
     by_key = {
-        ("s", "pid"): {"rmse_deg": base + 1.0, "rms_closeness_deg": base},
-        ("s", "mfac"): {"rmse_deg": base, "rms_closeness_deg": base + 1.0},
+        ("s", "pid"): mc.Sample({"rmse_deg": base + 1.0, "rms_closeness_deg": base}, runs, []),
+        ("s", "mfac"): mc.Sample({"rmse_deg": base, "rms_closeness_deg": base + 1.0}, runs, []),
     }
     got = {o["metric"]: o for o in mc.paper_orderings(by_key, tables)}
     # the paper: mfac has the lower RMSE; ours agrees on every seed

@@ -7,19 +7,26 @@ each random part (wave phases, heading noise, Gauss-Markov current) the seed
 SeedSequence([its seed, k]), so the parts stay independent of each other and of k. A scenario
 without random parts is the same run for every seed: it runs once per plant. Every controller
 meets the same seeds and plants, so its samples pair with every other's (Wilcoxon signed-rank).
+
+A run that stops (the hull broke the surface or reached the bottom: SimulationDiverged with
+stopped) is a result, not a failure: its summary says when and why, with no metrics (a
+truncated run's IAE is not a whole run's). Aggregates are over the runs that finished, each
+cell counting its stopped runs; an ordering pairs the seeds both controllers finished. A
+divergence (a non-finite or absurd state) still fails the batch.
 """
 
 import csv
 import functools
 import math
 import sys
+from collections.abc import Sequence
 from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
 
 from auvsim import __version__, jsonio
-from auvsim.errors import InputError
+from auvsim.errors import InputError, SimulationDiverged
 from auvsim.experiments import plant_box, robustness
 from auvsim.experiments.paper_plan import quick_version
 from auvsim.experiments.runner import RunResult, check_start, run_scenario, tuning_mismatch
@@ -177,12 +184,23 @@ def run_case(case: Case, folder: Path) -> dict:
     vehicle = load_vehicle(case.vehicle)
     plant = case.plant.plant(vehicle) if case.plant is not None else None
     label = case.plant.label if case.plant is not None else "nominal"
-    result: RunResult = run_scenario(_scenario(case), case.controller, vehicle, None, plant, label)
-    metrics = with_closeness(result.metrics)
-    summary = {**spec(case), "metrics": metrics}
+    try:
+        result: RunResult = run_scenario(_scenario(case), case.controller, vehicle, None, plant,
+                                         label)  # fmt: skip
+    except SimulationDiverged as exc:
+        if not exc.stopped:  # a divergence is a defect or bad input: the batch fails
+            raise
+        summary = {**spec(case), "metrics": {}, "stopped": stop_record(exc)}
+    else:
+        summary = {**spec(case), "metrics": with_closeness(result.metrics), "stopped": None}
     atomic_write(folder / f"{spec_digest(spec(case))}.json",
                  lambda f: f.write(jsonio.dumps(summary, indent=2)))  # fmt: skip
     return summary
+
+
+def stop_record(exc: SimulationDiverged) -> dict:
+    """A stopped run's result: when (s) and why."""
+    return {"time_s": exc.time_s, "reason": exc.reason}
 
 
 def with_closeness(metrics: dict[str, float]) -> dict[str, float]:
@@ -237,36 +255,86 @@ def run_cases(
 
 
 # -- the statistics --------------------------------------------------------------------------
-def samples(summaries: list[dict]) -> dict[tuple[str, str], dict[str, np.ndarray]]:
-    """(scenario, controller) -> metric -> values, ordered by (plant, seed) so that every
-    controller's i-th value comes from the same water and plant."""
+class Sample(dict):
+    """A (scenario, controller) cell: metric -> values over its finished runs, ordered by
+    (plant, seed); `runs` holds those runs' (plant, seed), which pair one controller's values
+    with another's, and `stops` the stopped runs (seed, plant, time_s, reason)."""
+
+    def __init__(self, metrics: dict[str, np.ndarray], runs: list[tuple[str, int]],
+                 stops: list[dict]):  # fmt: skip
+        super().__init__(metrics)
+        self.runs = runs
+        self.stops = stops
+
+    @property
+    def total(self) -> int:
+        """The cell's runs, finished or stopped."""
+        return len(self.runs) + len(self.stops)
+
+
+def samples(summaries: list[dict]) -> dict[tuple[str, str], Sample]:
+    """(scenario, controller) -> its Sample, the runs ordered by (plant, seed) so that every
+    controller's i-th run comes from the same water and plant."""
     rows: dict[tuple[str, str], list[dict]] = {}
     for s in summaries:
         rows.setdefault((s["scenario"], s["controller"]), []).append(s)
     out = {}
     for key, runs in rows.items():
         runs.sort(key=lambda r: (str(r["plant"]), r["seed"]))
-        names = runs[0]["metrics"].keys()
-        out[key] = {m: np.array([r["metrics"][m] for r in runs], dtype=float) for m in names}
+        done = [r for r in runs if not r.get("stopped")]
+        names = done[0]["metrics"].keys() if done else ()
+        out[key] = Sample(
+            {m: np.array([r["metrics"][m] for r in done], dtype=float) for m in names},
+            [(str(r["plant"]), r["seed"]) for r in done],
+            [{"seed": r["seed"], "plant": r["plant"], **r["stopped"]} for r in runs
+             if r.get("stopped")],
+        )  # fmt: skip
     return out
 
 
-def summary_table(by_key: dict) -> list[dict]:
-    """Per scenario, controller and metric: n, mean and its 95 % interval."""
+def stops_list(by_key: dict[tuple[str, str], Sample]) -> list[dict]:
+    """Every stopped run: scenario, controller, seed, plant, time_s, reason."""
+    return [{"scenario": scenario, "controller": controller, **stop}
+            for (scenario, controller), cell in sorted(by_key.items()) for stop in cell.stops]
+
+
+def summary_table(by_key: dict[tuple[str, str], Sample]) -> list[dict]:
+    """Per scenario, controller and metric: n (finished runs), n_stopped, the mean and its
+    95 % interval over the finished runs. A cell whose every run stopped has n = 0 and NaN
+    statistics in each metric its scenario's other cells have ("-" if none has any)."""
+    names: dict[str, dict[str, None]] = {}
+    for (scenario, _), cell in by_key.items():
+        names.setdefault(scenario, {}).update(dict.fromkeys(cell))
     rows = []
-    for (scenario, controller), metrics in sorted(by_key.items()):
-        for metric, values in metrics.items():
-            mean, low, high = mean_interval(values)
+    for (scenario, controller), cell in sorted(by_key.items()):
+        for metric in names[scenario] or ["-"]:
+            values = cell.get(metric, np.array([]))
+            mean, low, high = mean_interval(values) if len(values) else (math.nan,) * 3
             rows.append({
                 "scenario": scenario, "controller": controller, "metric": metric,
-                "n": len(values), "mean": mean, "ci_low": low, "ci_high": high,
+                "n": len(values), "n_stopped": len(cell.stops), "mean": mean, "ci_low": low,
+                "ci_high": high,
             })  # fmt: skip
     return rows
 
 
+def paired(a: Sample, b: Sample, metric: str) -> tuple[np.ndarray, np.ndarray] | None:
+    """Two cells' values of `metric` on the runs (plant, seed) both finished, in the same
+    order; None if either has no such metric or no run is common."""
+    if metric not in a or metric not in b:
+        return None
+    where = {run: i for i, run in enumerate(b.runs)}
+    both = [(i, where[run]) for i, run in enumerate(a.runs) if run in where]
+    if not both:
+        return None
+    i, j = (list(k) for k in zip(*both, strict=True))
+    return a[metric][i], b[metric][j]
+
+
 def paper_orderings(by_key: dict, tables: dict) -> list[dict]:
     """Each pair the paper ranks strictly in a column of a table whose scenario ran: does the
-    paper's better method have the lower metric on the same seeds (one-sided Wilcoxon)?"""
+    paper's better method have the lower metric on the seeds both finished (one-sided
+    Wilcoxon)?"""
     out = []
     for key, t in tables.items():
         if not key.startswith("table"):
@@ -282,9 +350,12 @@ def paper_orderings(by_key: dict, tables: dict) -> list[dict]:
                     if paper[a] == paper[b]:
                         continue
                     better, worse = (a, b) if paper[a] < paper[b] else (b, a)
-                    x = by_key[(t["scenario"], better)].get(metric)
-                    y = by_key[(t["scenario"], worse)].get(metric)
-                    if x is None or y is None or not np.all(np.isfinite(np.r_[x, y])):
+                    pair = paired(by_key[(t["scenario"], better)],
+                                  by_key[(t["scenario"], worse)], metric)  # fmt: skip
+                    if pair is None:
+                        continue
+                    x, y = pair
+                    if not np.all(np.isfinite(np.r_[x, y])):
                         continue
                     if len(x) == 1:  # one deterministic run: the comparison is exact
                         p = reverse = None
@@ -332,23 +403,28 @@ def run_compare(
         by_key = samples(summaries)
         table = summary_table(by_key)
         orderings = paper_orderings(by_key, paper_tables())
+        stops = stops_list(by_key)
         _write_csv(staging / "samples.csv", _sample_rows(summaries))
         _write_csv(staging / "summary.csv", table)
         _write_csv(staging / "orderings.csv", orderings)
         doc = {"seeds": seeds, "plants": plants, "confidence": CONFIDENCE, "alpha": ALPHA,
-               "summary": table, "orderings": orderings}  # fmt: skip
+               "summary": table, "orderings": orderings, "stopped_runs": len(stops),
+               "stops": stops}  # fmt: skip
         (staging / "comparison.json").write_text(jsonio.dumps(doc, indent=2))
         (staging / "report.md").write_text(report_markdown(scenarios, vehicles, seeds, plants,
-                                                           table, orderings))  # fmt: skip
+                                                           table, orderings, stops))  # fmt: skip
         box_figures(staging / "figures", by_key, controllers_)
         forget_done(runs)  # last: a failure before this can still be resumed
     return Path(out)
 
 
 def _sample_rows(summaries: list[dict]) -> list[dict]:
+    """A row a run; a stopped run's has its time and reason and no metric (empty cells)."""
     return [
         {"scenario": s["scenario"], "controller": s["controller"], "seed": s["seed"],
-         "plant": s["plant"] or "nominal", **s["metrics"]}
+         "plant": s["plant"] or "nominal",
+         "stopped_at_s": s["stopped"]["time_s"] if s["stopped"] else "",
+         "stop_reason": s["stopped"]["reason"] if s["stopped"] else "", **s["metrics"]}
         for s in summaries
     ]  # fmt: skip
 
@@ -365,6 +441,13 @@ def _write_csv(path: Path, rows: list[dict]) -> None:
     atomic_write(path, write)
 
 
+def cell_text(row: dict) -> str:
+    """A summary row's cell: its interval text, or that every run of the cell stopped."""
+    if row["n"] == 0:
+        return f"all {row['n_stopped']} stopped"
+    return interval_text(row["mean"], row["ci_low"], row["ci_high"])
+
+
 def interval_text(mean: float, low: float, high: float) -> str:
     """A cell: mean [95 % interval]; n/a where a run has no value (a step never settled)."""
     if not math.isfinite(mean):
@@ -374,18 +457,26 @@ def interval_text(mean: float, low: float, high: float) -> str:
     return f"{mean:.4g} [{low:.4g}, {high:.4g}]"
 
 
+def count_text(row: dict) -> str:
+    """A cell's stopped runs: "k of N"."""
+    return f"{row['n_stopped']} of {row['n'] + row['n_stopped']}"
+
+
 def report_markdown(
     scenarios: list[str], vehicles: dict[str, str], seeds: int, plants: int, table: list[dict],
-    orderings: list[dict],
+    orderings: list[dict], stops: Sequence[dict] = (),
 ) -> str:  # fmt: skip
-    """vehicles: each scenario's vehicle name."""
+    """vehicles: each scenario's vehicle name; stops: stops_list's."""
     lines = [
         "# Monte Carlo comparison", "",
         f"Each scenario over N = {seeds} seeds of its random parts (one run if it has none)"
         + (f", on {plants} plants from a Latin hypercube over the coefficient factors"
            if plants else ", on the nominal plant")
-        + f". Cells: mean [{CONFIDENCE:.0%} BCa bootstrap interval]. Orderings: one-sided "
-        f"Wilcoxon signed-rank on the paired samples, held when p < {ALPHA}.", "",
+        + f". Cells: mean [{CONFIDENCE:.0%} BCa bootstrap interval] over the runs that "
+        "finished; a run that stopped (its hull broke the surface or reached the bottom) is "
+        "counted in the row `stopped runs` and listed with its time and reason, and has no "
+        "metric. Orderings: one-sided Wilcoxon signed-rank on the paired samples (the seeds "
+        f"both controllers finished), held when p < {ALPHA}.", "",
     ]  # fmt: skip
     if 0.5**seeds >= ALPHA:  # exact Wilcoxon on N pairs: p >= 1/2^N
         lines += [f"With N = {seeds} seeds the smallest possible p is 1/2^{seeds} = "
@@ -402,9 +493,16 @@ def report_markdown(
         cell = {(r["controller"], r["metric"]): r for r in rows}
         lines += ["| metric | " + " | ".join(ctrls) + " |", "|---" * (len(ctrls) + 1) + "|"]
         for m in metrics:
-            cells = [interval_text(cell[c, m]["mean"], cell[c, m]["ci_low"], cell[c, m]["ci_high"])
-                     for c in ctrls]  # fmt: skip
+            cells = [cell_text(cell[c, m]) for c in ctrls]
             lines.append(f"| {m} | " + " | ".join(cells) + " |")
+        mine_stops = [s for s in stops if s["scenario"] == name]
+        if mine_stops:
+            first = {c: cell[c, metrics[0]] for c in ctrls}
+            lines.append("| stopped runs | " + " | ".join(count_text(first[c]) for c in ctrls)
+                         + " |")  # fmt: skip
+            lines += ["", "Stopped runs (no metric computed over a partial run):", ""]
+            lines += [f"- {s['controller']}, seed {s['seed']}, plant {s['plant'] or 'nominal'}: "
+                      f"at {s['time_s']:.2f} s, {s['reason']}" for s in mine_stops]  # fmt: skip
         mine = [o for o in orderings if o["scenario"] == name]
         if mine:
             lines += ["", "The paper's orderings:", ""]
@@ -436,8 +534,11 @@ def box_figures(folder: Path, by_key: dict, controllers_: list[str]) -> None:
     scenarios = sorted({s for s, _ in by_key})
     for scenario in scenarios:
         ctrls = [c for c in controllers_ if (scenario, c) in by_key]
-        for metric in by_key[(scenario, ctrls[0])]:
-            values = [np.asarray(by_key[(scenario, c)][metric], dtype=float) for c in ctrls]
+        # every cell's metrics: a cell whose every run stopped has none
+        metrics = dict.fromkeys(m for c in ctrls for m in by_key[(scenario, c)])
+        for metric in metrics:
+            values = [np.asarray(by_key[(scenario, c)].get(metric, []), dtype=float)
+                      for c in ctrls]  # fmt: skip
             values = [v[np.isfinite(v)] for v in values]
             if all(v.size < 2 or np.ptp(v) == 0.0 for v in values):
                 continue
@@ -472,18 +573,31 @@ def paper_section(by_key: dict, tables: dict, orderings: list[dict], seeds: int)
         if not ctrls:
             continue
         parts = random_parts(load_scenario(t["scenario"]))
-        n = len(next(iter(by_key[(t["scenario"], ctrls[0])].values())))
+        cells_of = {c: by_key[(t["scenario"], c)] for c in ctrls}
+        stops = [(c, stop) for c in ctrls for stop in cells_of[c].stops]
+        columns = t["columns"] + (["stopped runs"] if stops else [])
         lines += [f"### {t['title']}", "",
-                  f"`{t['scenario']}`: {n} run(s) per method; random parts: "
-                  f"{', '.join(parts) or 'none'}.", ""]  # fmt: skip
-        lines += ["| method | " + " | ".join(t["columns"]) + " |",
-                  "|---" * (1 + len(t["columns"])) + "|"]  # fmt: skip
+                  f"`{t['scenario']}`: {cells_of[ctrls[0]].total} run(s) per method; random "
+                  f"parts: {', '.join(parts) or 'none'}.", ""]  # fmt: skip
+        lines += ["| method | " + " | ".join(columns) + " |",
+                  "|---" * (1 + len(columns)) + "|"]  # fmt: skip
         for c in ctrls:
+            cell = cells_of[c]
             cells = []
             for column in t["columns"]:
-                values = by_key[(t["scenario"], c)].get(column)
-                cells.append("-" if values is None else interval_text(*mean_interval(values)))
+                values = cell.get(column)
+                if not cell.runs:
+                    cells.append(f"all {len(cell.stops)} stopped")
+                else:
+                    cells.append("-" if values is None else interval_text(*mean_interval(values)))
+            if stops:
+                cells.append(f"{len(cell.stops)} of {cell.total}")
             lines.append(f"| {labels.get(c, c)} | " + " | ".join(cells) + " |")
+        if stops:
+            lines += ["", "Cells over the runs that finished; the stopped runs (no metric "
+                      "computed over a partial run):", ""]  # fmt: skip
+            lines += [f"- {labels.get(c, c)}, seed {stop['seed']}: at {stop['time_s']:.2f} s, "
+                      f"{stop['reason']}" for c, stop in stops]  # fmt: skip
         mine = [o for o in orderings if o["table"] == key]
         held = sum(o["holds"] for o in mine)
         flipped = sum(o["reversed"] for o in mine)
