@@ -90,3 +90,45 @@ def total(values: list[int], folder: Path) -> int:
     with open(folder.parent / "calls.log", "a") as f:
         f.write(f"total {os.getpid()}\n")
     return sum(values)
+
+
+# An irregular sea over a hull 1 m down: its top (0.84 m down) breaks the surface under the
+# crests of some seeds' waves and not under others' (which do is found by running each alone)
+BROACH_SCENARIO = """
+name = "broach"
+description = "a 6 s heading change 1 m down in a sea whose crests reach the hull on some seeds"
+paper = "-"
+duration_s = 6.0
+speed_mps = 0.5
+control_period_s = 0.25
+initial_heading_deg = 30.0
+depth_m = 1.0
+tuning_profile = "lake"
+
+[reference]
+kind = "steps"
+steps = [[0.0, 45.0]]
+
+[water.sea]
+kind = "irregular"
+hs_m = 1.25
+tp_s = 3.9
+gamma = 3.3
+direction_deg = 150.0
+spreading_s = 10.0
+components = 40
+seed = 3
+
+[analysis]
+kind = "step"
+window_s = [0.0, 6.0]
+step_time_s = 0.0
+start_deg = 30.0
+target_deg = 45.0
+"""
+
+
+def broach_scenario(folder: Path) -> Path:
+    path = folder / "broach.toml"
+    path.write_text(BROACH_SCENARIO)
+    return path

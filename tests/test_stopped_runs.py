@@ -1,0 +1,164 @@
+"""A run that stops (its hull broke the surface or reached the bottom) is a result of its batch,
+not the batch's failure. The known answers: which seeds stop, when and why, is what each run
+says when run alone (run_scenario, no batch); the aggregates are numpy's over the finished
+runs' own summaries; the all-stopped cell and the pairing over common seeds are built here by
+hand. A divergence (a non-finite state) still fails the batch, and a re-run of the failed
+batch runs the divergence again but not the stop."""
+
+import csv
+import json
+import math
+
+import numpy as np
+import pytest
+
+from auvsim.errors import SimulationDiverged
+from auvsim.experiments import montecarlo as mc
+from auvsim.experiments.paper_report import paper_tables
+from auvsim.experiments.runner import run_scenario
+from auvsim.experiments.scenarios import load_scenario
+from auvsim.jsonio import json_safe
+from auvsim.vehicles.vehicle import load_vehicle
+from auvsim.workers import DONE_SUFFIX, BatchError
+from tests.batch_tasks import broach_scenario
+from tests.helpers import vehicle_variant
+
+CONTROLLERS = ("pid", "mfac")
+SEEDS = 4
+
+
+def alone(path, controller: str, seed: int) -> dict:
+    """One run outside any batch: {"stopped": (time_s, reason)} or {"metrics": ...}."""
+    try:
+        result = run_scenario(mc.seeded(load_scenario(str(path)), seed), controller)
+    except SimulationDiverged as e:
+        assert e.stopped, str(e)  # the scenario stops runs, it never diverges one
+        return {"stopped": (e.time_s, e.reason)}
+    return {"metrics": json_safe(mc.with_closeness(result.metrics))}
+
+
+def test_a_compare_records_the_seeds_that_stop_and_aggregates_the_finished(tmp_path):
+    from auvsim.cli import main
+
+    path = broach_scenario(tmp_path)
+    known = {(c, k): alone(path, c, k) for c in CONTROLLERS for k in range(SEEDS)}
+    stopped = {key for key, r in known.items() if "stopped" in r}
+    # teeth: each controller both finishes and stops on some seeds
+    for c in CONTROLLERS:
+        assert 0 < sum((c, k) in stopped for k in range(SEEDS)) < SEEDS, known
+    out = tmp_path / "cmp"
+    assert main(["compare", str(path), "--seeds", str(SEEDS), "--controllers", *CONTROLLERS,
+                 "--workers", "1", "--out", str(out)]) == 0  # fmt: skip
+    doc = json.loads((out / "comparison.json").read_text())
+    assert doc["stopped_runs"] == len(stopped)
+    got = {(s["controller"], s["seed"]): (s["time_s"], s["reason"]) for s in doc["stops"]}
+    assert got == {key: known[key]["stopped"] for key in stopped}
+    # each run's own summary: a stop has no metric; a finished run the metrics it has alone
+    own = [json.loads(p.read_text()) for p in (out / "runs").glob("*.json")]
+    assert len(own) == len(known)
+    for s in own:
+        key = (s["controller"], s["seed"])
+        if key in stopped:
+            assert s["metrics"] == {} and s["stopped"]["time_s"] == known[key]["stopped"][0]
+        else:
+            assert s["stopped"] is None and s["metrics"] == known[key]["metrics"]
+    # the table: n over the finished, n_stopped, and numpy's mean over the finished runs
+    rows = list(csv.DictReader((out / "summary.csv").open()))
+    assert rows
+    for row in rows:
+        c = row["controller"]
+        finished = [s["metrics"][row["metric"]] for s in own
+                    if s["controller"] == c and s["stopped"] is None]  # fmt: skip
+        assert int(row["n"]) == len(finished) == SEEDS - int(row["n_stopped"])
+        assert int(row["n_stopped"]) == sum((c, k) in stopped for k in range(SEEDS))
+        if all(v is not None for v in finished):
+            assert float(row["mean"]) == pytest.approx(np.mean(finished), rel=1e-12)
+    samples = list(csv.DictReader((out / "samples.csv").open()))
+    for s in samples:
+        if (s["controller"], int(s["seed"])) in stopped:
+            assert float(s["stopped_at_s"]) > 0 and "the hull left the water" in s["stop_reason"]
+            assert s["overshoot_deg"] == ""  # no metric over a partial run
+        else:
+            assert s["stopped_at_s"] == "" and math.isfinite(float(s["overshoot_deg"]))
+    counts = [f"{sum((c, k) in stopped for k in range(SEEDS))} of {SEEDS}" for c in CONTROLLERS]
+    report = (out / "report.md").read_text()
+    assert "| stopped runs | " + " | ".join(counts) + " |" in report
+    assert report.count("the hull left the water") == len(stopped)
+
+
+def by_hand() -> list[dict]:
+    """Summaries of a cell with three finished runs and a stop (pid), and one whose four
+    runs all stopped (mfac)."""
+    runs = []
+    for k in range(4):
+        stop = {"time_s": 1.0 + k, "reason": f"reason {k}"}
+        finished = k != 2
+        runs.append({"scenario": "heading_change", "controller": "pid", "seed": k,
+                     "plant": None, "metrics": {"sse_deg": 0.5 * k} if finished else {},
+                     "stopped": None if finished else stop})  # fmt: skip
+        runs.append({"scenario": "heading_change", "controller": "mfac", "seed": k,
+                     "plant": None, "metrics": {}, "stopped": stop})  # fmt: skip
+    return runs
+
+
+def test_a_cell_whose_every_run_stopped_says_so_and_the_others_count_their_stops():
+    by_key = mc.samples(by_hand())
+    table = {r["controller"]: r for r in mc.summary_table(by_key)}
+    assert table["pid"]["n"] == 3 and table["pid"]["n_stopped"] == 1
+    assert table["pid"]["mean"] == pytest.approx(np.mean([0.0, 0.5, 1.5]), rel=1e-15)
+    assert table["mfac"]["metric"] == "sse_deg"  # the scenario's metric, not a missing row
+    assert table["mfac"]["n"] == 0 and table["mfac"]["n_stopped"] == 4
+    assert math.isnan(table["mfac"]["mean"])
+    stops = mc.stops_list(by_key)
+    assert [(s["controller"], s["seed"]) for s in stops] == (
+        [("mfac", k) for k in range(4)] + [("pid", 2)])
+    report = mc.report_markdown(["heading_change"], {"heading_change": "sailfish"}, 4, 0,
+                                mc.summary_table(by_key), [], stops)  # fmt: skip
+    assert "| sse_deg | all 4 stopped |" in report
+    assert "| stopped runs | 4 of 4 | 1 of 4 |" in report
+    assert "- pid, seed 2, plant nominal: at 3.00 s, reason 2" in report
+    section = mc.paper_section(by_key, paper_tables(), [], 4)
+    # sse_deg, the fourth column: the mean of 0, 0.5, 1.5 (the 3 finished runs)
+    assert "| PID | - | - | - | 0.6667 [" in section.split("### Table 2")[1]
+    assert "| MFAC | " + "all 4 stopped | " * 4 + "4 of 4 |" in section
+    assert "- PID, seed 2: at 3.00 s, reason 2" in section
+
+
+def test_an_ordering_pairs_only_the_seeds_both_controllers_finished():
+    a = mc.Sample({"m": np.array([1.0, 2.0, 3.0])}, [("n", 0), ("n", 1), ("n", 2)], [])
+    b = mc.Sample({"m": np.array([20.0, 30.0, 40.0])}, [("n", 1), ("n", 2), ("n", 3)], [])
+    x, y = mc.paired(a, b, "m")
+    np.testing.assert_array_equal(x, [2.0, 3.0])  # seeds 1 and 2
+    np.testing.assert_array_equal(y, [20.0, 30.0])
+    assert mc.paired(a, mc.Sample({}, [], [{"seed": 0}]), "m") is None
+
+
+def test_a_divergence_fails_the_batch_a_stop_does_not_and_a_rerun_reruns_only_the_failure(
+    tmp_path,
+):
+    path = broach_scenario(tmp_path)
+    seed = next(k for k in range(SEEDS) if "stopped" in alone(path, "pid", k))
+    # N_r|r| = +1e5: yaw "damping" that pumps energy in (tests/test_divergence.py)
+    remus = load_vehicle("remus100")
+    coefficients = {**remus.coefficients.values, "N_r|r|": 1.0e5}
+    absurd = vehicle_variant(tmp_path, coefficients=coefficients)
+    with pytest.raises(SimulationDiverged, match="non-finite") as caught:  # alone it diverges
+        run_scenario(load_scenario(str(path)), "pid", absurd)
+    assert not caught.value.stopped
+    cases = [mc.Case(str(path), "pid", "sailfish", seed, None),
+             mc.Case(str(path), "pid", str(absurd.folder), 0, None)]  # fmt: skip
+    runs = tmp_path / "runs"
+    runs.mkdir()
+    for attempt in range(2):  # the second: the same batch again, as --resume runs it
+        with pytest.raises(BatchError) as failed:
+            mc.run_cases(cases, runs, 1, None)
+        assert [spec["vehicle"] for spec, _ in failed.value.failures] == [str(absurd.folder)]
+        assert "1 of 2 runs failed" in str(failed.value) and "non-finite" in str(failed.value)
+        (mark,) = runs.glob(f"*{DONE_SUFFIX}")  # the stop's, the divergence has none
+        summary = json.loads(json.loads(mark.read_text())["summary"])
+        assert summary["seed"] == seed and summary["stopped"]["reason"].startswith(
+            "the hull left the water")  # fmt: skip
+        if attempt == 0:
+            written = {p.name: p.stat().st_mtime_ns for p in runs.iterdir()}
+    # the stop was adopted, not run again: its files are the first attempt's
+    assert {p.name: p.stat().st_mtime_ns for p in runs.iterdir()} == written
