@@ -163,3 +163,43 @@ def test_a_run_whose_vehicle_is_not_known_states_no_rudder_side(tmp_path):
     (tmp_path / "own.json").write_text(json.dumps({"vehicle": "my_own_folder_vehicle"}))
     assert plots.recorded_rudder_sign(tmp_path / "own.npz") is None
     assert plots.rudder_label(None) == "rudder (deg)"
+
+
+def test_a_folder_of_ones_own_named_like_a_shipped_vehicle_labels_its_own_rudder_side(tmp_path):
+    """A user's `sailfish/` whose rudder is mounted the other way (Y_uudr, N_uudr negated):
+    `auvsim plot` labels the side from the vehicle the run was made with, not the shipped
+    Sailfish of the same name; the side checked against the variant itself turning under a
+    constant +10 deg rudder (heading clockwise from north)."""
+    import math
+
+    from auvsim.experiments import plots
+    from auvsim.experiments.autopilot import rudder_sign
+    from auvsim.sim.simulation import Simulation
+    from auvsim.vehicles.build_models import write_generated
+    from auvsim.vehicles.vehicle import load_vehicle
+    from tests.helpers import vehicle_variant
+
+    # REMUS 100's published coefficients (the Sailfish's are regenerated from its geometry),
+    # its rudder the other way, named "sailfish" in a folder `sailfish/`
+    shipped = load_vehicle("sailfish")
+    coefficients = dict(load_vehicle("remus100").coefficients.values)
+    for name in ("Y_uudr", "N_uudr"):
+        coefficients[name] = -coefficients[name]
+    made = vehicle_variant(tmp_path, "remus100", {"vehicle": {"name": "sailfish"}}, coefficients)
+    folder = made.folder.rename(tmp_path / "sailfish")
+    (folder / "remus100.xml").unlink()
+    write_generated([folder])  # its MJCF named for its folder
+    own = load_vehicle(str(folder))
+    assert own.name == "sailfish" and own.folder != shipped.folder
+    run = Simulation(own).run(10.0, math.radians(10.0), speed_mps=1.5)
+    turned = run["heading_unwrapped_deg"][-1] - run["heading_unwrapped_deg"][0]
+    assert abs(turned) > 5.0  # a clear turn
+    expected = f"rudder (deg; + turns to {'starboard' if turned > 0 else 'port'})"
+    run.write_files(tmp_path, "run")
+    assert plots.rudder_label(plots.recorded_rudder_sign(tmp_path / "run.npz")) == expected
+    # teeth: the shipped Sailfish turns the other way, so its label would be wrong here
+    assert plots.rudder_label(rudder_sign(shipped)) != expected
+    # the recorded folder gone: no side stated, rather than the shipped vehicle's
+    summary = json.loads((tmp_path / "run.json").read_text())
+    (tmp_path / "run.json").write_text(json.dumps({**summary, "vehicle_folder": "/nonexistent"}))
+    assert plots.recorded_rudder_sign(tmp_path / "run.npz") is None

@@ -11,6 +11,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
+from auvsim.errors import AuvsimError
 from auvsim.experiments.autopilot import rudder_sign, turn_side
 from auvsim.experiments.metrics import path_errors, waypoint_arrivals
 from auvsim.experiments.paper_plan import LABELS
@@ -267,10 +268,20 @@ RUN_FIGURE_COLUMNS = (
 
 
 def recorded_rudder_sign(npz: Path) -> int | None:
-    """The rudder_sign of the vehicle a run names in its JSON summary beside its NPZ; None
-    where there is no summary or it names no shipped vehicle (a vehicle folder of one's own:
-    its coefficients are not in the run)."""
-    name = summary_beside(npz).get("vehicle")
+    """The rudder_sign of the vehicle the run was made with, per the JSON summary beside its
+    NPZ: loaded from the folder the run recorded (a user's own folder may bear a shipped
+    vehicle's name and another rudder sign); by name only for a run that recorded no folder
+    (written before it was recorded) and names a shipped vehicle. None where there is no
+    summary, the recorded folder is gone, or the name is no shipped vehicle's."""
+    summary = summary_beside(npz)
+    folder, name = summary.get("vehicle_folder"), summary.get("vehicle")
+    if folder is not None:
+        if not (isinstance(folder, str) and Path(folder).is_dir()):
+            return None
+        try:
+            return rudder_sign(load_vehicle(folder))
+        except AuvsimError:  # no longer a vehicle folder (edited since the run)
+            return None
     if not isinstance(name, str) or name not in available_vehicles():
         return None
     return rudder_sign(load_vehicle(name))

@@ -596,6 +596,8 @@ class Simulation:
         """What a trajectory of this simulation says about how it was made."""
         return {
             "vehicle": self.vehicle.name,
+            # where it was loaded from: a user's own folder may bear a shipped vehicle's name
+            "vehicle_folder": str(self.vehicle.folder),
             "dt_s": self.model.opt.timestep,
             "control_period_s": control_period_s,
             "integrator": self.integrator,
