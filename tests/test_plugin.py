@@ -408,3 +408,41 @@ def test_a_disturbance_failing_at_once_leaves_no_layer_installed(remus):
         Simulation(remus, disturbance=broken).run(1.0)
     assert DISPATCHER.active == active
     Simulation(remus).run(0.2)  # the process is not poisoned
+
+
+def test_a_layer_needing_python_beside_another_threads_layer_is_refused(remus):
+    """MuJoCo's passive callback is the process's: with a layer installed on another thread,
+    one that needs the Python callback (a Gauss-Markov current, a Python disturbance) is
+    refused with a clear error, and nothing of it stays installed; the same install on the
+    same thread, and a compiled layer beside another thread's, are served as before."""
+    import threading
+
+    gm = CurrentSpec(0.5, 45.0, gauss_markov=GaussMarkov(0.1, 5.0, 60.0, seed=3))
+    varying = Simulation(remus, gm)
+    outcome: dict[str, object] = {}
+
+    def on_a_thread(sim: Simulation, name: str) -> None:
+        try:
+            with sim.layer:
+                outcome[name] = sim.layer.native
+        except RuntimeError as exc:
+            outcome[name] = exc
+
+    constant = Simulation(remus, CurrentSpec(0.5, 45.0))
+    with constant.layer:
+        assert constant.layer.native
+        worker = threading.Thread(target=on_a_thread, args=(varying, "varying"))
+        worker.start()
+        worker.join()
+        compiled = threading.Thread(target=on_a_thread,
+                                    args=(Simulation(remus, CurrentSpec(0.3, 10.0)), "compiled"))
+        compiled.start()
+        compiled.join()
+        assert DISPATCHER.active == 1 and is_native(passive_callback())
+        with varying.layer:  # the same thread: served through the Python callback
+            assert not varying.layer.native and not is_native(passive_callback())
+    assert isinstance(outcome["varying"], RuntimeError), outcome
+    assert "other thread" in str(outcome["varying"]) and "Python passive callback" in str(
+        outcome["varying"])  # fmt: skip
+    assert outcome["compiled"] is True  # compiled layers of two threads: as before
+    assert passive_callback() is None and DISPATCHER.active == 0

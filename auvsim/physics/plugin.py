@@ -59,10 +59,16 @@ class _Dispatcher:
 
     While every registered layer can be served natively (`HydrodynamicLayer.native`), MuJoCo
     calls the compiled callback of `native_callback` directly; otherwise this Python callback,
-    which serves every layer through `HydrodynamicLayer.apply`."""
+    which serves every layer through `HydrodynamicLayer.apply`.
+
+    The callback is the process's, not a thread's: layers of two threads at once while any of
+    them needs the Python callback are not supported (the other thread's compiled run would
+    switch callbacks under it), so that install is refused (docs/physics.md, "Two
+    callbacks"). Layers of one thread, or compiled layers of many, are served as before."""
 
     def __init__(self) -> None:
         self._layers: dict[int, HydrodynamicLayer] = {}
+        self._threads: dict[int, int] = {}  # layer key -> the thread that installed it
         self._lock = threading.Lock()
 
     def register(self, layer: "HydrodynamicLayer") -> None:
@@ -75,13 +81,29 @@ class _Dispatcher:
                 native_callback.time_offset(layer.data), layer._args,
             ):
                 layer.native = False  # the table is full: this one takes the Python callback
+            me = threading.get_ident()
+            others = sum(t != me for t in self._threads.values())
+            python = not all(x.native for x in (layer, *self._layers.values()))
+            if others and python:
+                if layer.native:
+                    native_callback.unregister(layer.data._address)
+                raise RuntimeError(
+                    f"a hydrodynamic layer is installed on {others} other thread(s) and one "
+                    "needs MuJoCo's Python passive callback (a Gauss-Markov current, a Python "
+                    "disturbance, or more layers than the compiled table holds): MuJoCo's "
+                    "callback is one for the whole process, so Simulations stepped from two "
+                    "threads at once are supported only with compiled layers; run them one "
+                    "after the other, or in separate processes (auvsim.workers)"
+                )
             self._layers[key] = layer
+            self._threads[key] = me
             self._choose_callback()
 
     def unregister(self, layer: "HydrodynamicLayer") -> None:
         with self._lock:
             if self._layers.get(id(layer.data)) is layer:
                 del self._layers[id(layer.data)]
+                del self._threads[id(layer.data)]
                 native_callback.unregister(layer.data._address)
             self._choose_callback()
 
