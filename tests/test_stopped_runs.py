@@ -15,7 +15,7 @@ import pytest
 from auvsim.errors import SimulationDiverged
 from auvsim.experiments import montecarlo as mc
 from auvsim.experiments.paper_report import paper_tables
-from auvsim.experiments.runner import run_scenario
+from auvsim.experiments.runner import RunResult, run_or_stop, run_scenario
 from auvsim.experiments.scenarios import load_scenario
 from auvsim.jsonio import json_safe
 from auvsim.vehicles.vehicle import load_vehicle
@@ -162,3 +162,52 @@ def test_a_divergence_fails_the_batch_a_stop_does_not_and_a_rerun_reruns_only_th
             written = {p.name: p.stat().st_mtime_ns for p in runs.iterdir()}
     # the stop was adopted, not run again: its files are the first attempt's
     assert {p.name: p.stat().st_mtime_ns for p in runs.iterdir()} == written
+
+
+def test_run_or_stop_gives_the_stop_alone_gives_and_raises_a_divergence(tmp_path):
+    path = broach_scenario(tmp_path)
+    seed = next(k for k in range(SEEDS) if "stopped" in alone(path, "pid", k))
+    result = run_or_stop(mc.seeded(load_scenario(str(path)), seed), "pid")
+    time_s, reason = alone(path, "pid", seed)["stopped"]
+    assert result.stopped == {"time_s": time_s, "reason": reason}
+    assert result.metrics == {} and result.trajectory is None
+    remus = load_vehicle("remus100")
+    absurd = vehicle_variant(tmp_path, coefficients={**remus.coefficients.values, "N_r|r|": 1e5})
+    with pytest.raises(SimulationDiverged, match="non-finite"):
+        run_or_stop(load_scenario(str(path)), "pid", absurd)
+
+
+def test_a_robustness_run_that_stops_is_a_result_of_the_study(tmp_path, monkeypatch):
+    """`auvsim paper`'s robustness corners: a run that stops writes its stop (no trajectory)
+    and the section counts it per controller, its worst cases over the finished plants (by
+    hand: three plants, one stopped)."""
+    from auvsim.experiments import paper, paper_report, robustness
+
+    path = broach_scenario(tmp_path)
+    seed = next(k for k in range(SEEDS) if "stopped" in alone(path, "pid", k))
+    monkeypatch.setattr(robustness, "robustness_scenario",
+                        lambda: mc.seeded(load_scenario(str(path)), seed))  # fmt: skip
+    error = robustness.PlantError(1.0, 1.0, 1.0)
+    folder = tmp_path / "runs"
+    folder.mkdir()
+    result = paper._job(("heading_change", "pid", "sailfish", False, error), folder)
+    assert result.stopped["time_s"] == alone(path, "pid", seed)["stopped"][0]
+    written = json.loads((folder / f"{paper.run_stem(result)}.stopped.json").read_text())
+    assert written == result.stopped and len(list(folder.iterdir())) == 1
+
+    def run(plant: str, adjusting: float, overshoot: float, stopped=None):
+        metrics = {} if stopped else {"adjusting_time_s": adjusting, "overshoot_deg": overshoot,
+                                      "sse_deg": overshoot / 10}  # fmt: skip
+        return RunResult("heading_change", "pid", "sailfish", {}, None, metrics, plant, stopped)
+
+    robust = [run("a", 12.0, 1.0), run("b", 30.0, 0.5),
+              run("c", 0.0, 0.0, {"time_s": 7.5, "reason": "the hull left the water"})]  # fmt: skip
+    nominal = {("heading_change", "pid"): run("nominal", 10.0, 0.2)}
+    labels = paper_tables()["controllers"]["labels"]
+    section = paper_report.robustness_section(nominal, robust, labels)
+    # over a and b: the worst adjusting b's 30 s, the worst overshoot a's 1 deg, SSE 0.1 deg
+    f = paper_report._fmt
+    assert f"| PID | {f(10.0)} | {f(30.0)} | {f(1.0)} | {f(0.1)} | 0 | 1 of 3 | b |" in section
+    assert "- PID, c: at 7.50 s, the hull left the water" in section
+    everything = paper_report.robustness_section(nominal, robust[2:], labels)
+    assert f"| PID | {f(10.0)} | " + "all 1 stopped | " * 4 + "1 of 1 | - |" in everything

@@ -26,10 +26,10 @@ from pathlib import Path
 import numpy as np
 
 from auvsim import __version__, jsonio
-from auvsim.errors import InputError, SimulationDiverged
+from auvsim.errors import InputError
 from auvsim.experiments import plant_box, robustness
 from auvsim.experiments.paper_plan import quick_version
-from auvsim.experiments.runner import RunResult, check_start, run_scenario, tuning_mismatch
+from auvsim.experiments.runner import check_start, run_or_stop, tuning_mismatch
 from auvsim.experiments.scenarios import Scenario, load_scenario
 from auvsim.experiments.tuned import tuned_parameters
 from auvsim.outputs import atomic_write, keep_for_resume, previous_staging, result_set
@@ -184,23 +184,12 @@ def run_case(case: Case, folder: Path) -> dict:
     vehicle = load_vehicle(case.vehicle)
     plant = case.plant.plant(vehicle) if case.plant is not None else None
     label = case.plant.label if case.plant is not None else "nominal"
-    try:
-        result: RunResult = run_scenario(_scenario(case), case.controller, vehicle, None, plant,
-                                         label)  # fmt: skip
-    except SimulationDiverged as exc:
-        if not exc.stopped:  # a divergence is a defect or bad input: the batch fails
-            raise
-        summary = {**spec(case), "metrics": {}, "stopped": stop_record(exc)}
-    else:
-        summary = {**spec(case), "metrics": with_closeness(result.metrics), "stopped": None}
+    # a stop is this run's result (no metrics); a divergence fails the batch
+    result = run_or_stop(_scenario(case), case.controller, vehicle, plant, label)
+    summary = {**spec(case), "metrics": with_closeness(result.metrics), "stopped": result.stopped}
     atomic_write(folder / f"{spec_digest(spec(case))}.json",
                  lambda f: f.write(jsonio.dumps(summary, indent=2)))  # fmt: skip
     return summary
-
-
-def stop_record(exc: SimulationDiverged) -> dict:
-    """A stopped run's result: when (s) and why."""
-    return {"time_s": exc.time_s, "reason": exc.reason}
 
 
 def with_closeness(metrics: dict[str, float]) -> dict[str, float]:

@@ -25,10 +25,10 @@ from auvsim.experiments.paper_plan import (
     quick_version,
 )
 from auvsim.experiments.paper_report import paper_tables, write_report
-from auvsim.experiments.runner import RunResult, run_scenario
+from auvsim.experiments.runner import RunResult, run_or_stop, run_scenario
 from auvsim.experiments.scenarios import load_scenario
 from auvsim.experiments.tuned import tuned_parameters
-from auvsim.outputs import keep_for_resume, previous_staging, result_set
+from auvsim.outputs import atomic_write, keep_for_resume, previous_staging, result_set
 from auvsim.sim.trajectory import load_npz
 from auvsim.vehicles.vehicle import load_vehicle
 from auvsim.workers import (
@@ -49,14 +49,19 @@ QUICK_SEEDS = 3
 
 def _job(args: tuple[str, str, str, bool, robustness.PlantError | None], folder: Path):
     """On a worker: one run, its files written into `folder` there; the result goes back
-    without its trajectory (the figures read theirs from the files)."""
+    without its trajectory (the figures read theirs from the files). A robustness run that
+    stops is a result of the study (its stop in <stem>.stopped.json); a table's own run that
+    stops fails the batch, as before: the tables, figures and video need it whole."""
     scenario_name, controller, vehicle_name, quick, error = args
     vehicle = load_vehicle(vehicle_name)
     if error is not None:  # robustness: designed for the vehicle, run on a perturbed plant
         plant = error.plant(vehicle)
-        result = run_scenario(
-            robustness.robustness_scenario(), controller, vehicle, None, plant, error.label
-        )
+        result = run_or_stop(robustness.robustness_scenario(), controller, vehicle, plant,
+                             error.label)  # fmt: skip
+        if result.stopped is not None:
+            atomic_write(folder / f"{run_stem(result)}.stopped.json",
+                         lambda f: f.write(jsonio.dumps(result.stopped, indent=2)))  # fmt: skip
+            return result
     else:
         scenario = load_scenario(scenario_name)
         if quick:
@@ -232,6 +237,7 @@ def run_paper(
                     "metrics": r.metrics,
                     "parameters": r.parameters,
                     "plant": r.plant,
+                    "stopped": r.stopped,  # a robustness run's stop: no metrics
                 }
                 for r in every_run
             ],

@@ -421,29 +421,42 @@ def robustness_section(by_key: dict, robust: list[RunResult], labels: dict) -> s
         f"x{' or x'.join(f'{f:g}' for f in robustness.YAW_DAMPING_FACTORS)}, sway-yaw moment N_uv "
         f"x{' or x'.join(f'{f:g}' for f in robustness.MUNK_FACTORS)} (every corner; "
         "auvsim/experiments/robustness.py). "
-        "Worst = over those plants; not settled = no entry into the +-2 % band that lasts to "
-        f"{robustness.DURATION_S:g} s.",
+        "Worst = over those plants whose runs finished; not settled = no entry into the +-2 % "
+        f"band that lasts to {robustness.DURATION_S:g} s; stopped = the hull broke the surface "
+        "or reached the bottom (a result, without metrics).",
         "",
         "| method | adjusting s, nominal | worst adjusting s | worst overshoot deg | worst SSE deg "
-        "| plants not settled | worst plant (adjusting) |",
-        "|---|---|---|---|---|---|---|",
+        "| plants not settled | plants stopped | worst plant (adjusting) |",
+        "|---|---|---|---|---|---|---|---|",
     ]
+    stops = []
     for controller in CONTROLLERS:
-        runs = [r for r in robust if r.controller == controller]
+        every = [r for r in robust if r.controller == controller]
+        runs = [r for r in every if r.stopped is None]  # the worst cases: of the whole runs
         nominal = by_key.get((robustness.SCENARIO, controller))
-        if not runs or nominal is None:
+        if not every or nominal is None:
             continue
-        unsettled = sum(math.isnan(r.metrics["adjusting_time_s"]) for r in runs)
-        worst = max(runs, key=_adjusting_or_never)
-        cells = [
-            _fmt(nominal.metrics["adjusting_time_s"]),
-            _fmt(worst.metrics["adjusting_time_s"]),
-            _fmt(max(r.metrics["overshoot_deg"] for r in runs)),
-            _fmt(max(r.metrics["sse_deg"] for r in runs)),
-            str(unsettled),
-            worst.plant,
-        ]
+        stopped = [r for r in every if r.stopped is not None]
+        stops += stopped
+        if runs:
+            worst = max(runs, key=_adjusting_or_never)
+            cells = [
+                _fmt(worst.metrics["adjusting_time_s"]),
+                _fmt(max(r.metrics["overshoot_deg"] for r in runs)),
+                _fmt(max(r.metrics["sse_deg"] for r in runs)),
+                str(sum(math.isnan(r.metrics["adjusting_time_s"]) for r in runs)),
+                worst.plant,
+            ]
+        else:
+            cells = [f"all {len(every)} stopped"] * 4 + ["-"]
+        cells = [_fmt(nominal.metrics["adjusting_time_s"]), *cells[:4],
+                 f"{len(stopped)} of {len(every)}", cells[4]]  # fmt: skip
         lines.append(f"| {labels.get(controller, controller)} | " + " | ".join(cells) + " |")
+    if stops:
+        lines += ["", "Worst cases over the plants whose runs finished; the runs that stopped "
+                  "(no metric computed over a partial run):", ""]  # fmt: skip
+        lines += [f"- {labels.get(r.controller, r.controller)}, {r.plant}: at "
+                  f"{r.stopped['time_s']:.2f} s, {r.stopped['reason']}" for r in stops]  # fmt: skip
     return "\n".join(lines) + "\n"
 
 

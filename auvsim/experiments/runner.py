@@ -7,7 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 
 import controllers
-from auvsim.errors import InputError
+from auvsim.errors import InputError, SimulationDiverged
 from auvsim.experiments.autopilot import HeadingAutopilot, rudder_sign
 from auvsim.experiments.guidance import LineOfSight
 from auvsim.experiments.guidance3d import LineOfSight3D
@@ -42,6 +42,8 @@ class RunResult:
     trajectory: Trajectory
     metrics: dict[str, float]
     plant: str = "nominal"  # or how the simulated plant differs from the design vehicle
+    # a run that stopped (run_or_stop): {"time_s", "reason"}; it has no trajectory or metrics
+    stopped: dict | None = None
 
 
 def make_controller(
@@ -165,6 +167,27 @@ def run_scenario(
     return RunResult(
         scenario.name, controller_name, vehicle.name, used, traj, metrics, plant_label
     )
+
+
+def run_or_stop(
+    scenario: Scenario,
+    controller: str,
+    vehicle: Vehicle | None = None,
+    plant: Vehicle | None = None,
+    plant_label: str = "nominal",
+) -> RunResult:
+    """run_scenario of a registered controller, or, for a run that stops (its hull broke the
+    surface or reached the bottom: a batch's result, not its failure), the stop: `stopped`
+    holds when (s) and why, with no trajectory and no metrics (a partial run's IAE or
+    overshoot is not a whole run's). A divergence (a non-finite or absurd state) is raised."""
+    try:
+        return run_scenario(scenario, controller, vehicle, None, plant, plant_label)
+    except SimulationDiverged as exc:
+        if not exc.stopped:
+            raise
+        name = (vehicle or load_vehicle(scenario.vehicle or DEFAULT_VEHICLE)).name
+        return RunResult(scenario.name, controller, name, {}, None, {}, plant_label,
+                         {"time_s": exc.time_s, "reason": exc.reason})  # fmt: skip
 
 
 def _controller(
