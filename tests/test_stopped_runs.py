@@ -61,14 +61,14 @@ def test_a_compare_records_the_seeds_that_stop_and_aggregates_the_finished(tmp_p
         if key in stopped:
             assert s["metrics"] == {} and s["stopped"]["time_s"] == known[key]["stopped"][0]
         else:
-            assert s["stopped"] is None and s["metrics"] == known[key]["metrics"]
+            assert "stopped" not in s and s["metrics"] == known[key]["metrics"]
     # the table: n over the finished, n_stopped, and numpy's mean over the finished runs
     rows = list(csv.DictReader((out / "summary.csv").open()))
     assert rows
     for row in rows:
         c = row["controller"]
         finished = [s["metrics"][row["metric"]] for s in own
-                    if s["controller"] == c and s["stopped"] is None]  # fmt: skip
+                    if s["controller"] == c and "stopped" not in s]  # fmt: skip
         assert int(row["n"]) == len(finished) == SEEDS - int(row["n_stopped"])
         assert int(row["n_stopped"]) == sum((c, k) in stopped for k in range(SEEDS))
         if all(v is not None for v in finished):
@@ -88,16 +88,14 @@ def test_a_compare_records_the_seeds_that_stop_and_aggregates_the_finished(tmp_p
 
 def by_hand() -> list[dict]:
     """Summaries of a cell with three finished runs and a stop (pid), and one whose four
-    runs all stopped (mfac)."""
+    runs all stopped (mfac); as run_case writes them (a stop's has "stopped", no metrics)."""
     runs = []
     for k in range(4):
-        stop = {"time_s": 1.0 + k, "reason": f"reason {k}"}
-        finished = k != 2
-        runs.append({"scenario": "heading_change", "controller": "pid", "seed": k,
-                     "plant": None, "metrics": {"sse_deg": 0.5 * k} if finished else {},
-                     "stopped": None if finished else stop})  # fmt: skip
-        runs.append({"scenario": "heading_change", "controller": "mfac", "seed": k,
-                     "plant": None, "metrics": {}, "stopped": stop})  # fmt: skip
+        stop = {"metrics": {}, "stopped": {"time_s": 1.0 + k, "reason": f"reason {k}"}}
+        run = {"scenario": "heading_change", "seed": k, "plant": None}
+        runs.append({**run, "controller": "pid",
+                     **({"metrics": {"sse_deg": 0.5 * k}} if k != 2 else stop)})  # fmt: skip
+        runs.append({**run, "controller": "mfac", **stop})
     return runs
 
 

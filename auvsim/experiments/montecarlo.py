@@ -184,9 +184,11 @@ def run_case(case: Case, folder: Path) -> dict:
     vehicle = load_vehicle(case.vehicle)
     plant = case.plant.plant(vehicle) if case.plant is not None else None
     label = case.plant.label if case.plant is not None else "nominal"
-    # a stop is this run's result (no metrics); a divergence fails the batch
+    # a stop is this run's result (no metrics, its "stopped"); a divergence fails the batch
     result = run_or_stop(_scenario(case), case.controller, vehicle, plant, label)
-    summary = {**spec(case), "metrics": with_closeness(result.metrics), "stopped": result.stopped}
+    summary = {**spec(case), "metrics": with_closeness(result.metrics)}
+    if result.stopped is not None:
+        summary["stopped"] = result.stopped
     atomic_write(folder / f"{spec_digest(spec(case))}.json",
                  lambda f: f.write(jsonio.dumps(summary, indent=2)))  # fmt: skip
     return summary
@@ -412,8 +414,8 @@ def _sample_rows(summaries: list[dict]) -> list[dict]:
     return [
         {"scenario": s["scenario"], "controller": s["controller"], "seed": s["seed"],
          "plant": s["plant"] or "nominal",
-         "stopped_at_s": s["stopped"]["time_s"] if s["stopped"] else "",
-         "stop_reason": s["stopped"]["reason"] if s["stopped"] else "", **s["metrics"]}
+         "stopped_at_s": s["stopped"]["time_s"] if "stopped" in s else "",
+         "stop_reason": s["stopped"]["reason"] if "stopped" in s else "", **s["metrics"]}
         for s in summaries
     ]  # fmt: skip
 
