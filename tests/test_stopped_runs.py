@@ -209,3 +209,39 @@ def test_a_robustness_run_that_stops_is_a_result_of_the_study(tmp_path, monkeypa
     assert "- PID, c: at 7.50 s, the hull left the water" in section
     everything = paper_report.robustness_section(nominal, robust[2:], labels)
     assert f"| PID | {f(10.0)} | " + "all 1 stopped | " * 4 + "1 of 1 | - |" in everything
+
+
+def test_a_resumed_compare_adopts_its_stopped_runs_and_reruns_only_its_failures(
+    tmp_path, capsys
+):
+    """The sea scenario on the Sailfish (some seeds stop) beside the same scenario on a
+    diverging vehicle: the batch fails on the divergences only, keeps the rest for --resume,
+    and the resume adopts every stopped and finished run (their files untouched) and runs the
+    divergences again."""
+    from auvsim.cli import main
+
+    path = broach_scenario(tmp_path)
+    remus = load_vehicle("remus100")
+    absurd = vehicle_variant(tmp_path, coefficients={**remus.coefficients.values, "N_r|r|": 1e5})
+    diverging = tmp_path / "broach_absurd.toml"
+    diverging.write_text(f'vehicle = "{absurd.folder}"\n' + path.read_text())
+    stops = sum("stopped" in alone(path, "pid", k) for k in range(SEEDS))
+    assert 0 < stops < SEEDS
+    out = tmp_path / "cmp"
+    args = ["compare", str(path), str(diverging), "--seeds", str(SEEDS), "--controllers", "pid",
+            "--workers", "1", "--out", str(out)]  # fmt: skip
+    assert main(args) == 2
+    err = capsys.readouterr().err
+    assert f"{SEEDS} of {2 * SEEDS} runs failed" in err and "--resume" in err, err
+    assert err.count("non-finite") == SEEDS and "the hull left the water" not in err
+    (staging,) = tmp_path.glob(".cmp.auvsim-staging-*")
+    kept = {p.name: p.stat().st_mtime_ns for p in (staging / "runs").glob("*.json")
+            if not p.name.endswith(DONE_SUFFIX)}  # fmt: skip
+    summaries = [json.loads((staging / "runs" / name).read_text()) for name in kept]
+    assert len(kept) == SEEDS and sum("stopped" in s for s in summaries) == stops
+    assert main([*args, "--resume"]) == 2
+    err = capsys.readouterr().err
+    assert f"{SEEDS} of {2 * SEEDS} runs failed" in err and "not adopted" not in err, err
+    (again,) = tmp_path.glob(".cmp.auvsim-staging-*")
+    assert {p.name: p.stat().st_mtime_ns for p in (again / "runs").glob("*.json")
+            if not p.name.endswith(DONE_SUFFIX)} == kept  # fmt: skip
