@@ -165,7 +165,9 @@ def test_a_run_whose_vehicle_is_not_known_states_no_rudder_side(tmp_path):
     assert plots.rudder_label(None) == "rudder (deg)"
 
 
-def test_a_folder_of_ones_own_named_like_a_shipped_vehicle_labels_its_own_rudder_side(tmp_path):
+def test_a_folder_of_ones_own_named_like_a_shipped_vehicle_labels_its_own_rudder_side(
+    tmp_path, monkeypatch
+):
     """A user's `sailfish/` whose rudder is mounted the other way (Y_uudr, N_uudr negated):
     `auvsim plot` labels the side from the vehicle the run was made with, not the shipped
     Sailfish of the same name; the side checked against the variant itself turning under a
@@ -189,13 +191,18 @@ def test_a_folder_of_ones_own_named_like_a_shipped_vehicle_labels_its_own_rudder
     folder = made.folder.rename(tmp_path / "sailfish")
     (folder / "remus100.xml").unlink()
     write_generated([folder])  # its MJCF named for its folder
-    own = load_vehicle(str(folder))
-    assert own.name == "sailfish" and own.folder != shipped.folder
+    monkeypatch.chdir(tmp_path)  # loaded by a relative path, as `--vehicle ./sailfish` does
+    own = load_vehicle("./sailfish")
+    assert own.name == "sailfish" and own.folder.resolve() != shipped.folder.resolve()
     run = Simulation(own).run(10.0, math.radians(10.0), speed_mps=1.5)
     turned = run["heading_unwrapped_deg"][-1] - run["heading_unwrapped_deg"][0]
     assert abs(turned) > 5.0  # a clear turn
     expected = f"rudder (deg; + turns to {'starboard' if turned > 0 else 'port'})"
     run.write_files(tmp_path, "run")
+    # plotted from another folder (an attacker's find: the relative path was read from there)
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    monkeypatch.chdir(elsewhere)
     assert plots.rudder_label(plots.recorded_rudder_sign(tmp_path / "run.npz")) == expected
     # teeth: the shipped Sailfish turns the other way, so its label would be wrong here
     assert plots.rudder_label(rudder_sign(shipped)) != expected

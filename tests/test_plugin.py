@@ -446,3 +446,25 @@ def test_a_layer_needing_python_beside_another_threads_layer_is_refused(remus):
         outcome["varying"])  # fmt: skip
     assert outcome["compiled"] is True  # compiled layers of two threads: as before
     assert passive_callback() is None and DISPATCHER.active == 0
+
+
+def test_the_layers_of_a_thread_that_has_ended_do_not_refuse_a_python_callback(remus):
+    """A thread that installed a compiled layer and ended (an environment left open on a
+    finished worker thread) steps nothing more: a Python-callback layer installed after it is
+    served (an attacker's find: it was refused, counting the dead thread's layers)."""
+    import threading
+
+    left_open = Simulation(remus, CurrentSpec(0.5, 45.0))
+    worker = threading.Thread(target=left_open.layer.install)
+    worker.start()
+    worker.join()
+    assert not worker.is_alive() and DISPATCHER.active == 1
+    gm = CurrentSpec(0.5, 45.0, gauss_markov=GaussMarkov(0.1, 5.0, 60.0, seed=3))
+    varying = Simulation(remus, gm)
+    try:
+        with varying.layer:
+            assert not varying.layer.native and not is_native(passive_callback())
+            assert DISPATCHER.active == 2
+    finally:
+        left_open.layer.remove()
+    assert passive_callback() is None and DISPATCHER.active == 0

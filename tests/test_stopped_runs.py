@@ -131,6 +131,28 @@ def test_an_ordering_pairs_only_the_seeds_both_controllers_finished():
     assert mc.paired(a, mc.Sample({}, [], [{"seed": 0}]), "m") is None
 
 
+def test_one_common_run_of_many_decides_no_ordering():
+    """Stops that leave one seed both controllers finished, of a scenario with random parts:
+    one draw of the waves cannot order them (an attacker's find: it was taken as exact, as
+    one deterministic run is); one run of a deterministic scenario still orders exactly."""
+    tables = {"table9": {"scenario": "s", "columns": ["rmse_deg"], "pid": [0.2], "mfac": [0.1]}}
+    stops = [{"seed": k, "plant": None, "time_s": 1.0, "reason": "r"} for k in range(1, 10)]
+
+    def by_key(stopped):
+        return {("s", "pid"): mc.Sample({"rmse_deg": np.array([2.0])}, [("nominal", 0)],
+                                        stopped),
+                ("s", "mfac"): mc.Sample({"rmse_deg": np.array([1.0])}, [("nominal", 0)],
+                                         [])}  # fmt: skip
+
+    (one_of_ten,) = mc.paper_orderings(by_key(stops), tables)
+    assert not one_of_ten["holds"] and not one_of_ten["reversed"]
+    assert math.isnan(one_of_ten["p_value"]) and one_of_ten["n"] == 1
+    assert "too few runs finished by both" in mc.ordering_line(one_of_ten)
+    (deterministic,) = mc.paper_orderings(by_key([]), tables)
+    assert deterministic["holds"] and deterministic["p_value"] is None
+    assert "one deterministic run, exact" in mc.ordering_line(deterministic)
+
+
 def test_a_divergence_fails_the_batch_a_stop_does_not_and_a_rerun_reruns_only_the_failure(
     tmp_path,
 ):

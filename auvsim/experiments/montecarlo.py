@@ -348,9 +348,13 @@ def paper_orderings(by_key: dict, tables: dict) -> list[dict]:
                     x, y = pair
                     if not np.all(np.isfinite(np.r_[x, y])):
                         continue
-                    if len(x) == 1:  # one deterministic run: the comparison is exact
+                    runs = max(by_key[(t["scenario"], c)].total for c in (better, worse))
+                    if runs == 1:  # one run of a scenario with no random part: exact
                         p = reverse = None
                         holds, reversed_ = bool(x[0] < y[0]), bool(x[0] > y[0])
+                    elif len(x) < 2:  # stops left one common run of many: no test can tell
+                        p = reverse = math.nan
+                        holds = reversed_ = False
                     else:
                         p, reverse = lower_p_value(x, y), lower_p_value(y, x)
                         holds, reversed_ = p < ALPHA, reverse < ALPHA
@@ -507,6 +511,8 @@ def ordering_line(o: dict) -> str:
     word = "holds" if o["holds"] else "reversed" if o["reversed"] else "not shown"
     if o["p_value"] is None:
         why = "one deterministic run, exact"
+    elif not math.isfinite(o["p_value"]):
+        why = f"too few runs finished by both to test: n = {o['n']}"
     else:
         why = f"p = {o['p_value']:.3g}, reverse p = {o['reverse_p_value']:.3g}, n = {o['n']}"
     return f"- {o['table']} {o['metric']}: {o['better']} < {o['worse']} {word} ({why})"

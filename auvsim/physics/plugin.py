@@ -82,18 +82,24 @@ class _Dispatcher:
             ):
                 layer.native = False  # the table is full: this one takes the Python callback
             me = threading.get_ident()
-            others = sum(t != me for t in self._threads.values())
+            # a thread that has ended steps nothing: its layers do not count (an attacker's
+            # find: a finished worker thread's environment blocked the main thread)
+            alive = {t.ident for t in threading.enumerate()}
+            others = {t for t in self._threads.values() if t != me and t in alive}
             python = not all(x.native for x in (layer, *self._layers.values()))
             if others and python:
                 if layer.native:
                     native_callback.unregister(layer.data._address)
+                held = sum(t in others for t in self._threads.values())
                 raise RuntimeError(
-                    f"a hydrodynamic layer is installed on {others} other thread(s) and one "
-                    "needs MuJoCo's Python passive callback (a Gauss-Markov current, a Python "
-                    "disturbance, or more layers than the compiled table holds): MuJoCo's "
-                    "callback is one for the whole process, so Simulations stepped from two "
-                    "threads at once are supported only with compiled layers; run them one "
-                    "after the other, or in separate processes (auvsim.workers)"
+                    f"{held} hydrodynamic layer(s) are installed by {len(others)} other running "
+                    "thread(s) and one needs MuJoCo's Python passive callback (a Gauss-Markov "
+                    "current, a Python disturbance, or more layers than the compiled table "
+                    "holds): MuJoCo's callback is one for the whole process, so Simulations "
+                    "stepped from two threads at once are supported only with compiled layers; "
+                    "remove the other thread's layers first (leave its `with layer:` block, "
+                    "HydrodynamicLayer.remove, or close its environment), run them one after "
+                    "the other, or in separate processes (auvsim.workers)"
                 )
             self._layers[key] = layer
             self._threads[key] = me

@@ -596,8 +596,9 @@ class Simulation:
         """What a trajectory of this simulation says about how it was made."""
         return {
             "vehicle": self.vehicle.name,
-            # where it was loaded from: a user's own folder may bear a shipped vehicle's name
-            "vehicle_folder": str(self.vehicle.folder),
+            # where it was loaded from (absolute: a plot made from another folder finds it): a
+            # user's own folder may bear a shipped vehicle's name
+            "vehicle_folder": str(self.vehicle.folder.resolve()),
             "dt_s": self.model.opt.timestep,
             "control_period_s": control_period_s,
             "integrator": self.integrator,
