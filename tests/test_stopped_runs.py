@@ -33,7 +33,7 @@ def alone(path, controller: str, seed: int) -> dict:
         result = run_scenario(mc.seeded(load_scenario(str(path)), seed), controller)
     except SimulationDiverged as e:
         assert e.stopped, str(e)  # the scenario stops runs, it never diverges one
-        return {"stopped": (e.time_s, e.reason)}
+        return {"stopped": (round(e.time_s, 9), e.reason)}  # as recorded: to the ns
     return {"metrics": json_safe(mc.with_closeness(result.metrics))}
 
 
@@ -148,6 +148,9 @@ def test_one_common_run_of_many_decides_no_ordering():
     assert not one_of_ten["holds"] and not one_of_ten["reversed"]
     assert math.isnan(one_of_ten["p_value"]) and one_of_ten["n"] == 1
     assert "too few runs finished by both" in mc.ordering_line(one_of_ten)
+    assert tuple(one_of_ten) == mc.ORDERING_COLUMNS  # an empty orderings.csv's header
+    three = {**one_of_ten, "n": 3, "p_value": 0.125, "reverse_p_value": 1.0}
+    assert "with 3 pairs no p below 0.125 is possible" in mc.ordering_line(three)
     (deterministic,) = mc.paper_orderings(by_key([]), tables)
     assert deterministic["holds"] and deterministic["p_value"] is None
     assert "one deterministic run, exact" in mc.ordering_line(deterministic)
@@ -267,3 +270,33 @@ def test_a_resumed_compare_adopts_its_stopped_runs_and_reruns_only_its_failures(
     (again,) = tmp_path.glob(".cmp.auvsim-staging-*")
     assert {p.name: p.stat().st_mtime_ns for p in (again / "runs").glob("*.json")
             if not p.name.endswith(DONE_SUFFIX)} == kept  # fmt: skip
+
+
+def test_where_stops_differ_the_report_compares_the_runs_every_controller_finished():
+    """A controller that stops on the hard seed must not look better for it (a newcomer's
+    find): the means over the runs every controller finished are reported beside the
+    cells', equal to numpy's over those runs; a run every controller stopped is named as
+    shared."""
+    hard, easy = 9.0, [1.0, 2.0, 3.0]
+    runs = [("nominal", k) for k in range(4)]
+    stop = {"seed": 0, "plant": None, "time_s": 2.0, "reason": "r"}
+    by_key = {
+        ("s", "pid"): mc.Sample({"m": np.array([hard, *easy]) + 0.5}, runs, []),
+        ("s", "mfac"): mc.Sample({"m": np.array(easy) + 1.0}, runs[1:], [stop]),
+    }
+    table = {r["controller"]: r for r in mc.summary_table(by_key)}
+    assert table["mfac"]["mean"] < table["pid"]["mean"]  # over different seeds: misleading
+    assert table["pid"]["n_common"] == table["mfac"]["n_common"] == 3
+    assert table["pid"]["mean_common"] == pytest.approx(np.mean(easy) + 0.5, rel=1e-15)
+    assert table["mfac"]["mean_common"] == pytest.approx(np.mean(easy) + 1.0, rel=1e-15)
+    stops = mc.stops_list(by_key)
+    assert stops[0]["plant"] == "nominal"
+    named = "heading_change"  # report_markdown reads the scenario's random parts
+    rows = [{**r, "scenario": named} for r in mc.summary_table(by_key)]
+    report = mc.report_markdown([named], {named: "sailfish"}, 4, 0, rows, [],
+                                [{**s, "scenario": named} for s in stops])  # fmt: skip
+    assert "Over the 3 run(s) every controller finished" in report
+    assert f"| m | {np.mean(easy) + 1.0:.4g} | {np.mean(easy) + 0.5:.4g} |" in report
+    assert "stopped for every controller" not in report
+    both = {key: mc.Sample({}, [], [stop]) for key in by_key}
+    assert mc.shared_stops(mc.stops_list(both), 2) == {("nominal", 0)}

@@ -285,7 +285,8 @@ def samples(summaries: list[dict]) -> dict[tuple[str, str], Sample]:
 
 def stops_list(by_key: dict[tuple[str, str], Sample]) -> list[dict]:
     """Every stopped run: scenario, controller, seed, plant, time_s, reason."""
-    return [{"scenario": scenario, "controller": controller, **stop}
+    return [{"scenario": scenario, "controller": controller, **stop,
+             "plant": stop["plant"] or "nominal"}
             for (scenario, controller), cell in sorted(by_key.items()) for stop in cell.stops]
 
 
@@ -294,19 +295,35 @@ def summary_table(by_key: dict[tuple[str, str], Sample]) -> list[dict]:
     95 % interval over the finished runs. A cell whose every run stopped has n = 0 and NaN
     statistics in each metric its scenario's other cells have ("-" if none has any)."""
     names: dict[str, dict[str, None]] = {}
+    common = common_runs(by_key)
     for (scenario, _), cell in by_key.items():
         names.setdefault(scenario, {}).update(dict.fromkeys(cell))
     rows = []
     for (scenario, controller), cell in sorted(by_key.items()):
+        shared = [i for i, run in enumerate(cell.runs) if run in common[scenario]]
         for metric in names[scenario] or ["-"]:
             values = cell.get(metric, np.array([]))
             mean, low, high = mean_interval(values) if len(values) else (math.nan,) * 3
+            on_common = values[shared] if len(values) else values
             rows.append({
                 "scenario": scenario, "controller": controller, "metric": metric,
                 "n": len(values), "n_stopped": len(cell.stops), "mean": mean, "ci_low": low,
-                "ci_high": high,
+                "ci_high": high, "n_common": len(on_common),
+                "mean_common": float(np.mean(on_common)) if len(on_common) else math.nan,
             })  # fmt: skip
     return rows
+
+
+def common_runs(by_key: dict[tuple[str, str], Sample]) -> dict[str, set[tuple[str, int]]]:
+    """Per scenario, the runs (plant, seed) every one of its controllers finished: where
+    stops differ between controllers, their cells' means are over different water, and only
+    these compare like with like (a newcomer's find: a controller that stopped on a hard
+    seed looked better than one that finished it)."""
+    out: dict[str, set[tuple[str, int]]] = {}
+    for (scenario, _), cell in by_key.items():
+        runs = set(cell.runs)
+        out[scenario] = out[scenario] & runs if scenario in out else runs
+    return out
 
 
 def paired(a: Sample, b: Sample, metric: str) -> tuple[np.ndarray, np.ndarray] | None:
@@ -401,7 +418,7 @@ def run_compare(
         stops = stops_list(by_key)
         _write_csv(staging / "samples.csv", _sample_rows(summaries))
         _write_csv(staging / "summary.csv", table)
-        _write_csv(staging / "orderings.csv", orderings)
+        _write_csv(staging / "orderings.csv", orderings, ORDERING_COLUMNS)
         doc = {"seeds": seeds, "plants": plants, "confidence": CONFIDENCE, "alpha": ALPHA,
                "summary": table, "orderings": orderings, "stopped_runs": len(stops),
                "stops": stops}  # fmt: skip
@@ -424,8 +441,13 @@ def _sample_rows(summaries: list[dict]) -> list[dict]:
     ]  # fmt: skip
 
 
-def _write_csv(path: Path, rows: list[dict]) -> None:
-    names = list(dict.fromkeys(k for r in rows for k in r))
+# orderings.csv's columns, written even when no ordering was made (a file with a header)
+ORDERING_COLUMNS = ("table", "scenario", "metric", "better", "worse", "n", "p_value", "holds",
+                    "reverse_p_value", "reversed")  # fmt: skip
+
+
+def _write_csv(path: Path, rows: list[dict], columns: Sequence[str] = ()) -> None:
+    names = list(dict.fromkeys(k for r in rows for k in r)) or list(columns)
 
     def write(f) -> None:
         w = csv.DictWriter(f, names)
@@ -450,6 +472,20 @@ def interval_text(mean: float, low: float, high: float) -> str:
     if low == high:
         return f"{mean:.4g}"
     return f"{mean:.4g} [{low:.4g}, {high:.4g}]"
+
+
+def number_text(value: float) -> str:
+    """A mean over common runs: n/a where there is none."""
+    return f"{value:.4g}" if math.isfinite(value) else "n/a"
+
+
+def shared_stops(stops: Sequence[dict], controllers: int) -> set[tuple[str, int]]:
+    """The runs (plant, seed) that stopped for every one of a scenario's controllers."""
+    count: dict[tuple[str, int], int] = {}
+    for s in stops:
+        key = (str(s["plant"] or "nominal"), s["seed"])
+        count[key] = count.get(key, 0) + 1
+    return {key for key, n in count.items() if n == controllers}
 
 
 def count_text(row: dict) -> str:
@@ -495,7 +531,23 @@ def report_markdown(
             first = {c: cell[c, metrics[0]] for c in ctrls}
             lines.append("| stopped runs | " + " | ".join(count_text(first[c]) for c in ctrls)
                          + " |")  # fmt: skip
+            if any(cell[c, m]["n"] != cell[c, m]["n_common"] for c in ctrls for m in metrics):
+                k = first[ctrls[0]]["n_common"]
+                lines += ["", f"The controllers stopped on different runs, so the cells above "
+                          f"are means over different water. Over the {k} run(s) every "
+                          "controller finished (compare these):", "",
+                          "| metric | " + " | ".join(ctrls) + " |",
+                          "|---" * (len(ctrls) + 1) + "|"]  # fmt: skip
+                for m in metrics:
+                    lines.append(f"| {m} | " + " | ".join(
+                        number_text(cell[c, m]["mean_common"]) for c in ctrls) + " |")
+            shared = shared_stops(mine_stops, len(ctrls))
             lines += ["", "Stopped runs (no metric computed over a partial run):", ""]
+            if shared:
+                lines += [f"{len(shared)} run(s) stopped for every controller ("
+                          + ", ".join(f"seed {seed}" for _, seed in sorted(shared)) + "): there "
+                          "the sea and the depth/pitch hold every controller shares, not the "
+                          "heading law, decided it.", ""]  # fmt: skip
             lines += [f"- {s['controller']}, seed {s['seed']}, plant {s['plant'] or 'nominal'}: "
                       f"at {s['time_s']:.2f} s, {s['reason']}" for s in mine_stops]  # fmt: skip
         mine = [o for o in orderings if o["scenario"] == name]
@@ -515,6 +567,8 @@ def ordering_line(o: dict) -> str:
         why = f"too few runs finished by both to test: n = {o['n']}"
     else:
         why = f"p = {o['p_value']:.3g}, reverse p = {o['reverse_p_value']:.3g}, n = {o['n']}"
+        if 0.5 ** o["n"] >= ALPHA:  # the exact test on n pairs: p >= 1/2^n
+            why += f": with {o['n']} pairs no p below {0.5 ** o['n']:.3g} is possible"
     return f"- {o['table']} {o['metric']}: {o['better']} < {o['worse']} {word} ({why})"
 
 

@@ -187,7 +187,7 @@ def run_or_stop(
             raise
         name = (vehicle or load_vehicle(scenario.vehicle or DEFAULT_VEHICLE)).name
         return RunResult(scenario.name, controller, name, {}, None, {}, plant_label,
-                         {"time_s": exc.time_s, "reason": exc.reason})  # fmt: skip
+                         {"time_s": round(exc.time_s, 9), "reason": exc.reason})  # fmt: skip
 
 
 def _controller(
