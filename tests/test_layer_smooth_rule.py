@@ -23,9 +23,12 @@ from auvsim.vehicles.geometry import load_geometry
 from auvsim.vehicles.vehicle import load_vehicle
 
 # a hull's strip wrench differs from the full quadrature's by at most this fraction of the
-# strips' own size (measured: at most 2.3e-6 for the 50 m core and 8.8e-6 for 20 m, the
-# smallest the rule takes; docs/physics.md), far below the 24 stations' own error (below)
+# strips' own size: for the paper variants' 50 m core at the places below (measured 2.3e-6),
+# and for the smallest core the rule takes, 10 reaches, anywhere (LIMIT_TOLERANCE; measured
+# 2.1e-4 at worst, at half its core radius: an attacker found 7.9e-5 against a stated 1e-5);
+# both far below the 24 stations' own error (the last test; docs/physics.md)
 TOLERANCE = 1e-5
+LIMIT_TOLERANCE = 5e-4
 
 
 @pytest.fixture(scope="module")
@@ -189,4 +192,23 @@ def test_the_stations_own_error_is_far_above_the_rules(sailfish):
         coarse = strips(None, parts, *place) - strips(None, parts[1:], *place)
         converged = strips(fine, parts, *place) - strips(fine, parts[1:], *place)
         worst = max(worst, np.abs(coarse - converged).max() / np.abs(converged).max())
-    assert worst > 100 * TOLERANCE
+    assert worst > 10 * LIMIT_TOLERANCE
+
+
+@pytest.mark.parametrize("distance", [0.0, 2.0, 0.5, 1.0])  # in core radii, then 2 m
+@pytest.mark.parametrize("angles", [[0.0, 0.0, 0.0], [4.0, -9.0, 70.0], [0.0, 20.0, 135.0]])
+def test_the_smallest_eddy_the_rule_takes_stays_within_its_bound(sailfish, distance, angles):
+    stations = sailfish.stations()
+    h = stations[1, 0] - stations[0, 0]
+    reach = max(abs(stations[0, 0] - h / 2), abs(stations[-1, 0] + h / 2))
+    core = lk.SMOOTH_RADII * reach * 1.0001
+    parts = (wk.LambOseenEddy(250.0, core, 0.0, 0.0), CurrentSpec(0.5, 45.0))
+    place = 2.0 if distance == 2.0 else distance * core
+    for bearing in (0.0, 1.0, 2.5):
+        north, east = place * math.cos(bearing), place * math.sin(bearing)
+        layer = layer_at(sailfish, WaterSpec(parts), north, east, angles)
+        assert layer._scratch[lk.RULE] == lk.SMOOTH_NODES
+        fast, full = strip_wrench(layer, True), strip_wrench(layer, False)
+        alone = strip_wrench(layer_at(sailfish, WaterSpec(parts[1:]), north, east, angles),
+                             False)  # fmt: skip
+        assert np.abs(fast - full).max() <= LIMIT_TOLERANCE * np.abs(full - alone).max()

@@ -53,9 +53,10 @@ WAVE_STATE = 13 + 3 * WAVE_VALUES
 # weights rho A dx, (rho A + m_a) dx, x (rho A + m_a) dx). RULE_NODES for a grid (within a cell
 # its a(x) along the hull is a polynomial of degree 5, which six nodes integrate exactly);
 # SMOOTH_NODES for the analytic kinds (an eddy, a profile): their remainder, of order
-# (reach / scale)^4, is below 1e-5 of the kind's own strips (measured 2.3e-6 for a 50 m eddy
-# core, 8.8e-6 for 20 m, the smallest taken), while the 24 stations themselves are 1-2 % off
-# the converged strip integral of the same strips (2400 stations; docs/physics.md)
+# (reach / scale)^4, is below 5e-4 of the kind's own strips at the smallest eddy the rule takes
+# (10 reaches; 2.1e-4 at worst, measured over places and attitudes) and about 2e-5 for the
+# paper variants' 50 m core, while the 24 stations themselves are 1-2 % off the converged
+# strip integral of the same strips (2400 stations; docs/physics.md)
 RULE = WAVE_TIME + WAVE_STATE + 6 + 18
 RULE_NODES = 6
 SMOOTH_NODES = 4
