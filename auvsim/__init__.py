@@ -63,9 +63,15 @@ os.environ.setdefault("NUMBA_CACHE_DIR", _numba_cache_dir())
 FIRST_COMPILED = "layer_kernel.build_passive.locals.passive-*.nbi"
 
 
-def kernels_cached() -> bool:
-    """Whether numba's cache holds this installation's layer kernel already; if not, the next
-    simulation compiles the kernels first (about a minute, more on a busy machine). Numba
+# The layer's evaluation as the Python callback calls it (a Gauss-Markov current, a Python
+# disturbance): compiled apart from the compiled callback, the first time such a run comes
+PYTHON_CALLBACK_COMPILED = "layer_kernel.apply_layer-*.nbi"
+
+
+def kernels_cached(pattern: str = FIRST_COMPILED) -> bool:
+    """Whether numba's cache holds this installation's layer kernel already (or the kernel
+    of another cache file name pattern); if not, the next simulation compiles the kernels
+    first (about a minute, more on a busy machine). Numba
     keeps each source folder's cache in a subfolder of NUMBA_CACHE_DIR named after that
     folder's path (so another checkout of the same sources has its own: only this one's is
     looked at), or, with NUMBA_CACHE_DIR empty, in __pycache__ beside the sources."""
@@ -78,4 +84,4 @@ def kernels_cached() -> bool:
             str(physics / "layer_kernel.py"))  # fmt: skip
     else:
         where = physics / "__pycache__"
-    return any(where.glob(FIRST_COMPILED))
+    return any(where.glob(pattern))

@@ -62,3 +62,31 @@ def test_a_simulating_command_says_it_compiles_on_a_fresh_cache_and_a_light_one_
     assert "compiling the simulator's kernels" in capsys.readouterr().err
     assert main(["list"]) == 0
     assert "compiling" not in capsys.readouterr().err
+
+
+def test_the_python_callbacks_first_compile_is_said_once(monkeypatch, capsys):
+    """A run that needs MuJoCo's Python callback compiles its kernel apart, the first time
+    (an attacker waited 32 s in silence): said once a process, when neither this process nor
+    numba's cache has it; a compiled layer says nothing."""
+    from types import SimpleNamespace
+
+    from auvsim.physics import plugin
+    from auvsim.physics.currents import CurrentSpec, GaussMarkov
+    from auvsim.sim.simulation import Simulation
+    from auvsim.vehicles.vehicle import load_vehicle
+
+    looked = []
+    monkeypatch.setattr(plugin, "_SAID", [])
+    monkeypatch.setattr(plugin, "kernels_cached", lambda pattern: looked.append(pattern))
+    monkeypatch.setattr(plugin, "apply_layer", SimpleNamespace(signatures=[]))  # not compiled
+    vehicle = load_vehicle("sailfish")
+    with Simulation(vehicle, CurrentSpec(0.5, 45.0)).layer:
+        pass
+    assert "compiling" not in capsys.readouterr().err and looked == []
+    gm = CurrentSpec(0.5, 45.0, gauss_markov=GaussMarkov(0.1, 5.0, 60.0, seed=3))
+    for _ in range(2):
+        sim = Simulation(vehicle, gm)
+        sim.layer._bind()
+    err = capsys.readouterr().err
+    assert looked == [auvsim.PYTHON_CALLBACK_COMPILED]
+    assert err.count("compiling the layer's kernel for MuJoCo's Python callback") == 1

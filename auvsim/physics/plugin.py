@@ -15,12 +15,14 @@ MuJoCo's callback is global to the process, so one dispatcher owns it and serves
 registered with it; `HydrodynamicLayer` is a context manager that registers and removes itself.
 """
 
+import sys
 import threading
 from collections.abc import Callable
 
 import mujoco
 import numpy as np
 
+from auvsim import PYTHON_CALLBACK_COMPILED, kernels_cached
 from auvsim.errors import InputError
 from auvsim.physics import native_callback
 from auvsim.physics.coefficients import BASIS, CoefficientSet
@@ -53,6 +55,9 @@ SUPPORTED_INTEGRATORS = {
     mujoco.mjtIntegrator.mjINT_RK4: "rk4",
 }
 
+
+# the Python callback's compile note, said once a process
+_SAID: list[bool] = []
 
 class _Dispatcher:
     """Owns MuJoCo's process-global passive callback and routes it to registered layers.
@@ -294,6 +299,17 @@ class HydrodynamicLayer:
             and self._python_disturbance is None
             and native_callback.native_callback() is not None
         )
+        self._say_if_compiling()
+
+    def _say_if_compiling(self) -> None:
+        """The Python callback's kernel compiles apart from the compiled callback, the first
+        time a run needs it (about 30 s): said, not silent (an attacker's find)."""
+        if not self.native and not apply_layer.signatures and not _SAID:
+            if not kernels_cached(PYTHON_CALLBACK_COMPILED):
+                _SAID.append(True)
+                print("auvsim: compiling the layer's kernel for MuJoCo's Python callback (a "
+                      "Gauss-Markov current or a Python disturbance needs it; once after an "
+                      "install: about 30 s, longer on a busy machine)", file=sys.stderr)
 
     def apply(self, m: mujoco.MjModel, d: mujoco.MjData) -> None:
         if self._update is not None:
