@@ -841,7 +841,8 @@ def _run(args: argparse.Namespace, argv: list[str] | None) -> int:
         check_mujoco_gl()  # before anything imports MuJoCo, which raises on a bad value
         if args.command in SIMULATING and not kernels_cached():
             print("auvsim: compiling the simulator's kernels with numba (once after an install "
-                  "or a change to them: about a minute, longer on a busy machine)",
+                  "or a change to them: about a minute, longer on a busy machine, and each "
+                  "batch worker compiles its own at the same time: several minutes)",
                   file=sys.stderr)  # fmt: skip
         return args.func(args)
     except AuvsimError as exc:

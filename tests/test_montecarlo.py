@@ -287,11 +287,12 @@ def test_a_refused_compare_does_not_say_that_nothing_was_kept(tmp_path, monkeypa
 def test_box_figures_skip_a_metric_no_controller_spreads_on(tmp_path):
     from auvsim.experiments.montecarlo import box_figures
 
+    runs = [("nominal", k) for k in range(3)]
     by_key = {
-        ("s.toml", "pid"): {"rmse_deg": [1.0, 1.2, 0.9], "sse_deg": [0.5, 0.5, 0.5],
-                            "settle_s": [math.nan, math.nan, 3.0]},
-        ("s.toml", "mfac"): {"rmse_deg": [2.0, 2.0, 2.0], "sse_deg": [0.7, 0.7, 0.7],
-                             "settle_s": [math.nan, 4.0, math.nan]},
+        ("s.toml", "pid"): mc.Sample({"rmse_deg": [1.0, 1.2, 0.9], "sse_deg": [0.5, 0.5, 0.5],
+                                      "settle_s": [math.nan, math.nan, 3.0]}, runs, []),
+        ("s.toml", "mfac"): mc.Sample({"rmse_deg": [2.0, 2.0, 2.0], "sse_deg": [0.7, 0.7, 0.7],
+                                       "settle_s": [math.nan, 4.0, math.nan]}, runs, []),
     }  # fmt: skip
     box_figures(tmp_path / "figures", by_key, ["pid", "mfac"])
     assert sorted(p.name for p in (tmp_path / "figures").iterdir()) == ["s__rmse_deg.png"]

@@ -300,3 +300,8 @@ def test_where_stops_differ_the_report_compares_the_runs_every_controller_finish
     assert "stopped for every controller" not in report
     both = {key: mc.Sample({}, [], [stop]) for key in by_key}
     assert mc.shared_stops(mc.stops_list(both), 2) == {("nominal", 0)}
+
+
+def test_a_box_says_its_runs_and_its_stops():
+    assert mc.box_label("pid", 7, 1) == "pid\nn = 7, 1 stopped"
+    assert mc.box_label("mfac", 8, 0) == "mfac\nn = 8"

@@ -594,13 +594,23 @@ def box_figures(folder: Path, by_key: dict, controllers_: list[str]) -> None:
             if all(v.size < 2 or np.ptp(v) == 0.0 for v in values):
                 continue
             fig, ax = plt.subplots(figsize=(6, 3.5))
-            ax.boxplot(values, tick_labels=ctrls)
+            # each box's runs and stops on its label: a box of 2 runs, or an empty column
+            # where every run stopped, is not mistaken for the whole sample
+            cells = [by_key[(scenario, c)] for c in ctrls]
+            ax.boxplot(values, tick_labels=[box_label(c, v.size, len(cell.stops))
+                                            for c, v, cell in zip(ctrls, values, cells,
+                                                                  strict=True)])  # fmt: skip
             ax.set_title(f"{scenario}: {metric}")
             ax.set_ylabel(metric)
             ax.tick_params(axis="x", labelrotation=20)
             fig.tight_layout()
             fig.savefig(folder / f"{Path(scenario).stem}__{metric}.png", dpi=80)
             plt.close(fig)
+
+
+def box_label(controller: str, runs: int, stopped: int) -> str:
+    """A box's tick label: the controller, its runs and, if any, its stopped runs."""
+    return f"{controller}\nn = {runs}" + (f", {stopped} stopped" if stopped else "")
 
 
 def paper_section(by_key: dict, tables: dict, orderings: list[dict], seeds: int) -> str:
