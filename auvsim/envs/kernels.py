@@ -5,7 +5,8 @@ the speed and depth holds, the servo schedule, the physics, then the next sample
 its own small call with its own arguments. `control_periods` does all of them for a chunk of
 vehicles in one numba call that a pool thread runs while the calling thread goes on: the holds
 (state_kernel.hold_step), the thrust and the clipped rudder command, the period's physics with
-the servos slewing (stepping.advance_compiled, the very mj_step calls of Simulation.advance) and
+the servos slewing (stepping.advance_compiled, the very mj_step calls of Simulation.advance,
+ending the period early at the physics step of a surface or bottom stop, as there) and
 the next sample (state_kernel.read_sample, as Simulation.sample reads it in still water). Each
 part is the kernel the single env calls, so the same bits. What needs Python stays outside:
 the desired heading (a reference profile or LOS guidance), the heading noise's generator, the
@@ -23,8 +24,9 @@ from auvsim.physics.layer_kernel import float_array_at
 from auvsim.sim.state_kernel import hold_step, py_clip, read_sample
 from auvsim.sim.stepping import advance_compiled, bind_mj_step
 
-# addresses[i]: vehicle i's MjModel, MjData and that MjData's qpos, qvel and ctrl arrays
-MODEL, DATA, QPOS, QVEL, CTRL = range(5)
+# addresses[i]: vehicle i's MjModel, MjData and that MjData's qpos, qvel and ctrl arrays, then
+# its Simulation's stops' table (state_kernel.STOP_*) and that table's length
+MODEL, DATA, QPOS, QVEL, CTRL, STOPS, NSTOPS = range(7)
 # columns: the rudder servo's, the stern-plane servo's and the thrust's actuator
 RUDDER, STERN, THRUST = range(3)
 # samples[i]: roll, pitch, heading, rudder hinge, stern-plane hinge (rad) and 1.0 if surely
@@ -41,7 +43,8 @@ def control_periods(order, lo, hi, addresses, sizes, columns, joints, steps, hol
     """Vehicles order[lo:hi], one control period each: the speed and depth holds on
     hold_inputs[i] with the constants holds[i] (integrators[i] advanced in place), the thrust
     set, the rudder command commands[i] saturated at +-limits[i], substeps physics steps with
-    the servos slewing by steps[i] a step, then, if read[i], the new sample into states[i]
+    the servos slewing by steps[i] a step (ended early at a surface or bottom stop, whose
+    sample read_sample never calls healthy), then, if read[i], the new sample into states[i]
     (state_kernel's packed state) and samples[i] (READ_SIZE). sizes = (nq, nv, nu); joints =
     the rudder's and stern plane's qpos addresses. Call it through a VehicleTable (which binds
     mj_step first) on MjData whose layers the compiled callback serves (require_layers)."""
@@ -58,12 +61,13 @@ def control_periods(order, lo, hi, addresses, sizes, columns, joints, steps, hol
         ctrl = numba.carray(float_array_at(a[CTRL]), nu)
         ctrl[columns[THRUST]] = thrust
         command = py_clip(commands[i], -limits[i], limits[i])
+        qpos = numba.carray(float_array_at(a[QPOS]), nq)
         advance_compiled(a[MODEL], a[DATA], ctrl, columns, command, stern_cmd, steps[i],
-                         substeps)  # fmt: skip
+                         substeps, qpos,
+                         numba.carray(float_array_at(a[STOPS]), a[NSTOPS]))  # fmt: skip
         if read[i]:
             roll, pitch, heading, rudder, stern, healthy = read_sample(
-                numba.carray(float_array_at(a[QPOS]), nq),
-                numba.carray(float_array_at(a[QVEL]), nv),
+                qpos, numba.carray(float_array_at(a[QVEL]), nv),
                 still, still, joints[0], joints[1], hulls[i], states[i],
             )  # fmt: skip
             out = samples[i]
@@ -81,7 +85,7 @@ class VehicleTable:
         # before control_periods is first called: compiled unbound, its mj_step jumps nowhere
         if not bind_mj_step():
             raise NoLayerError("MuJoCo's shared library (mj_step) cannot be found")
-        self.addresses = np.zeros((n, 5), dtype=np.int64)
+        self.addresses = np.zeros((n, NSTOPS + 1), dtype=np.int64)
         self.steps = np.zeros((n, 2))
         self.holds: np.ndarray | None = None  # (n, the holds' constants), sized at first load
         self.limits = np.zeros(n)
@@ -111,8 +115,10 @@ class VehicleTable:
         if self.holds is None:
             self.holds = np.zeros((len(self.limits), len(constants)))
         self.holds[i] = constants
+        # the Simulation (the task's, for the episode) keeps its stops' table alive
         self.addresses[i] = (m._address, d._address, d.qpos.ctypes.data, d.qvel.ctypes.data,
-                             d.ctrl.ctypes.data)  # fmt: skip
+                             d.ctrl.ctypes.data, sim._stops.ctypes.data,
+                             len(sim._stops))  # fmt: skip
         # Simulation's own servo steps and hull (what Simulation.advance and sample use)
         self.steps[i] = sim._servo_steps
         self.hulls[i] = sim._hull

@@ -12,7 +12,6 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
 import mujoco
-import numba
 import numpy as np
 
 from auvsim.errors import InputError, SimulationDiverged, require_finite, require_range
@@ -21,14 +20,12 @@ from auvsim.physics.currents import CurrentSpec
 from auvsim.physics.frames import (
     mujoco_quat_from_euler,
 )
-from auvsim.physics.layer_kernel import KERNEL_OPTIONS
 from auvsim.physics.plugin import HydrodynamicLayer
 from auvsim.physics.water.field import (
     WaterField,
     WaterSpec,
     bottoms,
     check_hull_above,
-    elevation_at,
 )
 from auvsim.physics.water.waves import AMPLITUDE, K
 from auvsim.sim.depth_pitch import DepthPitchDesign, DepthPitchGains, scheduled_gains
@@ -43,9 +40,14 @@ from auvsim.sim.state_kernel import (
     RATE,
     SPEED,
     STATE_SIZE,
+    STOP_BOTTOM_GUARD,
+    STOP_GUARD,
+    highest_above_surface,
     hold_step,
+    hull_stopped,
     lowest_hull_depth,
     read_sample,
+    stop_table,
 )
 from auvsim.sim.stepping import (
     CURRENT_DIR,
@@ -104,27 +106,6 @@ _NATIVE: list = []  # the compiled passive callback once looked up (None: not av
 
 
 RudderCommand = float | Callable[[Sample], float] | tuple[Sequence[float], Sequence[float]]
-
-
-@numba.njit(**KERNEL_OPTIONS)
-def highest_above_surface(x: np.ndarray, radius: float, north: float, east: float, depth: float,
-                          pitch: float, heading: float, t: float, wave_k: np.ndarray,
-                          omega: np.ndarray, phase: np.ndarray,
-                          amplitude: np.ndarray) -> tuple[float, float, float]:  # fmt: skip
-    """Simulation.above_surface's (height m, body x m, elevation m) for the top line's
-    points at body x of a CB at (north, east, depth) NED: compiled, since a sea's surface
-    stop looks at every sample (waves: field.elevation_at's arrays, empty in still water)."""
-    sp, cp = math.sin(pitch), math.cos(pitch)
-    ch, sh = math.cos(heading), math.sin(heading)
-    best, best_x, best_eta = -math.inf, 0.0, 0.0
-    for xi in x:
-        along = xi * cp - radius * sp * math.copysign(1.0, cp)
-        eta = elevation_at(wave_k, omega, phase, amplitude, north + along * ch,
-                           east + along * sh, t)  # fmt: skip
-        height = xi * sp + radius * abs(cp) - depth - eta  # above the surface (m, up)
-        if height > best:
-            best, best_x, best_eta = height, xi, eta
-    return best, best_x, best_eta
 
 
 @dataclass(frozen=True)
@@ -236,6 +217,12 @@ class Simulation:
         # [bottom, nose x, tail x, radius, surface guard]: read_sample flags a hull that
         # reaches the bottom and a CB above the guard (where check looks at the surface)
         self._hull = np.array([bottom, *vehicle.hull_envelope_m, self._surface_guard_m])
+        # what the physics steps look at after each step (state_kernel.stop_table)
+        self._stops = stop_table(
+            self._hull, self._reach_m, float(np.sum(self.water.wave_rows[:, AMPLITUDE])),
+            self._coarse_bound_m, native_callback.time_offset(self.data), self._top_line_coarse,
+            self._top_line_fine, self.water.wave_arrays,
+        )  # fmt: skip
         self.autopilots = autopilots or Autopilots()
         m = self.model
         # MjData's arrays, bound once: each attribute access builds a new numpy view
@@ -291,8 +278,8 @@ class Simulation:
         with their own bound decide first, cheaply, whether the fine look is needed."""
         nose, tail, radius = envelope
         rows = self.water.wave_rows
-        self._surface_guard_m = math.hypot(max(abs(nose), abs(tail)), radius) + float(
-            np.sum(rows[:, AMPLITUDE]))
+        self._reach_m = math.hypot(max(abs(nose), abs(tail)), radius)
+        self._surface_guard_m = self._reach_m + float(np.sum(rows[:, AMPLITUDE]))
         self._surface_curvature = float(np.sum(rows[:, AMPLITUDE] * rows[:, K] ** 2))
         fine = 2
         if self._surface_curvature > 0.0:
@@ -446,7 +433,8 @@ class Simulation:
                 mode = STEP_AND_READ if read_next else STEP
             s, healthy = read()
             for k in range(n):
-                if not healthy:  # the kernel's flag (a CB above the surface guard included)
+                # the kernel's flag (a CB above the surface guard, a stop's step included)
+                if not healthy:
                     check(s)  # raises, saying why
                 if fused and not (read_next and k):  # a sample read in Python: what it records
                     floats[RUDDER], floats[STERN] = s.rudder_rad, s.stern_plane_rad
@@ -550,7 +538,7 @@ class Simulation:
         floats[FLOAT_HULL:FLOAT_STILL] = self._hull
         floats[FLOAT_PERIOD] = holds.control_period_s
         run = run_table(self._model_address, self._data_address, self._qpos, self._qvel,
-                        self._ctrl, table, self.layer.wrench, floats,
+                        self._ctrl, table, self.layer.wrench, floats, self._stops,
                         (self._thrust, *self._servo_columns), (self._rudder_q, self._stern_q),
                         substeps, stern_given, held_given)  # fmt: skip
         return floats, run
@@ -562,23 +550,27 @@ class Simulation:
         return servo_schedule(float(ctrl[ir]), float(ctrl[isp]), command, stern_cmd,
                               *self._servo_steps, substeps)  # fmt: skip
 
-    def advance(self, command: float, stern_cmd: float, substeps: int) -> None:
+    def advance(self, command: float, stern_cmd: float, substeps: int) -> bool:
         """Step the physics through one control period with the servos slewing toward the
-        rudder and stern-plane commands (the thrust as set by `hold`)."""
+        rudder and stern-plane commands (the thrust as set by `hold`), ending it early at the
+        first physics step whose hull is out of the water or at the bottom (the surface and
+        bottom stops, looked at after every step; `check` then says which): True if so."""
         if self._steps_compiled():
-            advance_compiled(self._model_address, self._data_address, self._ctrl,
-                             self._servo_columns, command, stern_cmd, self._servo_steps,
-                             substeps)  # fmt: skip
-            return
+            return advance_compiled(self._model_address, self._data_address, self._ctrl,
+                                    self._servo_columns, command, stern_cmd, self._servo_steps,
+                                    substeps, self._qpos, self._stops)  # fmt: skip
         schedule = self.servo_schedule(command, stern_cmd, substeps)
         ctrl, (ir, isp) = self._ctrl, self._servo_columns
+        m, d, qpos, stops = self.model, self.data, self._qpos, self._stops
+        guard, bottom_guard = float(stops[STOP_GUARD]), float(stops[STOP_BOTTOM_GUARD])
         for i in range(substeps):
             ctrl[ir], ctrl[isp] = schedule[i]
-            if schedule[i, 0] == command and schedule[i, 1] == stern_cmd:
-                # both servos at their set points: the rest of the period in one call
-                mujoco.mj_step(self.model, self.data, substeps - i)
-                return
-            mujoco.mj_step(self.model, self.data)
+            mujoco.mj_step(m, d)
+            # advance_compiled's stops, step by step (mj_step(m, d, n) could not stop between)
+            if not guard <= -qpos[2] < bottom_guard and hull_stopped(qpos, self._data_address,
+                                                                     stops):  # fmt: skip
+                return True
+        return False
 
     def _steps_compiled(self) -> bool:
         """The physics steps run from compiled code (see `_compiled_stepping`)."""
@@ -629,7 +621,10 @@ class Simulation:
         return lambda s: value
 
     def check(self, s: Sample) -> None:
-        """Raise SimulationDiverged if the state is non-finite or physically absurd."""
+        """Raise SimulationDiverged if the state is non-finite or physically absurd, or
+        (stopped) if the hull is at the bottom or out of the water: the looks `advance` makes
+        after every physics step (state_kernel.hull_stopped), so a period it ended early at a
+        stop ends here, with that step's time and state."""
         speed, rate, finite = s.state[SPEED], s.state[RATE], s.state[FINITE] == 1.0
         depth = s.position_ned_m[2]
         bottom, nose, tail, radius = self._hull[:4]

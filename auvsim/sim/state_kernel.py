@@ -13,7 +13,8 @@ import math
 import numba
 import numpy as np
 
-from auvsim.physics.layer_kernel import KERNEL_OPTIONS
+from auvsim.physics.layer_kernel import KERNEL_OPTIONS, float_array_at
+from auvsim.physics.water.field import elevation_at
 
 # out[0:3] position NED (m); out[3:6] roll, pitch, heading (rad); out[6:12] nu over ground
 # (FRD, m/s and rad/s); out[12:18] nu relative to the water; out[18] |v| (m/s); out[19] |omega|
@@ -28,17 +29,12 @@ RAD_TO_DEG = 180.0 / math.pi
 
 
 @numba.njit(**KERNEL_OPTIONS)
-def sample_state(
-    qpos: np.ndarray,
-    qvel: np.ndarray,
-    water_ned: np.ndarray,
-    water_rotation_ned: np.ndarray,
-    out: np.ndarray,
-):
-    """Fill out (STATE_SIZE) from a free joint first in qpos/qvel (MuJoCo: world NWU, body
-    FLU), the water's NED velocity at the vehicle and its rotation rate (half its curl)."""
+def attitude_matrix(qpos: np.ndarray) -> tuple[float, float, float, float, float, float, float,
+                                                float, float]:  # fmt: skip
+    """The body-to-NED attitude matrix (FRD body; row-major r00 .. r22) of a free joint first
+    in qpos (MuJoCo: world NWU, body FLU): mju_quat2Mat's products, then the NED/FRD sign
+    flip S R S with S = diag(1, -1, -1)."""
     w, x, y, z = qpos[3], qpos[4], qpos[5], qpos[6]
-    # mju_quat2Mat's products, then the NED/FRD sign flip S R S with S = diag(1, -1, -1)
     q00, q01, q02, q03 = w * w, w * x, w * y, w * z
     q11, q12, q13 = x * x, x * y, x * z
     q22, q23, q33 = y * y, y * z, z * z
@@ -51,10 +47,37 @@ def sample_state(
     r12 = 2.0 * (q23 - q01)
     r20 = -2.0 * (q13 - q02)
     r21 = 2.0 * (q23 + q01)
+    return r00, r01, r02, r10, r11, r12, r20, r21, r22
+
+
+@numba.njit(**KERNEL_OPTIONS)
+def pitch_of(r20: float) -> float:
+    """The pitch (rad, nose up) of an attitude matrix's r20 (clipped: rounding may put it a
+    hair past 1)."""
+    return -math.asin(max(-1.0, min(1.0, r20)))
+
+
+@numba.njit(**KERNEL_OPTIONS)
+def heading_of(r00: float, r10: float) -> float:
+    """The heading (rad, clockwise from north) of an attitude matrix's r00 and r10."""
+    return math.atan2(r10, r00)
+
+
+@numba.njit(**KERNEL_OPTIONS)
+def sample_state(
+    qpos: np.ndarray,
+    qvel: np.ndarray,
+    water_ned: np.ndarray,
+    water_rotation_ned: np.ndarray,
+    out: np.ndarray,
+):
+    """Fill out (STATE_SIZE) from a free joint first in qpos/qvel (MuJoCo: world NWU, body
+    FLU), the water's NED velocity at the vehicle and its rotation rate (half its curl)."""
+    r00, r01, r02, r10, r11, r12, r20, r21, r22 = attitude_matrix(qpos)
     out[0], out[1], out[2] = qpos[0], -qpos[1], -qpos[2]
     out[3] = math.atan2(r21, r22)
-    out[4] = -math.asin(max(-1.0, min(1.0, r20)))
-    out[5] = math.atan2(r10, r00)
+    out[4] = pitch_of(r20)
+    out[5] = heading_of(r00, r10)
     vn, ve, vd = qvel[0], -qvel[1], -qvel[2]
     # body velocity = R^T v_ned
     out[6] = r00 * vn + r10 * ve + r20 * vd
@@ -90,6 +113,95 @@ def lowest_hull_depth(
     radius cos(pitch) below that."""
     s, c = math.sin(pitch_rad), math.cos(pitch_rad)
     return cb_depth_m + max(-nose_x_m * s, -tail_x_m * s) + radius_m * abs(c)
+
+
+@numba.njit(**KERNEL_OPTIONS)
+def highest_above_surface(x: np.ndarray, radius: float, north: float, east: float, depth: float,
+                          pitch: float, heading: float, t: float, wave_k: np.ndarray,
+                          omega: np.ndarray, phase: np.ndarray,
+                          amplitude: np.ndarray) -> tuple[float, float, float]:  # fmt: skip
+    """Simulation.above_surface's (height m, body x m, elevation m) for the top line's
+    points at body x of a CB at (north, east, depth) NED: compiled, since a sea's surface
+    stop looks at every physics step near the surface (waves: field.elevation_at's arrays,
+    empty in still water)."""
+    sp, cp = math.sin(pitch), math.cos(pitch)
+    ch, sh = math.cos(heading), math.sin(heading)
+    best, best_x, best_eta = -math.inf, 0.0, 0.0
+    for xi in x:
+        along = xi * cp - radius * sp * math.copysign(1.0, cp)
+        eta = elevation_at(wave_k, omega, phase, amplitude, north + along * ch,
+                           east + along * sh, t)  # fmt: skip
+        height = xi * sp + radius * abs(cp) - depth - eta  # above the surface (m, up)
+        if height > best:
+            best, best_x, best_eta = height, xi, eta
+    return best, best_x, best_eta
+
+
+# The stops' table (`stop_table`, one a Simulation): first read_sample's hull (the bottom's
+# depth, nose x, tail x, radius, the surface guard depth), then the depth from which the
+# bottom needs a look (the bottom less the hull's reach), the waves' amplitudes summed (the
+# lowest trough), the coarse points' bound, mjData.time's byte offset and the numbers of
+# coarse points, fine points and wave components; then the coarse and the fine points' body
+# x and the waves' arrays (field.elevation_at's: the wavenumbers' north row, their east row,
+# w, eps, a).
+(STOP_BOTTOM, STOP_NOSE, STOP_TAIL, STOP_RADIUS, STOP_GUARD, STOP_BOTTOM_GUARD,
+ STOP_TROUGH, STOP_COARSE_BOUND, STOP_TIME_OFFSET, STOP_NCOARSE, STOP_NFINE,
+ STOP_NWAVES) = range(12)  # fmt: skip
+STOP_HEAD = 12
+# the pre-looks' margin (m): their bounds are exact, their arithmetic rounds differently
+# from the looks' (sums in another order), so they pass on what lies within a nanometre
+STOP_MARGIN_M = 1e-9
+
+
+def stop_table(hull: np.ndarray, reach_m: float, trough_m: float, coarse_bound_m: float,
+               time_offset: int, coarse: np.ndarray, fine: np.ndarray,
+               wave_arrays: tuple[np.ndarray, ...]) -> np.ndarray:  # fmt: skip
+    """The stops' table (STOP_*) of a hull (read_sample's 5 floats), its reach about the CB
+    and the surface look's points and waves (Simulation._surface_plan)."""
+    wave_k, omega, phase, amplitude = wave_arrays
+    head = np.array([*hull, hull[STOP_BOTTOM] - reach_m - STOP_MARGIN_M,
+                     trough_m + STOP_MARGIN_M, coarse_bound_m, time_offset, len(coarse),
+                     len(fine), len(amplitude)], dtype=float)  # fmt: skip
+    return np.concatenate([head, coarse, fine, wave_k[0], wave_k[1], omega, phase, amplitude])
+
+
+@numba.njit(**KERNEL_OPTIONS)
+def hull_stopped(qpos: np.ndarray, data: int, stops: np.ndarray) -> bool:
+    """Whether the hull of a free joint first in qpos, of the MjData at address `data`, has
+    reached the bottom or left the water now (stops: the stops' table, STOP_*): the looks
+    Simulation.check makes, on the same numbers (read_sample's pitch, heading and position,
+    mjData.time), so they find what check finds. Called where the CB's depth alone cannot
+    rule both out (above STOP_GUARD or below STOP_BOTTOM_GUARD); a cheap bound, the pitched
+    top line's highest point against the lowest trough, skips the surface look where the CB
+    is within the guard depth but the hull is not near the waves (the lake seas' at 3 m)."""
+    r00, _, _, r10, _, _, r20, _, _ = attitude_matrix(qpos)
+    pitch = pitch_of(r20)
+    depth = -qpos[2]
+    nose, tail, radius = stops[STOP_NOSE], stops[STOP_TAIL], stops[STOP_RADIUS]
+    if lowest_hull_depth(depth, pitch, nose, tail, radius) >= stops[STOP_BOTTOM]:
+        return True
+    if depth >= stops[STOP_GUARD]:
+        return False
+    sp = math.sin(pitch)
+    top = max(nose * sp, tail * sp) + radius * abs(math.cos(pitch)) - depth  # above z = 0
+    if top + stops[STOP_TROUGH] < 0.0:
+        return False
+    nc, nf, n = int(stops[STOP_NCOARSE]), int(stops[STOP_NFINE]), int(stops[STOP_NWAVES])
+    coarse = stops[STOP_HEAD:STOP_HEAD + nc]
+    fine = stops[STOP_HEAD + nc:STOP_HEAD + nc + nf]
+    w = STOP_HEAD + nc + nf
+    wave_k = stops[w:w + 2 * n].reshape((2, n))
+    omega, phase = stops[w + 2 * n:w + 3 * n], stops[w + 3 * n:w + 4 * n]
+    amplitude = stops[w + 4 * n:w + 5 * n]
+    t = float_array_at(data + int(stops[STOP_TIME_OFFSET]))[0]
+    heading = heading_of(r00, r10)
+    # Simulation._surface_reached's two looks, in its order
+    north, east = qpos[0], -qpos[1]
+    if highest_above_surface(coarse, radius, north, east, depth, pitch, heading, t, wave_k,
+                             omega, phase, amplitude)[0] + stops[STOP_COARSE_BOUND] <= 0.0:
+        return False
+    return highest_above_surface(fine, radius, north, east, depth, pitch, heading, t, wave_k,
+                                 omega, phase, amplitude)[0] > 0.0  # fmt: skip
 
 
 @numba.njit(**KERNEL_OPTIONS)

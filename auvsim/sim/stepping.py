@@ -24,7 +24,15 @@ from numba.extending import intrinsic
 
 from auvsim.physics import native_callback
 from auvsim.physics.layer_kernel import KERNEL_OPTIONS, float_array_at
-from auvsim.sim.state_kernel import HOLD_SIZE, fill_row, hold_step, read_sample
+from auvsim.sim.state_kernel import (
+    HOLD_SIZE,
+    STOP_BOTTOM_GUARD,
+    STOP_GUARD,
+    fill_row,
+    hold_step,
+    hull_stopped,
+    read_sample,
+)
 from auvsim.sim.trajectory import BASE_COLUMNS
 
 STEP_SYMBOL = "mj_step"
@@ -78,15 +86,25 @@ def servo_rows(rudder, stern, command, stern_cmd, rudder_step, stern_step, out):
 
 
 @numba.njit(**KERNEL_OPTIONS)
-def advance_compiled(model, data, ctrl, columns, command, stern_cmd, steps, substeps):
+def advance_compiled(model, data, ctrl, columns, command, stern_cmd, steps, substeps, qpos,
+                     stops):  # fmt: skip
     """substeps physics steps of MjModel/MjData addresses (model, data), the servo columns of
-    ctrl slewing toward (command, stern_cmd) by at most steps = (rudder, stern) per step."""
+    ctrl slewing toward (command, stern_cmd) by at most steps = (rudder, stern) per step;
+    after each step the surface and bottom stops (stops: the Simulation's stops' table,
+    state_kernel.STOP_*; qpos: that MjData's), ending the period early at the first step
+    whose hull is out of the water or at the bottom: True then, else False. The stops only
+    read the state."""
     rudder, stern = ctrl[columns[0]], ctrl[columns[1]]
+    guard, bottom_guard = stops[STOP_GUARD], stops[STOP_BOTTOM_GUARD]
     for _ in range(substeps):
         rudder = toward(rudder, command, steps[0])
         stern = toward(stern, stern_cmd, steps[1])
         ctrl[columns[0]], ctrl[columns[1]] = rudder, stern
         mj_step_at(model, data)
+        # far from the surface and the bottom (the usual case) two comparisons a step
+        if not guard <= -qpos[2] < bottom_guard and hull_stopped(qpos, data, stops):
+            return True
+    return False
 
 
 # The fused call's run table (`run_table`), made once a run: numba's dispatch type-checks and
@@ -95,14 +113,15 @@ def advance_compiled(model, data, ctrl, columns, command, stern_cmd, steps, subs
 # arrays a run keeps are reached through their addresses here (as the passive callback reaches
 # the layer's, auvsim.physics.native_callback), and a sample's call takes ten arguments.
 # Integer fields (int64): the MjModel's and MjData's addresses, qpos, qvel, ctrl, the record's
-# table, the layer's wrench and the float fields, each an address and a size, then the thrust,
+# table, the layer's wrench, the float fields and the stops' table (state_kernel.STOP_*), each
+# an address and a size, then the thrust,
 # rudder and stern-plane actuators, the hinges' qpos indices, the physics steps a control
 # period, whether the stern planes are commanded (open loop) and whether the holds read the
 # float fields' HELD_* (another sample than the state: hold_input) instead of the state.
 (RUN_MODEL, RUN_DATA, RUN_QPOS, RUN_NQ, RUN_QVEL, RUN_NV, RUN_CTRL, RUN_NU, RUN_TABLE, RUN_ROWS,
- RUN_WRENCH, RUN_FLOATS, RUN_NFLOATS, RUN_THRUST, RUN_RUDDER, RUN_STERN, RUN_RUDDER_Q,
- RUN_STERN_Q, RUN_SUBSTEPS, RUN_STERN_GIVEN, RUN_HELD_GIVEN) = range(21)  # fmt: skip
-RUN_INTS = 21
+ RUN_WRENCH, RUN_FLOATS, RUN_NFLOATS, RUN_STOPS, RUN_NSTOPS, RUN_THRUST, RUN_RUDDER, RUN_STERN,
+ RUN_RUDDER_Q, RUN_STERN_Q, RUN_SUBSTEPS, RUN_STERN_GIVEN, RUN_HELD_GIVEN) = range(23)  # fmt: skip
+RUN_INTS = 23
 # Float fields: the holds' constants (state_kernel.HOLD_*), the servos' largest steps, the hull
 # (read_sample's), still water's velocity and rotation (zeros), the control period; then what
 # the calls carry from one sample to the next: the holds' integrators, the record's last
@@ -117,8 +136,8 @@ RECORD_ONLY, STEP, STEP_AND_READ = 0, 1, 2
 
 
 def run_table(model: int, data: int, qpos: np.ndarray, qvel: np.ndarray, ctrl: np.ndarray,
-              table: np.ndarray, wrench: np.ndarray, floats: np.ndarray, actuators: tuple,
-              hinges: tuple, substeps: int, stern_given: bool,
+              table: np.ndarray, wrench: np.ndarray, floats: np.ndarray, stops: np.ndarray,
+              actuators: tuple, hinges: tuple, substeps: int, stern_given: bool,
               held_given: bool) -> np.ndarray:  # fmt: skip
     """The fused call's integer fields (RUN_*) for one run; the caller keeps every array alive
     (and in place) while the table is used: it holds their addresses. actuators: (thrust,
@@ -128,7 +147,7 @@ def run_table(model: int, data: int, qpos: np.ndarray, qvel: np.ndarray, ctrl: n
     for field, array, shape in (
         (RUN_QPOS, qpos, qpos.shape), (RUN_QVEL, qvel, qvel.shape), (RUN_CTRL, ctrl, ctrl.shape),
         (RUN_TABLE, table, (len(table), len(BASE_COLUMNS))), (RUN_WRENCH, wrench, (6,)),
-        (RUN_FLOATS, floats, (RUN_FLOATS_SIZE,)),
+        (RUN_FLOATS, floats, (RUN_FLOATS_SIZE,)), (RUN_STOPS, stops, (len(stops),)),
     ):  # fmt: skip
         if array.dtype != np.float64 or array.shape != shape or not array.flags.c_contiguous:
             raise ValueError(f"run_table: expected a contiguous float64 array of {shape}")
@@ -152,9 +171,10 @@ def control_sample(run, state, out, k, command, asked, pitch_sp, stern_value, mo
     commanded stern_value if the run says so), row k of the record (fill_row: the state, the
     rudder asked, the hinge angles RUDDER and STERN of the sample, the current's columns),
     then, unless mode is RECORD_ONLY, one control period of physics toward the rudder command
-    (advance_compiled) and, if mode is STEP_AND_READ, the next sample into out (read_sample,
-    still water), whose roll, pitch, heading, hinge angles and health it returns (zeros and
-    True if not read)."""
+    (advance_compiled, which ends it early at a surface or bottom stop) and, if mode is
+    STEP_AND_READ, the next sample into out (read_sample, still water), whose roll, pitch,
+    heading, hinge angles and health it returns (zeros and True if not read; a stop's sample
+    is never healthy: Simulation.check raises it)."""
     f = numba.carray(float_array_at(run[RUN_FLOATS]), run[RUN_NFLOATS])
     if run[RUN_HELD_GIVEN]:
         u_rel, z, pitch, q = f[HELD_U], f[HELD_Z], f[HELD_PITCH], f[HELD_Q]
@@ -173,11 +193,12 @@ def control_sample(run, state, out, k, command, asked, pitch_sp, stern_value, mo
     f[LAST_HEADING] = fill_row(table, k, k * f[FLOAT_PERIOD], state, f[LAST_HEADING], k == 0,
                                f[RUDDER], asked, f[STERN], thrust, f[CURRENT_SPEED],
                                f[CURRENT_DIR], wrench)  # fmt: skip
+    qpos = numba.carray(float_array_at(run[RUN_QPOS]), run[RUN_NQ])
     if mode != RECORD_ONLY:
         advance_compiled(run[RUN_MODEL], run[RUN_DATA], ctrl, run[RUN_RUDDER:RUN_STERN + 1],
-                         command, stern_cmd, f[FLOAT_STEPS:FLOAT_HULL], run[RUN_SUBSTEPS])
+                         command, stern_cmd, f[FLOAT_STEPS:FLOAT_HULL], run[RUN_SUBSTEPS], qpos,
+                         numba.carray(float_array_at(run[RUN_STOPS]), run[RUN_NSTOPS]))
     if mode == STEP_AND_READ:
-        qpos = numba.carray(float_array_at(run[RUN_QPOS]), run[RUN_NQ])
         qvel = numba.carray(float_array_at(run[RUN_QVEL]), run[RUN_NV])
         still = f[FLOAT_STILL:FLOAT_PERIOD]
         roll, pitch, heading, f[RUDDER], f[STERN], healthy = read_sample(
