@@ -10,6 +10,7 @@ point above the sea found by brute force over the whole cylinder (test_surface.b
 the sea's elevation written out from its components (sum of a cos(k (n cos b + e sin b) - w t
 + eps)), and the hull's lowest point found by brute force over the same cylinder."""
 
+import contextlib
 import dataclasses
 import math
 from collections.abc import Callable
@@ -19,6 +20,7 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
+from auvsim.envs.gym_env import AuvEnv
 from auvsim.errors import SimulationDiverged
 from auvsim.experiments.runner import run_scenario
 from auvsim.experiments.scenarios import load_scenario
@@ -26,10 +28,11 @@ from auvsim.physics.water import kinds as wk
 from auvsim.physics.water import waves as ww
 from auvsim.physics.water.field import WaterField, WaterSpec
 from auvsim.sim.simulation import Simulation
-from tests import test_surface
+from tests import test_env_surface, test_surface
 from tests.batch_tasks import BROACH_SCENARIO
 
 hull = test_surface.hull  # the fixture: (nose x, tail x, radius) from the geometry file
+buoyant = test_env_surface.buoyant  # the fixture: a Sailfish 100 N buoyant, which rises
 S = np.diag([1.0, -1.0, -1.0])  # MuJoCo's world NWU / body FLU to NED / FRD
 # The colleague's find: the broach scenario in a steeper sea (Hs 2.5 m) threw the hull out
 # between two samples; at 4 Hz its state went non-finite within the period (a divergence at
@@ -83,9 +86,10 @@ def stop(run: Callable[[], object]) -> SimulationDiverged:
     return caught.value
 
 
-def stepped_stop(monkeypatch, run: Callable[[], object]) -> tuple[SimulationDiverged, list]:
-    """run's stop on the Python stepping path, with (time, qpos) after every physics step of
-    the MjData that stopped (recorded from mujoco.mj_step, one step a call)."""
+@contextlib.contextmanager
+def recorded_steps(monkeypatch):
+    """The Python stepping path, recording (MjData, time, qpos) after every physics step (from
+    mujoco.mj_step, one step a call) into the list it yields."""
     steps = []
     step = mujoco.mj_step
 
@@ -97,9 +101,21 @@ def stepped_stop(monkeypatch, run: Callable[[], object]) -> tuple[SimulationDive
     with monkeypatch.context() as patch:
         patch.setattr(Simulation, "_steps_compiled", lambda self: False)
         patch.setattr(mujoco, "mj_step", recorded)
-        e = stop(run)
+        yield steps
+
+
+def of_last(steps: list) -> list:
+    """(time, qpos) of the steps of the MjData stepped last."""
     last = steps[-1][0]
-    return e, [(t, q) for d, t, q in steps if d is last]
+    return [(t, q) for d, t, q in steps if d is last]
+
+
+def stepped_stop(monkeypatch, run: Callable[[], object]) -> tuple[SimulationDiverged, list]:
+    """run's stop on the Python stepping path, with (time, qpos) after every physics step of
+    the MjData that stopped."""
+    with recorded_steps(monkeypatch) as steps:
+        e = stop(run)
+    return e, of_last(steps)
 
 
 def assert_stopped_at_the_last_step(e: SimulationDiverged, steps: list, what: str) -> None:
@@ -178,3 +194,36 @@ def test_a_dive_into_the_bottom_stops_at_the_physics_step_it_reaches_it(
     # the grid's 0.5 deg on the radius leaves the rim at most r (1 - cos 0.25 deg) = 2e-6 m high
     assert 30.0 - 2e-6 <= lowest[-1] < 30.0 + 0.01  # at most a step's descent past it
     assert max(lowest[:-1]) < 30.0
+
+
+def test_an_episode_ends_at_the_physics_step_the_hull_leaves_the_water(monkeypatch, hull,
+                                                                       buoyant):
+    """test_env_surface's buoyant Sailfish rising from 1 m: the Gymnasium env's episode ends
+    at the first physics step whose hull (brute force) is above the mean level, the steps
+    before it under; its last sample is that step's, the same with the compiled period."""
+    def episode():
+        env = AuvEnv(test_env_surface.SHALLOW, vehicle=buoyant,
+                     duration_s=test_env_surface.DURATION_S)
+        env.reset(seed=0)
+        for a in test_env_surface.actions(env.task.steps_per_episode):
+            obs, _, terminated, truncated, info = env.step(a)
+            if terminated or truncated:
+                break
+        env.close()
+        return obs, terminated, info
+
+    obs, terminated, info = episode()
+    with recorded_steps(monkeypatch) as recorded:
+        stepped = episode()
+    steps = of_last(recorded)
+    assert terminated and "the hull left the water" in info["stop_reason"]
+    assert np.array_equal(stepped[0], obs) and stepped[2] == info
+    assert info["time_s"] == steps[-1][0]
+
+    def mean_level(north, east, t):
+        return np.zeros_like(north)
+
+    substeps = round(test_env_surface.SHALLOW.control_period_s / test_env_surface.SHALLOW.dt_s)
+    heights = [test_surface.brute_height(hull, *pose(q), t, mean_level)
+               for t, q in period_steps(steps, substeps)]  # fmt: skip
+    assert heights[-1] > 0.0 and max(heights[:-1]) <= 0.0
