@@ -4,7 +4,7 @@ the bottom, with that step's time and (finite) state, on the compiled path (the 
 advance_compiled) and the Python stepping path alike, to the bit.
 
 The known answers share no code with the stops: every physics step's qpos is recorded from
-mujoco.mj_step itself (the Python stepping path, one call a step), its attitude turned by
+mujoco.mj_step itself (the Python stepping path), its attitude turned by
 scipy's rotations, the hull's ends and radius read from the geometry file, the hull's highest
 point above the sea found by brute force over the whole cylinder (test_surface.brute_height),
 the sea's elevation written out from its components (sum of a cos(k (n cos b + e sin b) - w t
@@ -89,14 +89,14 @@ def stop(run: Callable[[], object]) -> SimulationDiverged:
 @contextlib.contextmanager
 def recorded_steps(monkeypatch):
     """The Python stepping path, recording (MjData, time, qpos) after every physics step (from
-    mujoco.mj_step, one step a call) into the list it yields."""
+    mujoco.mj_step) into the list it yields."""
     steps = []
     step = mujoco.mj_step
 
-    def recorded(m, d, *n):
-        assert not n  # one physics step a call, each one seen
-        step(m, d)
-        steps.append((d, d.time, d.qpos.copy()))
+    def recorded(m, d, nstep=1):
+        for _ in range(nstep):  # mj_step(m, d, n) is n steps: each one seen
+            step(m, d)
+            steps.append((d, d.time, d.qpos.copy()))
 
     with monkeypatch.context() as patch:
         patch.setattr(Simulation, "_steps_compiled", lambda self: False)
