@@ -223,6 +223,8 @@ class Simulation:
             self._coarse_bound_m, native_callback.time_offset(self.data), self._top_line_coarse,
             self._top_line_fine, self.water.wave_arrays,
         )  # fmt: skip
+        # the depths between which neither stop is possible (the look's two comparisons)
+        self._far_from = (float(self._stops[STOP_GUARD]), float(self._stops[STOP_BOTTOM_GUARD]))
         self.autopilots = autopilots or Autopilots()
         m = self.model
         # MjData's arrays, bound once: each attribute access builds a new numpy view
@@ -561,16 +563,19 @@ class Simulation:
                                     substeps, self._qpos, self._stops)  # fmt: skip
         schedule = self.servo_schedule(command, stern_cmd, substeps)
         ctrl, (ir, isp) = self._ctrl, self._servo_columns
-        m, d, qpos, stops = self.model, self.data, self._qpos, self._stops
-        guard, bottom_guard = float(stops[STOP_GUARD]), float(stops[STOP_BOTTOM_GUARD])
+        m, d, stop_reached = self.model, self.data, self.stop_reached
         for i in range(substeps):
             ctrl[ir], ctrl[isp] = schedule[i]
-            mujoco.mj_step(m, d)
-            # advance_compiled's stops, step by step (mj_step(m, d, n) could not stop between)
-            if not guard <= -qpos[2] < bottom_guard and hull_stopped(qpos, self._data_address,
-                                                                     stops):  # fmt: skip
+            mujoco.mj_step(m, d)  # one step a call: mj_step(m, d, n) could not stop between
+            if stop_reached():
                 return True
         return False
+
+    def stop_reached(self) -> bool:
+        """Whether the hull is out of the water or at the bottom now: advance_compiled's look
+        after each physics step, for a loop that steps from Python (`check` says which)."""
+        return not self._far_from[0] <= -self._qpos[2] < self._far_from[1] and hull_stopped(
+            self._qpos, self._data_address, self._stops)  # fmt: skip
 
     def _steps_compiled(self) -> bool:
         """The physics steps run from compiled code (see `_compiled_stepping`)."""

@@ -113,7 +113,9 @@ class LiveRun:
         for rudder, stern_plane in schedule.tolist():
             ctrl[ir], ctrl[isp] = rudder, stern_plane
             mujoco.mj_step(sim.model, sim.data)
-            if after_physics_step is not None and after_physics_step():
+            # a hull out of the water or at the bottom: the next step's check stops the run
+            # with this physics step's state (Simulation.advance's look)
+            if sim.stop_reached() or (after_physics_step is not None and after_physics_step()):
                 break
         self.sample = sim.sample()
         return self.sample
