@@ -122,9 +122,10 @@ def test_the_run_table_refuses_an_array_it_cannot_address(sailfish):
     good = np.zeros((4, len(BASE_COLUMNS)))
     floats = np.zeros(RUN_FLOATS_SIZE)
 
-    def table(rows, wrench=sim.layer.wrench, f=floats):
+    def table(rows, wrench=sim.layer.wrench, f=floats, stops=sim._stops):
         return run_table(sim._model_address, sim._data_address, sim._qpos, sim._qvel,
-                         sim._ctrl, rows, wrench, f, (0, 1, 2), (7, 8), 10, False, False)
+                         sim._ctrl, rows, wrench, f, stops, (0, 1, 2), (7, 8), 10, False,
+                         False)  # fmt: skip
 
     assert table(good)[RUN_DATA] == sim._data_address
     bad = [np.zeros((4, 5)), good.astype(np.float32), np.zeros((4, 2 * len(BASE_COLUMNS)))[:, ::2]]
@@ -133,3 +134,5 @@ def test_the_run_table_refuses_an_array_it_cannot_address(sailfish):
             table(rows)
     with pytest.raises(ValueError, match="contiguous float64"):
         table(good, f=np.zeros(RUN_FLOATS_SIZE - 1))
+    with pytest.raises(ValueError, match="contiguous float64"):  # the stops' table too
+        table(good, stops=np.repeat(sim._stops, 2)[::2])

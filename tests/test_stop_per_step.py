@@ -227,3 +227,37 @@ def test_an_episode_ends_at_the_physics_step_the_hull_leaves_the_water(monkeypat
     heights = [test_surface.brute_height(hull, *pose(q), t, mean_level)
                for t, q in period_steps(steps, substeps)]  # fmt: skip
     assert heights[-1] > 0.0 and max(heights[:-1]) <= 0.0
+
+
+@pytest.mark.parametrize("water", ["still", "wave"])
+def test_the_step_look_finds_what_brute_force_finds_at_random_poses(sailfish, hull, water):
+    """Simulation.stop_reached (the look after each physics step) on 120 random poses near
+    the surface and a DVL seabed at 6 m (CB 0.3 m above the mean level to 6.2 m down, pitched
+    up to 60 deg, rolled, any heading and time): stopped exactly where brute force over the
+    cylinder has the hull above the surface (still water, test_surface's regular wave) or at
+    the bed, the poses within the looks' tolerance of either excepted."""
+    spec = WaterSpec((test_surface.WAVE,)) if water == "wave" else None
+    sim = Simulation(sailfish, spec, seabed_depth_m=6.0)
+    eta = test_surface.airy_elevation if water == "wave" else (
+        lambda north, east, t: np.zeros_like(north))  # fmt: skip
+    tolerance = 1e-4 if water == "still" else test_surface.SURFACE_TOLERANCE_M + 5e-3
+    rng = np.random.default_rng(11)
+    decided = {True: 0, False: 0}
+    for _ in range(120):
+        position = np.array([rng.uniform(-20, 20), rng.uniform(-20, 20), rng.uniform(-0.3, 6.2)])
+        roll, pitch, heading = np.radians([rng.uniform(-90, 90), rng.uniform(-60, 60),
+                                           rng.uniform(-180, 180)])  # fmt: skip
+        t = rng.uniform(0.0, 30.0)
+        x, y, z, w = Rotation.from_matrix(
+            S @ Rotation.from_euler("ZYX", [heading, pitch, roll]).as_matrix() @ S).as_quat()
+        qpos = np.zeros(7)
+        qpos[:3], qpos[3:] = S @ position, (w, x, y, z)
+        sim.data.qpos[:7], sim.data.time = qpos, t
+        height = test_surface.brute_height(hull, position, roll, pitch, heading, t, eta)
+        depth = lowest_point(hull, qpos)
+        if abs(height) < tolerance or abs(depth - 6.0) < 1e-5:
+            continue
+        stopped = height > 0.0 or depth >= 6.0
+        assert sim.stop_reached() == stopped, (position, roll, pitch, heading, t, height, depth)
+        decided[stopped] += 1
+    assert min(decided.values()) >= 20, decided  # both answers, many times
