@@ -58,7 +58,10 @@ def test_run_raises_with_time_and_state(request, which):
     assert found, message
     assert float(found.group(1)) == pytest.approx(exc.time_s, abs=5e-4)
     assert 0.0 < exc.time_s < 20.0
-    assert abs(exc.time_s / 0.1 - round(exc.time_s / 0.1)) < 1e-6  # checked at control samples
+    assert abs(exc.time_s / 0.01 - round(exc.time_s / 0.01)) < 1e-6  # at a physics step
+    # checked at control samples, or where the stops' look after every physics step ended the
+    # period: the diverging hull flung out of the water (still reported as a divergence)
+    assert abs(exc.time_s / 0.1 - round(exc.time_s / 0.1)) < 1e-6 or exc.state["z_m"] < 0.0
     for key in STATE_KEYS:
         assert f"{key}=" in found.group(3)
     assert set(exc.state) == set(STATE_KEYS)
