@@ -233,7 +233,10 @@ def test_a_resumed_compare_adopts_its_stopped_runs_and_reruns_only_its_failures(
     assert main(args) == 2
     err = capsys.readouterr().err
     assert f"{SEEDS} of {2 * SEEDS} runs failed" in err and "--resume" in err, err
-    assert err.count("non-finite") == SEEDS and "the hull left the water" not in err
+    # each a divergence (non-finite, or an absurd speed where the stops' look after every
+    # physics step ended the period as the flung hull crossed the surface), none a stop
+    assert err.count("simulation diverged at t = ") == SEEDS, err
+    assert "the hull left the water" not in err and "simulation stopped" not in err
     (staging,) = tmp_path.glob(".cmp.auvsim-staging-*")
     kept = {p.name: p.stat().st_mtime_ns for p in (staging / "runs").glob("*.json")
             if not p.name.endswith(DONE_SUFFIX)}  # fmt: skip
